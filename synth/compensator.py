@@ -251,20 +251,17 @@ class PassiveCompensator:
         s = 1j * w
         return np.stack([np.polyval(n, s) / np.polyval(d, s) for n, d in zip(self.num, self.den)], axis=1)
 
-    def to_statespace(self) -> control.StateSpace:
-        """m x m diagonal state-space model, each channel realised minimally.
+    def realization(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, C, D) of the m x m diagonal model, each channel realised minimally.
 
-        Returns
-        -------
-        control.StateSpace
-            Block-diagonal A; channel j's states drive only output j.
+        Block-diagonal A; channel j's states drive only output j. Plain numpy, for the
+        synthesis loop's batched evaluations (:meth:`to_statespace` wraps it).
         """
         blocks = [scalar_realization(n, d) for n, d in zip(self.num, self.den)]
         m = self.n_channels
-        A = scipy.linalg.block_diag(*[b[0] for b in blocks]) if blocks else np.zeros((0, 0))
         ns = [b[0].shape[0] for b in blocks]
         N = sum(ns)
-        A = np.asarray(A, dtype=float).reshape(N, N)
+        A = np.asarray(scipy.linalg.block_diag(*[b[0] for b in blocks]), dtype=float).reshape(N, N)
         B = np.zeros((N, m))
         C = np.zeros((m, N))
         D = np.zeros((m, m))
@@ -274,7 +271,11 @@ class PassiveCompensator:
             C[j, start:start + ns[j]] = Cj[0, :]
             D[j, j] = Dj[0, 0]
             start += ns[j]
-        return control.ss(A, B, C, D)
+        return A, B, C, D
+
+    def to_statespace(self) -> control.StateSpace:
+        """m x m diagonal state-space model (:meth:`realization` as a control.StateSpace)."""
+        return control.ss(*self.realization())
 
     def to_json_dict(self) -> dict:
         """Plain-JSON form: {"num": [[...], ...], "den": [[...], ...]}."""

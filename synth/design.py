@@ -18,8 +18,9 @@ only through :func:`verify_design`, so a design in hand has always been re-check
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
-from dataclasses import dataclass
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
@@ -77,6 +78,11 @@ class PassiveDesign:
         False if the iteration cap or time budget stopped the method.
     method : str
         "convex_concave" or "slsqp".
+    solver_iterations : tuple of int
+        Interior-point iterations of every convex step (empty for SLSQP).
+    timings : dict str -> float
+        Wall time (s) by part of the method (for the loop: "initial" search, "step_data",
+        "step_solve" in Clarabel, "candidates" checks) and of this "verify"-cation.
     """
 
     compensator: PassiveCompensator
@@ -91,6 +97,8 @@ class PassiveDesign:
     iterations: int
     converged: bool
     method: str
+    solver_iterations: tuple[int, ...] = ()
+    timings: Mapping[str, float] = field(default_factory=dict)
 
     def to_json_dict(self) -> dict:
         """Plain-JSON form (arrays as nested lists, inf as the string "inf")."""
@@ -107,6 +115,8 @@ class PassiveDesign:
             "iterations": self.iterations,
             "converged": self.converged,
             "method": self.method,
+            "solver_iterations": list(self.solver_iterations),
+            "timings": dict(self.timings),
         }
 
     @classmethod
@@ -125,6 +135,8 @@ class PassiveDesign:
             iterations=int(d["iterations"]),
             converged=bool(d["converged"]),
             method=str(d["method"]),
+            solver_iterations=tuple(int(v) for v in d["solver_iterations"]),
+            timings={str(k): float(v) for k, v in d["timings"].items()},
         )
 
 
@@ -170,6 +182,8 @@ def verify_design(
     method: str,
     min_decay: float = 0.0,
     norm_rtol: float = NORM_RTOL,
+    solver_iterations: Sequence[int] = (),
+    timings: Mapping[str, float] | None = None,
 ) -> PassiveDesign:
     """Re-check a compensator from scratch and wrap it as a :class:`PassiveDesign`.
 
@@ -183,7 +197,8 @@ def verify_design(
         Required decay rate (1/s): every closed-loop pole must have Re < -min_decay.
     norm_rtol : float
         Agreement demanded between the two exact norm methods.
-    Other parameters are stored as given (diagnostics of the method that made it).
+    Other parameters are stored as given (diagnostics of the method that made it); the
+    time of this verification is added to ``timings`` as "verify".
 
     Raises
     ------
@@ -194,6 +209,7 @@ def verify_design(
     SolverFailedError
         The two exact norm methods disagree (status "norm_mismatch").
     """
+    start = time.perf_counter()
     certificates, abscissae = require_passive_stabilizing(plants, compensator,
                                                           min_decay=min_decay,
                                                           name="compensator")
@@ -222,6 +238,8 @@ def verify_design(
         iterations=int(iterations),
         converged=bool(converged),
         method=method,
+        solver_iterations=tuple(int(k) for k in solver_iterations),
+        timings={**dict(timings or {}), "verify": time.perf_counter() - start},
     )
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from synth.compensator import PassiveCompensator
 from synth.design import check_order, check_plants, problem_scaling
 from synth.exceptions import NoStabilizingCompensatorError
-from synth.norms import spectral_abscissa
+from synth.family import PlantFamily
 
 logger = logging.getLogger(__name__)
 
@@ -89,19 +89,15 @@ def initial_compensator(
     plants, m = check_plants(plants)
     order = check_order(order)
     scaling = problem_scaling(plants)
-    best, best_worst = None, np.inf
-    per_plant_best = np.full(len(plants), np.inf)
-    best_abscissae = per_plant_best.copy()
-    for ratio in ZERO_POLE_RATIOS:
-        for gain in GAINS:
-            comp = _candidate(gain, ratio, order, scaling.omega0, scaling.sigma, m)
-            abscissae = np.array([spectral_abscissa(p, comp) for p in plants])
-            per_plant_best = np.minimum(per_plant_best, abscissae)
-            if abscissae.max() < best_worst:
-                best, best_worst, best_abscissae = comp, abscissae.max(), abscissae
-    if best is None or not best_worst < -min_decay:
-        never = np.flatnonzero(~(per_plant_best < -min_decay))
-        named = never if never.size else np.flatnonzero(~(best_abscissae < -min_decay))
+    candidates = [_candidate(gain, ratio, order, scaling.omega0, scaling.sigma, m)
+                  for ratio in ZERO_POLE_RATIOS for gain in GAINS]
+    abscissae = PlantFamily(plants).abscissae(candidates)     # (candidates, plants)
+    worst = abscissae.max(axis=1)
+    k = int(np.argmin(worst))           # the first of equal ones, as a sequential search
+    best, best_worst = candidates[k], float(worst[k])
+    if not best_worst < -min_decay:
+        never = np.flatnonzero(~(abscissae.min(axis=0) < -min_decay))
+        named = never if never.size else np.flatnonzero(~(abscissae[k] < -min_decay))
         raise NoStabilizingCompensatorError(
             f"no damper or lead/lag network (gains {GAINS[0]:.0e}..{GAINS[-1]:.0e} x "
             f"1/sigma, z/p in {ZERO_POLE_RATIOS}) gives every closed loop a decay rate > "

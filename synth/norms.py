@@ -22,16 +22,21 @@ from collections.abc import Sequence
 
 import control
 import numpy as np
+import slycot
 
 from synth.compensator import PassiveCompensator, balance_realization
 from synth.exceptions import InvalidInputError
 
 __all__ = [
+    "FrequencyResponse",
+    "ab13dd_norm",
     "closed_loop_poles",
     "frequency_response_matrices",
     "hinf_norm",
     "hinf_norm_hamiltonian",
     "sensitivity_norms",
+    "sensitivity_gains",
+    "sensitivity_matrices",
     "sensitivity_response",
     "sensitivity_statespace",
     "spectral_abscissa",
@@ -102,8 +107,48 @@ def _check_omega(omega) -> np.ndarray:
     return w
 
 
+class FrequencyResponse:
+    """G(j omega) of one realisation, diagonalised once and evaluated on any grid.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        A realisation (n x n, n x q, p x n, p x q), balanced here.
+
+    Notes
+    -----
+    A is diagonalised once, A = V diag(lambda) V^-1, so that
+    G(jw) = C V diag(1 / (jw - lambda)) V^-1 B + D costs one small matrix
+    product per frequency. If V is ill conditioned (near-defective A) a batched
+    LU solve of (jw I - A) X = B is used instead.
+    """
+
+    def __init__(self, A, B, C, D):
+        self.A, self.B, self.C = balance_realization(A, B, C)
+        self.D = np.asarray(D, dtype=float)
+        self.modal = None
+        if self.A.shape[0]:
+            lam, V = np.linalg.eig(self.A)
+            if np.linalg.cond(V) < EIGVEC_COND_MAX:
+                self.modal = (lam, self.C @ V, np.linalg.solve(V, self.B))
+
+    def __call__(self, omega: np.ndarray) -> np.ndarray:
+        """G(j omega), complex, shape (len(omega), p, q); omega (rad/s) already validated."""
+        w = np.asarray(omega, dtype=float)
+        n = self.A.shape[0]
+        if n == 0:
+            return np.broadcast_to(self.D.astype(complex), (w.size,) + self.D.shape).copy()
+        if self.modal is not None:
+            lam, CV, VinvB = self.modal
+            resolvent = 1.0 / (1j * w[:, None] - lam[None, :])  # (k, n)
+            return np.einsum("pn,kn,nq->kpq", CV, resolvent, VinvB) + self.D
+        M = 1j * w[:, None, None] * np.eye(n) - self.A
+        X = np.linalg.solve(M, np.broadcast_to(self.B, (w.size,) + self.B.shape))
+        return self.C @ X + self.D
+
+
 def frequency_response_matrices(plant, omega) -> np.ndarray:
-    """P(j omega) at many frequencies at once.
+    """P(j omega) at many frequencies at once (see :class:`FrequencyResponse`).
 
     Parameters
     ----------
@@ -115,30 +160,10 @@ def frequency_response_matrices(plant, omega) -> np.ndarray:
     Returns
     -------
     ndarray, complex, shape (k, p, q)
-
-    Notes
-    -----
-    A is diagonalised once, A = V diag(lambda) V^-1, so that
-    P(jw) = C V diag(1 / (jw - lambda)) V^-1 B + D costs one small matrix
-    product per frequency. If V is ill conditioned (near-defective A) a batched
-    LU solve of (jw I - A) X = B is used instead.
     """
     _check_statespace(plant, "plant", square=False)
     w = _check_omega(omega)
-    A, B, C = balance_realization(plant.A, plant.B, plant.C)
-    D = np.asarray(plant.D, dtype=float)
-    n = A.shape[0]
-    if n == 0:
-        return np.broadcast_to(D.astype(complex), (w.size,) + D.shape).copy()
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < EIGVEC_COND_MAX:
-        CV = C @ V
-        VinvB = np.linalg.solve(V, B)
-        resolvent = 1.0 / (1j * w[:, None] - lam[None, :])  # (k, n)
-        return np.einsum("pn,kn,nq->kpq", CV, resolvent, VinvB) + D
-    M = 1j * w[:, None, None] * np.eye(n) - A
-    X = np.linalg.solve(M, np.broadcast_to(B, (w.size,) + B.shape))
-    return C @ X + D
+    return FrequencyResponse(plant.A, plant.B, plant.C, plant.D)(w)
 
 
 def sensitivity_statespace(plant, comp) -> control.StateSpace:
@@ -156,17 +181,28 @@ def sensitivity_statespace(plant, comp) -> control.StateSpace:
     control.StateSpace
         States [x_P; x_K] (not reduced, so its eigenvalues are all the
         closed-loop poles, hidden modes included), balanced.
+    """
+    _check_pair(plant, comp)
+    matrices = (np.asarray(X, dtype=float) for X in (plant.A, plant.B, plant.C, plant.D))
+    A, B, C, D = sensitivity_matrices(*matrices, *comp.realization())
+    A, B, C = balance_realization(A, B, C)
+    return control.ss(A, B, C, D)
+
+
+def sensitivity_matrices(Ap, Bp, Cp, Dp, Ak, Bk, Ck, Dk):
+    """(A, B, C, D) of S = (I + P K)^-1 from realisations of P and K (numpy, unbalanced).
 
     Notes
     -----
     With u = -(C_K x_K + D_K y), x_K' = A_K x_K + B_K y and
     y = C_P x_P + D_P u + d, eliminating y gives E = (I + D_P D_K)^-1 and
     y = E (C_P x_P - D_P C_K x_K + d).
+
+    Raises
+    ------
+    InvalidInputError
+        I + D_P D_K is singular (the loop is ill-posed).
     """
-    _check_pair(plant, comp)
-    K = comp.to_statespace()
-    Ap, Bp, Cp, Dp = (np.asarray(X, dtype=float) for X in (plant.A, plant.B, plant.C, plant.D))
-    Ak, Bk, Ck, Dk = (np.asarray(X, dtype=float) for X in (K.A, K.B, K.C, K.D))
     m = Dp.shape[0]
     F = np.eye(m) + Dp @ Dk
     if np.linalg.cond(F) > 1.0 / np.finfo(float).eps:
@@ -182,8 +218,7 @@ def sensitivity_statespace(plant, comp) -> control.StateSpace:
                   [np.zeros((Ak.shape[0], Ap.shape[0])), Ak]])
     A = A + np.vstack([Bp @ Cu, Bk @ Cy])
     B = np.vstack([Bp @ Du, Bk @ E])
-    A, B, C = balance_realization(A, B, Cy)
-    return control.ss(A, B, C, E)
+    return A, B, Cy, E
 
 
 def closed_loop_poles(plant, comp) -> np.ndarray:
@@ -221,8 +256,20 @@ def sensitivity_response(plants, comp, omega) -> np.ndarray:
     plants = _check_plants(plants, comp)
     w = _check_omega(omega)
     Kd = comp.frequency_response(w)  # (k, m) diagonal entries
-    Pjw = np.stack([frequency_response_matrices(p, w) for p in plants])  # (N, k, m, m)
-    F = np.eye(Kd.shape[1]) + Pjw * Kd[None, :, None, :]  # P @ diag(K): scale columns
+    return np.stack([sensitivity_gains(frequency_response_matrices(p, w), Kd) for p in plants])
+
+
+def sensitivity_gains(P: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """sigma_max((I + P K)^-1) = 1 / sigma_min(I + P K) per frequency (inf where singular).
+
+    Parameters
+    ----------
+    P : ndarray, shape (k, m, m)
+        P(jw) on a grid.
+    K : ndarray, shape (k, m)
+        The diagonal entries of K(jw) on the same grid.
+    """
+    F = np.eye(K.shape[1]) + P * K[:, None, :]  # P @ diag(K): scale columns
     smin = np.linalg.svd(F, compute_uv=False)[..., -1]
     with np.errstate(divide="ignore"):
         return 1.0 / smin
@@ -284,7 +331,7 @@ def _is_stable(A: np.ndarray) -> bool:
 
 
 def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float]:
-    """Exact H-infinity norm by slycot ``ab13dd`` (through ``control.linfnorm``), cross-checked.
+    """Exact H-infinity norm by slycot ``ab13dd`` (:func:`ab13dd_norm`), cross-checked.
 
     Parameters
     ----------
@@ -315,8 +362,7 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     D = np.asarray(sys.D, dtype=float)
     if not _is_stable(A):
         return np.inf, np.nan
-    value, peak = control.linfnorm(control.ss(A, B, C, D), tol=LINFNORM_TOL)
-    value, peak = float(value), float(peak)
+    value, peak = ab13dd_norm(A, B, C, D)
     if A.shape[0] == 0 or not np.isfinite(value):  # inf: a pole within rounding of the axis
         return value, peak
     sigma_D = np.linalg.svd(D, compute_uv=False)[0] if D.size else 0.0
@@ -329,6 +375,21 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     logger.warning("hinf_norm: ab13dd returned %.12g at %.6g rad/s but the Hamiltonian test finds "
                    "%.12g at %.6g rad/s; returning the larger", value, peak, v2, p2)
     return (v2, p2) if v2 > value else (value, peak)
+
+
+def ab13dd_norm(A, B, C, D) -> tuple[float, float]:
+    """L-infinity norm and peak frequency (rad/s) of a continuous realisation by slycot ab13dd.
+
+    The same call as ``control.linfnorm`` (equilibrated, tolerance LINFNORM_TOL) on numpy
+    arrays, so that the synthesis loop needs no StateSpace objects. No stability check.
+    """
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    if n == 0:
+        return float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0, 0.0
+    jobd = "Z" if not np.any(D) else "D"
+    value, peak = slycot.ab13dd("C", "I", "S", jobd, n, m, p, A, np.eye(n), B, C, D,
+                                LINFNORM_TOL)
+    return float(value), float(peak)
 
 
 def _sigma_max(A, B, C, D, omega: np.ndarray) -> np.ndarray:

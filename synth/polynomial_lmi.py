@@ -1,13 +1,15 @@
 """Univariate polynomials on the imaginary axis and their nonnegativity as LMIs.
 
-Two jobs, both used by the convex-concave loop (:mod:`synth.convex_concave`):
+Two jobs, both used by the convex step of the loop (:mod:`synth.step`):
 
 * split a real polynomial c(s) evaluated on the imaginary axis, c(j w), into its
   real and imaginary parts, each a real polynomial in w whose coefficients are a
   *linear* map of the coefficients of c;
 * impose that a real symmetric matrix polynomial F(w) (entries affine in the
   decision variables) is positive semidefinite for *every* real w, as an exact
-  LMI via a Gram (sum-of-squares) matrix.
+  LMI via a Gram (sum-of-squares) matrix: as cvxpy constraints
+  (:func:`psd_on_real_line`), or as the linear maps of a conic program that holds the
+  Gram matrix in a PSD cone (:func:`gram_coefficient_maps`, the form the loop solves).
 
 Conventions: all polynomials here are in **ascending** powers (index k is the
 coefficient of s**k or w**k). The public compensator API uses descending
@@ -113,3 +115,47 @@ def psd_on_real_line(
             H = _antidiagonal_sum_matrix(rows, cols)
             constraints.append(H @ cp.vec(block, order="C") == coefficients[a][b])
     return constraints, gram
+
+
+def svec_index(i: int, j: int) -> int:
+    """Position of Q[i, j] (either order) in svec(Q): upper triangle, column by column.
+
+    The convention of Clarabel's PSDTriangleCone, whose vector holds Q[i, i] and
+    sqrt(2) Q[i, j] for i < j, so that svec(A) . svec(B) = trace(A B).
+    """
+    i, j = min(i, j), max(i, j)
+    return j * (j + 1) // 2 + i
+
+
+def svec_rows(Q: np.ndarray) -> np.ndarray:
+    """svec of real symmetric k x k matrices (leading axes kept): shape (..., k (k + 1) / 2)."""
+    k = Q.shape[-1]
+    rows = [Q[..., i, j] * (1.0 if i == j else np.sqrt(2.0)) for j in range(k) for i in range(j + 1)]
+    return np.stack(rows, axis=-1)
+
+
+def gram_coefficient_maps(row_degrees: Sequence[int]) -> dict[tuple[int, int], np.ndarray]:
+    """The Gram condition of :func:`psd_on_real_line` as linear maps of u = svec(Q).
+
+    F(w) = V(w)^T Q V(w) reads, for every entry a <= b, ``G[a, b] @ u == f_ab`` with f_ab
+    the ascending coefficients of F_ab (length r_a + r_b + 1) and Q >= 0 the PSD cone of u
+    (:func:`svec_index` convention). The same anti-diagonal sums as
+    :func:`psd_on_real_line`, with Q[i, j] = u_ij / sqrt(2) off the diagonal.
+
+    Returns
+    -------
+    dict (a, b) -> ndarray, shape (r_a + r_b + 1, k (k + 1) / 2), k = sum(r_a + 1)
+    """
+    degrees = [int(r) for r in row_degrees]
+    offsets = np.concatenate([[0], np.cumsum([r + 1 for r in degrees])])
+    k = int(offsets[-1])
+    maps = {}
+    for a in range(len(degrees)):
+        for b in range(a, len(degrees)):
+            G = np.zeros((degrees[a] + degrees[b] + 1, k * (k + 1) // 2))
+            for i in range(degrees[a] + 1):
+                for j in range(degrees[b] + 1):
+                    row, col = offsets[a] + i, offsets[b] + j
+                    G[i + j, svec_index(row, col)] += 1.0 if row == col else 1.0 / np.sqrt(2.0)
+            maps[(a, b)] = G
+    return maps

@@ -476,12 +476,16 @@ def _scattering_verdict(realizations, g: _GridFacts, pr_tol: float) -> tuple[flo
 
 
 def certify_compensator(comp: PassiveCompensator, *, feas_tol: float = FEAS_TOL,
-                        pr_tol: float = PR_TOL) -> tuple[Certificate, ...]:
-    """One ``certify_positive_real`` certificate per channel (identical channels solved once)."""
+                        pr_tol: float = PR_TOL, lmi: bool = True) -> tuple[Certificate, ...]:
+    """One ``certify_positive_real`` certificate per channel (identical channels solved once).
+
+    ``lmi=False`` skips the PR-lemma LMI (the solver-free scattering test decides alone):
+    the synthesis loop screens its candidates so, and certifies the returned design fully.
+    """
     if not isinstance(comp, PassiveCompensator):
         raise InvalidInputError(f"comp: expected a PassiveCompensator, found {type(comp).__name__}")
     cache: dict = {}
     for n, d in zip(comp.num, comp.den):
         if (n, d) not in cache:
-            cache[(n, d)] = certify_positive_real(n, d, feas_tol=feas_tol, pr_tol=pr_tol)
+            cache[(n, d)] = certify_positive_real(n, d, feas_tol=feas_tol, pr_tol=pr_tol, lmi=lmi)
     return tuple(cache[(n, d)] for n, d in zip(comp.num, comp.den))

@@ -11,13 +11,16 @@ from __future__ import annotations
 import re
 import warnings
 
+import clarabel
 import control
 import cvxpy as cp
 import numpy as np
 import pytest
+import scipy.sparse
 
 from synth.compensator import PassiveCompensator
-from synth.convex_concave import _solve, synthesize
+from synth.convex_concave import synthesize
+from synth.step import check_status, clarabel_settings
 from synth.design import PassiveDesign, verify_design
 from synth.exceptions import (
     InfeasibleError,
@@ -222,12 +225,20 @@ def test_solver_failure_carries_status():
 
 
 def test_infeasible_subproblem_raises():
-    """The status mapping the loop uses (an infeasible SOCP/SDP cannot be built from a
-    stabilising PR iterate: it is always feasible, see the synthesize Notes)."""
-    x = cp.Variable()
-    problem = cp.Problem(cp.Minimize(x), [x >= 1, x <= 0])
+    """The status mapping the loop uses (an infeasible step cannot be built from a
+    stabilising PR iterate: it is always feasible, see the synthesize Notes): Clarabel's
+    verdict on x >= 1, x <= 0."""
+    A = scipy.sparse.csc_matrix(np.array([[-1.0], [1.0]]))
+    solver = clarabel.DefaultSolver(scipy.sparse.csc_matrix((1, 1)), np.array([1.0]), A,
+                                    np.array([-1.0, 0.0]), [clarabel.NonnegativeConeT(2)],
+                                    clarabel_settings({}))
     with pytest.raises(InfeasibleError, match="subproblem is infeasible"):
-        _solve(problem, None, "test")
+        check_status(str(solver.solve().status), "test")
+
+
+def test_unknown_solver_option_is_named():
+    with pytest.raises(InvalidInputError, match="Clarabel has no setting 'tolerance'"):
+        synthesize(family_siso(2), order=1, solver_options={"tolerance": 1e-3})
 
 
 @pytest.mark.parametrize("kwargs, match", [
