@@ -54,7 +54,7 @@ MAX_ITER = 50
 #: Step halvings tried when the full convex step does not lower the exact index.
 MAX_HALVINGS = 4
 #: Step doublings tried after an accepted full step (see :func:`_extrapolate`).
-MAX_EXTRAPOLATIONS = 3
+MAX_EXTRAPOLATIONS = 10
 #: Two grid frequencies closer than this relative distance count as one.
 _GRID_RTOL = 1e-9
 
@@ -113,13 +113,28 @@ def _candidate_index(family: PlantFamily, comp, min_decay):
     return norms, peaks
 
 
-def _extrapolate(family, param, scaling, z_k, z_star, z, comp, norms, grids, min_decay):
+def _rejection_points(norms, frequencies, threshold) -> list[np.ndarray]:
+    """Frequencies a rejected candidate adds to the grids (per plant, in rad/s).
+
+    Rejected by the positive-real test or by eigenvalues (``norms`` is None): the |Im|
+    of the offending poles (:func:`_candidate_index`). Rejected because its index is not
+    below ``threshold``: the peak of each plant whose norm is not below it, where the
+    convexified constraint held on the grid but not in between. (The peaks of the other
+    plants say nothing about the rejection; an accepted candidate adds all its peaks.)
+    """
+    if norms is None:
+        return list(frequencies)
+    return [np.array([w]) if v >= threshold else np.zeros(0) for v, w in zip(norms, frequencies)]
+
+
+def _extrapolate(family, param, scaling, z_k, z_star, accepted, grids, min_decay):
     """Try z_k + alpha (z* - z_k) for alpha = 2, 4, ... while the exact index keeps falling.
 
-    The tangent constraints act like a trust region that shrinks near the positive-real
-    boundary, so full steps can be short; doubling along the same direction is a cheap
-    way to move faster. Every trial is verified exactly like a convex step (certificate,
-    eigenvalues, exact norms), so monotonicity and stability are kept.
+    The tangent constraints act like a trust region, so full steps can be short;
+    doubling along the same direction is a cheap way to move faster. Every trial is
+    verified exactly like a convex step (positive realness, eigenvalues, exact norms), so
+    monotonicity and stability are kept. ``accepted`` = (z, comp, norms, peaks) of the
+    full step; returns the last improving one and the grids.
     """
     alpha = 1.0
     for _ in range(MAX_EXTRAPOLATIONS):
@@ -130,11 +145,13 @@ def _extrapolate(family, param, scaling, z_k, z_star, z, comp, norms, grids, min
         except SynthError:
             break
         trial_norms, frequencies = _candidate_index(family, trial_comp, min_decay)
-        grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, frequencies)]
-        if trial_norms is None or not trial_norms.max() < norms.max():
+        best = accepted[2].max()
+        if trial_norms is None or not trial_norms.max() < best:
+            new = _rejection_points(trial_norms, frequencies, best)
+            grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, new)]
             break
-        z, comp, norms = trial, trial_comp, trial_norms
-    return z, comp, norms, grids
+        accepted = (trial, trial_comp, trial_norms, frequencies)
+    return accepted, grids
 
 
 def check_initial(plants, initial, *, symmetric: bool, min_decay: float) -> PassiveCompensator:
@@ -325,16 +342,20 @@ def synthesize(
                     alpha /= 2
                     continue
                 norms, frequencies = _candidate_index(family, comp, min_decay)
-                sizes = [g.size for g in grids]
-                grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, frequencies)]
-                refined = refined or sizes != [g.size for g in grids]
                 if norms is not None and norms.max() < gamma_k:
                     accepted = True
                     break
+                sizes = [g.size for g in grids]
+                new = _rejection_points(norms, frequencies, gamma_k)
+                grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, new)]
+                refined = refined or sizes != [g.size for g in grids]
                 alpha /= 2
-            if accepted and alpha == 1.0:
-                z, comp, norms, grids = _extrapolate(family, param, scaling, z_k, z_star,
-                                                     z, comp, norms, grids, min_decay)
+            if accepted:
+                if alpha == 1.0:
+                    (z, comp, norms, frequencies), grids = _extrapolate(
+                        family, param, scaling, z_k, z_star, (z, comp, norms, frequencies),
+                        grids, min_decay)
+                grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, frequencies)]
         timings["candidates"] += time.perf_counter() - checks
         times.append(time.perf_counter() - start)
         stop = predicted >= gamma_k * (1 - gamma_rtol)

@@ -341,8 +341,8 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
         The ab13dd value is accepted only if the Hamiltonian at the level
         (1 + check_rtol) * value has no imaginary eigenvalue (i.e. the value is
         an upper bound to that accuracy); otherwise ``hinf_norm_hamiltonian``
-        is run and the larger of the two values is returned, with a warning
-        logged.
+        is run and the larger of the two values is returned (logged at DEBUG:
+        the answer is right either way).
 
     Returns
     -------
@@ -372,7 +372,7 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     v2, p2 = hinf_norm_hamiltonian(control.ss(A, B, C, D))
     if v2 <= value * (1.0 + check_rtol):  # crossings from rounding only (flat peak)
         return value, peak
-    logger.warning("hinf_norm: ab13dd returned %.12g at %.6g rad/s but the Hamiltonian test finds "
+    logger.debug("hinf_norm: ab13dd returned %.12g at %.6g rad/s but the Hamiltonian test finds "
                    "%.12g at %.6g rad/s; returning the larger", value, peak, v2, p2)
     return (v2, p2) if v2 > value else (value, peak)
 

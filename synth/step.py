@@ -253,68 +253,68 @@ def _sensitivity_data(param: Parametrisation, response: np.ndarray, omega: np.nd
     Returns
     -------
     dict of ndarray, per grid point (nw points, nz coefficients, G groups):
-        "rho_z" (nw, G, 2, nz), "rho_0" (nw, G, 2): Re and Im of sqrt(c) rho_g;
-        "L_z" (nw, m, m, nz), "L_0" (nw, m, m), complex: c L = L_z z + L_0.
+        "rho_z" (nw, G, 2, nz), "rho_0" (nw, G, 2): Re and Im of rho_g = rho_z z + rho_0;
+        "H_z" (nw, m, m, nz), "H_s" (nw, m, m, G), "H_0" (nw, m, m), complex:
+        H = H_z z + H_s sigma + H_0.
 
     Notes
     -----
-    With M = D + P X (so that S = (I + P K)^-1 = D M^-1) normalise by the current
-    denominators: Y = M D_k^-1 and R = D D_k^-1 = diag(rho_j), rho_j = d_g(jw) / d_g,k(jw)
-    for channel j of group g (one group when symmetric). Then S = R Y^-1, and where R and
-    Y are invertible, sigma_max(S) <= sqrt(t) iff Y^H Y >= R^H R / t. Y is affine in z,
-    and (Y - F_k)^H (Y - F_k) >= 0 with F_k = Y(z_k) = I + P K_k (the return difference)
-    gives the tangent bound Y^H Y >= L := F_k^H Y + Y^H F_k - F_k^H F_k, exact at z_k.
-    The convexified constraint is L >= R^H R / t, i.e. by a Schur complement
-    [[L, R^H], [R, t I]] >= 0: the inner approximation of Karimi & Kammer (2017).
+    With M = D + P X, S = (I + P K)^-1 = D M^-1, and (M - M_k)^H (M - M_k) >= 0 gives the
+    tangent bound M^H M >= M^H M_k + M_k^H M - M_k^H M_k, exact at z_k. The convexified
+    constraint sigma_max(S) <= sqrt(t) is the LMI [[M^H M_k + M_k^H M - M_k^H M_k, D^H],
+    [D, t I]] >= 0 (Karimi & Kammer 2017). A congruence by blockdiag(M_k^-1, I) keeps every
+    entry of order one at the iterate (|M_k| grows like w**n and is ill-conditioned across
+    directions near lightly damped plant poles): with W = M M_k^-1, L = W + W^H - I and the
+    current sensitivity S_k = D_k M_k^-1 it reads
 
-    Cheaper exact form. R^H R = diag(|rho_j|^2), so with one sigma_g per group
+        [[L, (R S_k)^H], [R S_k, t I]] >= 0,   R = D D_k^-1 = diag(rho_j),
 
-        |rho_g|^2 <= sigma_g t       (a rotated second-order cone per group)
-        L - diag(sigma_g(j)) >= 0    (an m x m Hermitian LMI, affine in z and sigma)
+    rho_j = d_g(jw) / d_g,k(jw) for channel j of group g (one group when symmetric); at
+    the iterate L = I and R = I, and the condition is t >= ||S_k(jw)||^2.
 
-    is equivalent to it: sigma_g = |rho_g|^2 / t turns the first form into the second,
-    and conversely L >= diag(sigma) >= diag(|rho|^2) / t. (At t = 0 both need R = 0.) For
-    m = 2, H = [[a, b], [b*, c]] >= 0 iff ||(a - c, 2 Re b, 2 Im b)|| <= a + c, a
-    second-order cone; for m = 1 it is a nonnegativity; for m >= 3 it stays a 2m x 2m
-    real LMI. R is diagonal for independent channels too, so the form is the same for
-    them, with one rotated cone per channel, and no relaxation anywhere.
+    Cheaper exact form. For t > 0 the Schur complement is
+    L - S_k^H diag(|rho_j|^2) S_k / t >= 0. With one sigma_g >= 0 per group the pair
 
-    Conditioning. Both sides are scaled by c = 1 / (sigma_max(F_k) sigma_min(F_k)) at each
-    point (c L >= diag(c sigma), |sqrt(c) rho|^2 <= (c sigma) t, the same set with sigma
-    renamed): at z_k, c L = c F_k^H F_k has eigenvalues between 1 / cond(F_k) and
-    cond(F_k), rho = 1, and the constraint reads t >= ||S_k||^2 on every cone; the
-    coefficients of t and sigma are constants, which is what lets the program's structure
-    be built once.
+        |rho_g|^2 <= sigma_g t              (a rotated second-order cone per group)
+        H := L - S_k^H diag(sigma_g(j)) S_k >= 0    (m x m Hermitian, affine in z, sigma)
+
+    is equivalent: sigma_g = |rho_g|^2 / t turns the LMI into H >= 0, and conversely
+    S_k^H diag(sigma - |rho|^2 / t) S_k >= 0, so H >= 0 gives the Schur complement. (At
+    t = 0 both forms need R = 0.) For m = 2, H = [[a, b], [b*, c]] >= 0 iff
+    ||(a - c, 2 Re b, 2 Im b)|| <= a + c, a second-order cone; for m = 1 it is a
+    nonnegativity; for m >= 3 it stays a 2m x 2m real LMI. R is diagonal for independent
+    channels too: the same form with one rotated cone per channel, and no relaxation.
     """
     m, n, G = param.n_channels, param.order, param.n_groups
     nw, nz = omega.size, param.size
     Phi = _jw_powers(omega, n)
-    _, ds_k = param.polynomials(z_k)
-    d_k = np.stack([Phi @ ds_k[param.group(j)] for j in range(m)], axis=1)   # (nw, m)
-    # Y = (D + P X) D_k^-1, column b scaled by 1 / d_k,b
-    Y_z = np.zeros((nw, m, m, nz), dtype=complex)
-    Y_0 = np.zeros((nw, m, m), dtype=complex)
+    xs_k, ds_k = param.polynomials(z_k)
+    Mz = np.zeros((nw, m, m, nz), dtype=complex)
+    D0 = np.zeros((nw, m, m), dtype=complex)
     rho_z = np.zeros((nw, G, nz), dtype=complex)
     rho_0 = np.zeros((nw, G), dtype=complex)
+    d_k = np.zeros((nw, m), dtype=complex)
     for b in range(m):
         g = param.group(b)
-        Y_z[:, :, b, param.x_slice(g)] += (response[:, :, b, None] * Phi[:, None, :]
-                                           / d_k[:, b, None, None])
-        Y_z[:, b, b, param.d_slice(g)] += Phi[:, :n] / d_k[:, b, None]
-        Y_0[:, b, b] = Phi[:, n] / d_k[:, b]
+        d_k[:, b] = Phi @ ds_k[g]
+        Mz[:, :, b, param.x_slice(g)] += response[:, :, b, None] * Phi[:, None, :]
+        Mz[:, b, b, param.d_slice(g)] += Phi[:, :n]
+        D0[:, b, b] = Phi[:, n]
         rho_z[:, g, param.d_slice(g)] = Phi[:, :n] / d_k[:, b, None]
         rho_0[:, g] = Phi[:, n] / d_k[:, b]
-    F_k = Y_0 + Y_z @ z_k
-    singular = np.linalg.svd(F_k, compute_uv=False)
-    c = 1.0 / (singular[:, 0] * singular[:, -1])
-    F_kH = F_k.conj().transpose(0, 2, 1)
-    T = np.einsum("wab,wbcl->wacl", F_kH, Y_z)
-    L_z = c[:, None, None, None] * (T + T.conj().transpose(0, 2, 1, 3))
-    L_0 = c[:, None, None] * (F_kH @ Y_0 + Y_0.conj().transpose(0, 2, 1) @ F_k - F_kH @ F_k)
-    root = np.sqrt(c)
-    return {"rho_z": root[:, None, None, None] * np.stack([rho_z.real, rho_z.imag], axis=2),
-            "rho_0": root[:, None, None] * np.stack([rho_0.real, rho_0.imag], axis=2),
-            "L_z": L_z, "L_0": L_0}
+    Mk_inv = np.linalg.inv(D0 + Mz @ z_k)
+    Wz = np.einsum("wabl,wbc->wacl", Mz, Mk_inv)
+    W0 = D0 @ Mk_inv
+    S_k = d_k[:, :, None] * Mk_inv                                  # D_k M_k^-1
+    H_s = np.zeros((nw, m, m, G), dtype=complex)
+    for g in range(G):
+        rows = [j for j in range(m) if param.group(j) == g]
+        H_s[..., g] = -np.einsum("wra,wrb->wab", S_k[:, rows, :].conj(), S_k[:, rows, :])
+    return {"rho_z": np.stack([rho_z.real, rho_z.imag], axis=2),
+            "rho_0": np.stack([rho_0.real, rho_0.imag], axis=2),
+            "H_z": Wz + Wz.conj().transpose(0, 2, 1, 3),
+            "H_s": H_s,
+            "H_0": W0 + W0.conj().transpose(0, 2, 1) - np.eye(m)}
 
 
 def _hermitian_cone_rows(H: np.ndarray) -> np.ndarray:
@@ -352,17 +352,17 @@ class StepProblem:
     Gram matrix of its positive-real LMI. Rows, in this order:
 
     1. zero cone: the Gram equalities of every group (:func:`_positive_real_data`);
-    2. nonnegative cone: the coefficient box |z| <= COEFFICIENT_BOUND (and, for m = 1,
-       the LMI c L - sigma >= 0 of every grid row);
-    3. per grid row and group the rotated cone |sqrt(c) rho_g|^2 <= sigma_g t, as the
-       second-order cone (sigma + t, 2 Re, 2 Im, sigma - t);
-    4. for m >= 2, per grid row the cone of c L - diag(sigma) >= 0
-       (:func:`_hermitian_cone_rows`);
+    2. nonnegative cone: the coefficient box |z| <= COEFFICIENT_BOUND, and for m = 1 the
+       Hermitian rows H >= 0 of every grid point;
+    3. per grid row and group the rotated cone |rho_g|^2 <= sigma_g t, as the
+       second-order cone (sigma + t, 2 Re rho, 2 Im rho, sigma - t);
+    4. for m >= 2, per grid row the cone of H >= 0 (:func:`_hermitian_cone_rows`);
     5. per group the PSD cone of its Gram matrix (s = u).
 
-    Everything but the z-columns of A and the vector b is the same at every step, so it
-    is built once per (parametrisation, number of plants, capacity): see
-    :func:`step_problem`. The grid rows are stacked plant by plant, ``capacity`` each.
+    The cones and the coefficients of t and u are the same at every step, so they are
+    built once per (parametrisation, number of plants, capacity) (:func:`step_problem`);
+    each step fills the columns of z, the coefficients of sigma in the Hermitian rows,
+    and b. The grid rows are stacked plant by plant, ``capacity`` each.
     """
 
     def __init__(self, param: Parametrisation, n_plants: int, capacity: int):
@@ -372,28 +372,32 @@ class StepProblem:
         k = n + 3                                   # Gram matrix of rows (n, 0, 0)
         self.gram_size = k * (k + 1) // 2
         self.maps = gram_coefficient_maps((n, 0, 0))
-        self.n_equalities = sum(G_ab.shape[0] for G_ab in self.maps.values())
-        n_herm = 1 if m == 1 else 4 if m == 2 else m * (2 * m + 1)
         self.t_col, self.sigma_col = nz, nz + 1
         self.gram_col = nz + 1 + R * G
         self.n_vars = self.gram_col + G * self.gram_size
-        # row blocks
-        self.eq_rows = G * self.n_equalities
-        self.box_rows = 2 * nz + (R if m == 1 else 0)
-        self.rot_rows = 4 * R * G
-        self.herm_rows = 0 if m == 1 else n_herm * R
-        self.n_rows = (self.eq_rows + self.box_rows + self.rot_rows + self.herm_rows
-                       + G * self.gram_size)
-        self.cones = ([clarabel.ZeroConeT(self.eq_rows), clarabel.NonnegativeConeT(self.box_rows)]
+        self.width = 1 if m == 1 else 4 if m == 2 else m * (2 * m + 1)   # rows of H >= 0
+        eq_rows = G * sum(G_ab.shape[0] for G_ab in self.maps.values())
+        herm_rows = self.width * R
+        box_rows = 2 * nz + (herm_rows if m == 1 else 0)
+        rot_rows = 4 * R * G
+        self.box_row = eq_rows
+        self.rot_row = eq_rows + box_rows
+        self.herm_row = eq_rows + 2 * nz if m == 1 else self.rot_row + rot_rows
+        self.gram_row = self.rot_row + rot_rows + (0 if m == 1 else herm_rows)
+        self.n_rows = self.gram_row + G * self.gram_size
+        self.cones = ([clarabel.ZeroConeT(eq_rows), clarabel.NonnegativeConeT(box_rows)]
                       + [clarabel.SecondOrderConeT(4)] * (R * G)
                       + (_hermitian_cones(m, R) if m > 1 else [])
                       + [clarabel.PSDTriangleConeT(k)] * G)
-        self.constant = self._constant_part()
+        sigma = self.sigma_col + np.arange(R * G).reshape(R, G)
+        rows = self.herm_row + self.width * np.arange(R)[:, None, None] + np.arange(self.width)[:, None]
+        self.sigma_entries = (np.broadcast_to(rows, (R, self.width, G)).ravel(),
+                              np.broadcast_to(sigma[:, None, :], (R, self.width, G)).ravel() - nz)
+        self.constant = self._constant_part(sigma)
 
-    def _constant_part(self) -> sparse.csc_matrix:
-        """F of the affine rows e = F x + f in the columns of t, sigma and u (constants)."""
-        param, m, G = self.param, self.param.n_channels, self.param.n_groups
-        R, nz = self.n_plants * self.capacity, param.size
+    def _constant_part(self, sigma: np.ndarray) -> sparse.csc_matrix:
+        """F of the affine rows e = F x + f in the columns of t, sigma and u, where constant."""
+        G, R, nz = self.param.n_groups, self.n_plants * self.capacity, self.param.size
         rows, cols, vals = [], [], []
 
         def put(r, c, v):
@@ -407,40 +411,25 @@ class StepProblem:
                 r, c = np.nonzero(G_ab)
                 put(row + r, self.gram_col + g * self.gram_size + c, G_ab[r, c])
                 row += G_ab.shape[0]
-        # 2. for m = 1: c L - sigma >= 0
-        sigma = self.sigma_col + np.arange(R * G).reshape(R, G)
-        if m == 1:
-            put(self.eq_rows + 2 * nz + np.arange(R), sigma[:, 0], -1.0)
         # 3. rotated cones (sigma + t, ., ., sigma - t)
-        base = self.eq_rows + self.box_rows + 4 * np.arange(R * G).reshape(R, G)
+        base = self.rot_row + 4 * np.arange(R * G).reshape(R, G)
         put(base, sigma, 1.0)
         put(base, np.full((R, G), self.t_col), 1.0)
         put(base + 3, sigma, 1.0)
         put(base + 3, np.full((R, G), self.t_col), -1.0)
-        # 4. -diag(sigma) in the Hermitian cone of every row
-        if m > 1:
-            start = self.eq_rows + self.box_rows + self.rot_rows
-            width = self.herm_rows // R
-            diag = np.zeros((m, m, G))
-            for j in range(m):
-                diag[j, j, param.group(j)] = -1.0
-            coefficient = _hermitian_cone_rows(diag[None].astype(complex))[0]   # (width, G)
-            r, g = np.nonzero(coefficient)
-            for w, grp, v in zip(r, g, coefficient[r, g]):
-                put(start + width * np.arange(R) + w, sigma[:, grp], v)
         # 5. s = u in each Gram PSD cone
-        start = self.n_rows - G * self.gram_size
-        put(start + np.arange(G * self.gram_size), self.gram_col + np.arange(G * self.gram_size), 1.0)
+        put(self.gram_row + np.arange(G * self.gram_size),
+            self.gram_col + np.arange(G * self.gram_size), 1.0)
         return sparse.csc_matrix((np.concatenate(vals),
                                   (np.concatenate(rows), np.concatenate(cols) - nz)),
                                  shape=(self.n_rows, self.n_vars - nz))
 
-    def data(self, z_k, responses, grids) -> tuple[np.ndarray, np.ndarray]:
-        """F_z (n_rows, nz) and f (n_rows) of the affine rows e = F x + f at iterate z_k.
+    def data(self, z_k, responses, grids) -> tuple[sparse.csc_matrix, np.ndarray]:
+        """F and f of the affine rows e = F x + f at iterate z_k (so A = -F, b = f).
 
         ``grids`` are the plants' grids filled to ``capacity`` points (:func:`filled`).
         """
-        param, m, G, nz = self.param, self.param.n_channels, self.param.n_groups, self.param.size
+        param, G, nz = self.param, self.param.n_groups, self.param.size
         R = self.n_plants * self.capacity
         Fz, f = np.zeros((self.n_rows, nz)), np.zeros(self.n_rows)
         row = 0
@@ -450,27 +439,22 @@ class StepProblem:
                 rows = slice(row, row + G_ab.shape[0])
                 Fz[rows], f[rows] = -coef_z, -coef_0
                 row += G_ab.shape[0]
-        box = slice(self.eq_rows, self.eq_rows + 2 * nz)
+        box = slice(self.box_row, self.box_row + 2 * nz)
         Fz[box] = np.vstack([-np.eye(nz), np.eye(nz)])
         f[box] = COEFFICIENT_BOUND
         sens = [_sensitivity_data(param, r, w, z_k) for r, w in zip(responses, grids)]
         rho_z = np.concatenate([d["rho_z"] for d in sens])          # (R, G, 2, nz)
         rho_0 = np.concatenate([d["rho_0"] for d in sens])
-        L_z = _hermitian_cone_rows(np.concatenate([d["L_z"] for d in sens]))   # (R, w, nz)
-        L_0 = _hermitian_cone_rows(np.concatenate([d["L_0"] for d in sens]))   # (R, w)
-        if m == 1:
-            rows = slice(self.eq_rows + 2 * nz, self.eq_rows + self.box_rows)
-            Fz[rows], f[rows] = L_z[:, 0], L_0[:, 0]
-        start = self.eq_rows + self.box_rows
-        rot = np.zeros((R, G, 4, nz)), np.zeros((R, G, 4))
-        rot[0][:, :, 1:3], rot[1][:, :, 1:3] = 2 * rho_z, 2 * rho_0
-        Fz[start:start + self.rot_rows] = rot[0].reshape(-1, nz)
-        f[start:start + self.rot_rows] = rot[1].ravel()
-        if m > 1:
-            start += self.rot_rows
-            Fz[start:start + self.herm_rows] = L_z.reshape(-1, nz)
-            f[start:start + self.herm_rows] = L_0.ravel()
-        return Fz, f
+        rot = slice(self.rot_row, self.rot_row + 4 * R * G)
+        rot_z, rot_0 = np.zeros((R, G, 4, nz)), np.zeros((R, G, 4))
+        rot_z[:, :, 1:3], rot_0[:, :, 1:3] = 2 * rho_z, 2 * rho_0
+        Fz[rot], f[rot] = rot_z.reshape(-1, nz), rot_0.ravel()
+        herm = slice(self.herm_row, self.herm_row + self.width * R)
+        Fz[herm] = _hermitian_cone_rows(np.concatenate([d["H_z"] for d in sens])).reshape(-1, nz)
+        f[herm] = _hermitian_cone_rows(np.concatenate([d["H_0"] for d in sens])).ravel()
+        H_s = _hermitian_cone_rows(np.concatenate([d["H_s"] for d in sens]))   # (R, width, G)
+        sigma_part = sparse.csc_matrix((H_s.ravel(), self.sigma_entries), shape=self.constant.shape)
+        return sparse.hstack([sparse.csc_matrix(Fz), self.constant + sigma_part], format="csc"), f
 
     def solve(self, z_k, responses, grids, settings: clarabel.DefaultSettings) -> StepSolution:
         """Solve the step at z_k (``grids`` filled to ``capacity``, :func:`filled`).
@@ -482,8 +466,8 @@ class StepProblem:
         InfeasibleError, SolverFailedError
             See :func:`check_status`.
         """
-        Fz, f = self.data(z_k, responses, grids)
-        A = -sparse.hstack([sparse.csc_matrix(Fz), self.constant], format="csc")
+        F, f = self.data(z_k, responses, grids)
+        A = -F
         c = np.zeros(self.n_vars)
         c[self.t_col] = 1.0
         start = time.perf_counter()

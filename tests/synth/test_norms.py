@@ -1,5 +1,7 @@
 """Tests of synth/norms.py (and the plant families of synth/examples.py)."""
 
+import logging
+
 import control
 import numpy as np
 import pytest
@@ -205,6 +207,7 @@ def test_hinf_norm_catches_ab13dd_missing_a_peak(caplog):
     w = np.linspace(0.9, 1.1, 20001)
     grid = np.abs(frequency_response_matrices(S, w)[:, 0, 0]).max()
     assert grid > 1.0001
+    caplog.set_level(logging.DEBUG, logger="synth.norms")
     value, peak = hinf_norm(S)
     assert grid <= value <= grid * (1 + 1e-6)
     assert 0.9 < peak < 1.1
