@@ -1,17 +1,28 @@
-"""Benchmark: cost of the convex-concave loop against family size and compensator order.
+"""Benchmark: cost of the convex-concave loop, where it goes, and how it compares with SLSQP.
 
-Runs :func:`synth.synthesize` (the multi-plant convex-concave loop) on a bridge-free
-family of 2, 14 and 28 plants for compensator orders 1, 2 and 3, and prints the wall time
-of every iteration (the convex solve plus the exact verification of its candidate) and the
-total, so the growth of the cost with the number of plants and the order is visible.
-Not a timed test: the numbers depend on the machine.
+Three parts, each its own run (not timed tests: the numbers depend on the machine):
 
-The family: synth.examples.family_siso, a collocated two-mass chain whose damping falls
-from +0.02 to -0.037 N s/m along the sweep while the coupling spring softens by 30 %, so
-the last members are open-loop unstable (as a deck loses damping with wind speed). With
-``--mimo``, synth.examples.family_mimo: a three-mass chain driven at masses 1 and 2 (2 x 2).
+* the default: :func:`synth.synthesize` on plant families of 2, 14 and 28 plants for
+  compensator orders 1, 2 and 3, printing the wall time of every iteration and the total.
+  Families (``--family``): ``siso``, synth.examples.family_siso, a collocated two-mass chain
+  whose damping falls from +0.02 to -0.037 N s/m along the sweep while the coupling spring
+  softens by 30 % (the last members are open-loop unstable, as a deck loses damping with
+  wind speed); ``mimo``, synth.examples.family_mimo, a three-mass chain driven at masses 1
+  and 2 (2 x 2); ``bridge``, the Akashi-Kaikyo deck of models/ at the paper's geometry
+  (flap chord 1.5579 m, r = 0.4868 m), one plant per U_i of 4..69 m/s (14 at most; the
+  family sizes are capped there).
+* ``--profile``: one bridge design (14 plants, the paper's geometry) per case (order 1
+  symmetric, order 2 symmetric, order 1 independent) with where its time goes: the
+  initial search, the convex steps (their data, Clarabel's time and interior-point
+  iterations), the checks of the candidates (positive-real screen, eigenvalues, exact
+  norms) and the final verification, from ``PassiveDesign.timings``.
+* ``--compare``: the loop against :func:`synth.local_baseline` (multi-start SLSQP, 8
+  starts) on the 14 bridge plants at three geometries, orders 1 and 2: each method's best
+  index and the wall time it needs to come within 0.1 % of the best index either finds
+  (first-order symmetric designs, as the paper's).
 
-Usage: ``python -m studies.benchmark_synth --out DIR [--quick] [--mimo] [-v]``.
+Usage: ``python -m studies.benchmark_synth --out DIR [--family F] [--profile | --compare]
+[--quick] [-v]``.
 """
 
 from __future__ import annotations
@@ -22,10 +33,31 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from studies.common import base_parser, configure_logging, run_metadata, write_json_atomic
-from synth.convex_concave import CLARABEL_SETTINGS, GAMMA_RTOL, MAX_ITER, synthesize
+from synth.baseline import local_baseline
+from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.examples import family_mimo, family_siso
+from synth.step import CLARABEL_SETTINGS
+
+from .designs import PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section, plant_family
 
 logger = logging.getLogger(__name__)
+
+#: The comparison's target: within this fraction of the best index either method finds.
+TARGET_RTOL = 1e-3
+#: (flap chord [m], pinion radius [m]) of the comparison: the paper's, the headline
+#: bound's grid point, and a long flap with a large pinion.
+COMPARE_GEOMETRIES = ((PAPER_DESIGN["flap_chord"], PAPER_DESIGN["pinion_radius"]),
+                      (1.5579, 1.0), (1.8, 2.0))
+
+
+def bridge_family(n_plants: int = len(PAPER_SPEEDS), flap_chord: float = PAPER_DESIGN["flap_chord"],
+                  pinion_radius: float = PAPER_DESIGN["pinion_radius"]) -> list:
+    """The Akashi-Kaikyo rack-force -> rack-velocity plants at the first n_plants U_i."""
+    section = design_section(base_section(None), flap_chord, Conventions())
+    return plant_family(section, PAPER_SPEEDS[:n_plants], pinion_radius, "paper")
+
+
+FAMILIES = {"siso": family_siso, "mimo": family_mimo, "bridge": bridge_family}
 
 
 @dataclass(frozen=True)
@@ -34,9 +66,11 @@ class Config:
 
     n_plants: tuple[int, ...] = (2, 14, 28)
     orders: tuple[int, ...] = (1, 2, 3)
-    mimo: bool = False  # synth.examples.family_mimo (2 x 2) instead of family_siso
+    family: str = "siso"
     gamma_rtol: float = GAMMA_RTOL
     max_iter: int = MAX_ITER
+    slsqp_starts: int = 8
+    geometries: tuple = COMPARE_GEOMETRIES
 
 
 @dataclass(frozen=True)
@@ -54,19 +88,58 @@ class Case:
 
 
 @dataclass(frozen=True)
+class Profile:
+    """Where the time of one bridge design goes (s), and the steps' solver iterations."""
+
+    case: str
+    index: float
+    total_time: float
+    timings: dict
+    solver_iterations: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The loop and SLSQP on one problem: best index, and time (s) to within TARGET_RTOL."""
+
+    flap_chord: float
+    pinion_radius: float
+    order: int
+    loop_index: float
+    loop_time: float
+    loop_time_to_target: float | None
+    slsqp_index: float
+    slsqp_time: float
+    slsqp_time_to_target: float | None
+
+    @property
+    def speed_up(self) -> float | None:
+        """SLSQP's time to the target over the loop's (None if either never gets there)."""
+        if self.loop_time_to_target is None or self.slsqp_time_to_target is None:
+            return None
+        return self.slsqp_time_to_target / self.loop_time_to_target
+
+
+@dataclass(frozen=True)
 class Result:
     config: Config
-    cases: tuple[Case, ...]
+    cases: tuple[Case, ...] = ()
+    profiles: tuple[Profile, ...] = ()
+    comparisons: tuple[Comparison, ...] = ()
 
     def to_json_dict(self) -> dict:
-        return {"config": asdict(self.config), "cases": [asdict(c) for c in self.cases]}
+        return {"config": asdict(self.config), "cases": [asdict(c) for c in self.cases],
+                "profiles": [asdict(p) for p in self.profiles],
+                "comparisons": [{**asdict(c), "speed_up": c.speed_up} for c in self.comparisons]}
 
 
 def run(cfg: Config) -> Result:
     """Solve every (family size, order) case; logs each iteration's wall time."""
     cases = []
     for n_plants in cfg.n_plants:
-        plants = (family_mimo if cfg.mimo else family_siso)(n_plants)
+        if cfg.family == "bridge" and n_plants > len(PAPER_SPEEDS):
+            continue
+        plants = FAMILIES[cfg.family](n_plants)
         for order in cfg.orders:
             start = time.perf_counter()
             design = synthesize(plants, order=order, gamma_rtol=cfg.gamma_rtol,
@@ -81,30 +154,112 @@ def run(cfg: Config) -> Result:
     return Result(config=cfg, cases=tuple(cases))
 
 
+def run_profile(cfg: Config) -> Result:
+    """One bridge design per case, with its timings."""
+    plants = bridge_family()
+    profiles = []
+    for case, order, symmetric in (("order 1, symmetric", 1, True),
+                                   ("order 2, symmetric", 2, True),
+                                   ("order 1, independent", 1, False)):
+        start = time.perf_counter()
+        design = synthesize(plants, order=order, symmetric=symmetric,
+                            gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+        profiles.append(Profile(case=case, index=design.index,
+                                total_time=time.perf_counter() - start,
+                                timings=dict(design.timings),
+                                solver_iterations=design.solver_iterations))
+    return Result(config=cfg, profiles=tuple(profiles))
+
+
+def _traced(method, plants, **options) -> tuple[float, float, list]:
+    """(index, wall time, [(time, index), ...]) of a design method with a progress callback."""
+    trace = []
+    start = time.perf_counter()
+    design = method(plants, progress=lambda _, index: trace.append(
+        (time.perf_counter() - start, float(index))), **options)
+    return design.index, time.perf_counter() - start, trace
+
+
+def _time_to(trace: list, target: float) -> float | None:
+    return next((t for t, index in trace if index <= target), None)
+
+
+def run_compare(cfg: Config) -> Result:
+    """The loop and multi-start SLSQP on the bridge plants at ``cfg.geometries``."""
+    rows = []
+    for chord, radius in cfg.geometries:
+        plants = bridge_family(flap_chord=chord, pinion_radius=radius)
+        for order in cfg.orders:
+            loop = _traced(synthesize, plants, order=order, gamma_rtol=cfg.gamma_rtol,
+                           max_iter=cfg.max_iter)
+            slsqp = _traced(local_baseline, plants, order=order, n_starts=cfg.slsqp_starts)
+            target = min(loop[0], slsqp[0]) * (1 + TARGET_RTOL)
+            rows.append(Comparison(flap_chord=chord, pinion_radius=radius, order=order,
+                                   loop_index=loop[0], loop_time=loop[1],
+                                   loop_time_to_target=_time_to(loop[2], target),
+                                   slsqp_index=slsqp[0], slsqp_time=slsqp[1],
+                                   slsqp_time_to_target=_time_to(slsqp[2], target)))
+            logger.info("chord %g m, r %g m, order %d: loop %.6g in %.1f s, SLSQP %.6g in "
+                        "%.1f s", chord, radius, order, loop[0], loop[1], slsqp[0], slsqp[1])
+    return Result(config=cfg, comparisons=tuple(rows))
+
+
+def _seconds(value: float | None) -> str:
+    return "never" if value is None else f"{value:.2f}"
+
+
 def report(result: Result) -> str:
-    """The printed table: per-iteration times and the total of every case."""
-    lines = [f"{'plants':>6} {'order':>5} {'iters':>5} {'index':>10} {'total s':>8}  "
-             "per-iteration s"]
-    for c in result.cases:
-        per = " ".join(f"{t:.2f}" for t in c.iteration_times)
-        lines.append(f"{c.n_plants:>6} {c.order:>5} {c.iterations:>5} {c.index:>10.6f} "
-                     f"{c.total_time:>8.2f}  {per}")
+    """The printed tables of whichever parts the result holds."""
+    lines = []
+    if result.cases:
+        lines.append(f"{'plants':>6} {'order':>5} {'iters':>5} {'index':>10} {'total s':>8}  "
+                     "per-iteration s")
+        for c in result.cases:
+            per = " ".join(f"{t:.2f}" for t in c.iteration_times)
+            lines.append(f"{c.n_plants:>6} {c.order:>5} {c.iterations:>5} {c.index:>10.6f} "
+                         f"{c.total_time:>8.2f}  {per}")
+    for p in result.profiles:
+        steps = p.solver_iterations
+        lines += [f"{p.case}: index {p.index:.6f}, {p.total_time:.2f} s wall, {len(steps)} "
+                  f"convex steps ({sum(steps)} Clarabel iterations: {list(steps)})"]
+        lines += [f"  {name:<12} {seconds:7.3f} s" for name, seconds in p.timings.items()]
+    if result.comparisons:
+        lines.append(f"{'chord m':>7} {'r m':>6} {'order':>5} {'loop index':>10} {'loop s':>7} "
+                     f"{'to 0.1%':>7} {'SLSQP index':>11} {'SLSQP s':>8} {'to 0.1%':>7} "
+                     f"{'ratio':>6}")
+        for c in result.comparisons:
+            ratio = "-" if c.speed_up is None else f"{c.speed_up:.1f}"
+            lines.append(f"{c.flap_chord:>7g} {c.pinion_radius:>6g} {c.order:>5} "
+                         f"{c.loop_index:>10.6f} {c.loop_time:>7.2f} "
+                         f"{_seconds(c.loop_time_to_target):>7} {c.slsqp_index:>11.6f} "
+                         f"{c.slsqp_time:>8.1f} {_seconds(c.slsqp_time_to_target):>7} "
+                         f"{ratio:>6}")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
-    parser.add_argument("--mimo", action="store_true", help="2 x 2 family instead of SISO")
+    parser.add_argument("--family", choices=sorted(FAMILIES), default="siso",
+                        help="plant family of the default run")
+    part = parser.add_mutually_exclusive_group()
+    part.add_argument("--profile", action="store_true",
+                      help="where the time of one bridge design goes")
+    part.add_argument("--compare", action="store_true",
+                      help="the loop against multi-start SLSQP on the bridge plants")
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
-    cfg = Config(mimo=args.mimo)
-    if args.quick:
-        cfg = Config(n_plants=(2, 4), orders=(1, 2), mimo=args.mimo)
-    result = run(cfg)
+    if args.compare:
+        result = run_compare(Config(orders=(1,), slsqp_starts=2, geometries=COMPARE_GEOMETRIES[:1])
+                             if args.quick else Config(orders=(1, 2)))
+    elif args.profile:
+        result = run_profile(Config())
+    else:
+        result = run(Config(n_plants=(2, 4), orders=(1, 2), family=args.family) if args.quick
+                     else Config(family=args.family))
     print(report(result))
     out = Path(args.out)
     write_json_atomic(out / "result.json", result.to_json_dict())
-    write_json_atomic(out / "meta.json", run_metadata(asdict(cfg),
+    write_json_atomic(out / "meta.json", run_metadata(asdict(result.config),
                                                       solver={"name": "CLARABEL",
                                                               **CLARABEL_SETTINGS}))
     return 0

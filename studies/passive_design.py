@@ -3,7 +3,11 @@
 For each bound on the pinion radius r, `synth.search_geometry` runs the convex-concave loop
 (`synth.synthesize`) on a grid of (flap chord, r <= bound), both flaps with the same chord,
 under the paper's constraints: closed loop stable at every U_i, Y positive real (certified),
-chord in (0, 2] m. The best design per bound is evaluated like the paper's (studies.designs):
+chord in (0, 2] m. `synth.refine_geometry` then refines each bound's best grid point in
+chord and r to 1 mm (or shows the optimum on a bound: r on its bound, the chord on its lower
+limit, where the open-loop divergence speed reaches max U_i, since no network with finite
+Y(0) can move divergence); the refinements of the bounds run in parallel. The refined design
+per bound is evaluated like the paper's (studies.designs):
 index by exact norms, closed-loop critical speed, wind from the other side, exact C(k). At the
 headline geometry the study also designs independent compensators (Y_l != Y_t) and repeats the
 design under the other conventions of errata E3/E4.
@@ -25,12 +29,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from joblib import Parallel, delayed
+from scipy.optimize import brentq
 
 from models import divergence_speed
 from synth.compensator import PassiveCompensator
 from synth.convex_concave import synthesize
 from synth.exceptions import NotRealizableError, SynthError
-from synth.geometry import search_geometry
+from synth.geometry import refine_geometry, search_geometry
 from synth.network import realize_admittance
 from synth.norms import sensitivity_response
 
@@ -57,7 +63,11 @@ class Config:
     radius_bounds : the bounds on r that are swept [m]; each gets its best design.
     headline_bound : the bound whose design is the study's headline (see README for why).
     speeds : U_i [m/s] of the index (11).
-    gamma_rtol, max_iter : stopping rule of synth.synthesize.
+    max_flap_chord : upper bound of the chord refinement [m] (the paper's 2 m).
+    refine_xatol : resolution of the refinement in chord and r [m].
+    grid_gamma_rtol, grid_max_iter : stopping rule of synth.synthesize on the grid, which only
+        has to find the basin: the refinement continues from its best design.
+    gamma_rtol, max_iter : stopping rule of the refinement and the variants.
     variants : also design independent compensators and the other conventions.
     exact : also evaluate with the exact C(k).
     n_jobs : parallel processes of the geometry search.
@@ -71,8 +81,12 @@ class Config:
     radius_bounds: tuple = (0.5, 1.0, 2.0, 5.0)
     headline_bound: float = 1.0
     speeds: tuple = PAPER_SPEEDS
-    gamma_rtol: float = 1e-3
-    max_iter: int = 30
+    max_flap_chord: float = 2.0
+    refine_xatol: float = 1e-3
+    grid_gamma_rtol: float = 1e-3
+    grid_max_iter: int = 30
+    gamma_rtol: float = 1e-4
+    max_iter: int = 50
     variants: bool = True
     exact: bool = True
     n_jobs: int = 2
@@ -83,8 +97,8 @@ def quick_config(order: int) -> Config:
     return Config(order=order, flap_chords=(1.5579,), feasibility_chords=(1.0, 1.5579, 2.0),
                   pinion_radii=(0.5, 1.0),
                   radius_bounds=(0.5, 1.0), headline_bound=1.0,
-                  speeds=(4.0, 29.0, 49.0, 69.0), gamma_rtol=1e-2, max_iter=4,
-                  variants=False, exact=False)
+                  speeds=(4.0, 29.0, 49.0, 69.0), refine_xatol=2e-2, grid_gamma_rtol=1e-2,
+                  grid_max_iter=10, gamma_rtol=1e-3, max_iter=20, variants=False, exact=False)
 
 
 def make_plants(params: dict, *, deck_file, conventions: tuple, speeds: tuple,
@@ -124,6 +138,8 @@ def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
         "pinion_radius": params["pinion_radius"], "pinion_radius_bound": bound,
         "flap_chord": params["flap_chord"],
         "critical_speed": evaluation.critical_speed,
+        "stability_margin": (None if evaluation.critical_speed is None
+                             else evaluation.critical_speed - max(cfg.speeds)),
         "critical_frequency": evaluation.critical_frequency,
         "stable": evaluation.stable,
         "certificate": {"passed": all(c["passed"] for c in certificates),
@@ -155,21 +171,79 @@ def _store_name(cfg: Config, conventions: Conventions) -> str:
     return f"order{cfg.order}_{conventions.inertia}_{conventions.coupling}_symmetric_{digest}"
 
 
+def _plants_of(cfg: Config, conventions: Conventions):
+    """The picklable plant-family map of a study (chord and r -> plants)."""
+    return functools.partial(make_plants, deck_file=cfg.deck_file,
+                             conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
+
+
+def _store(cfg: Config, conventions: Conventions, store_dir: Path | None):
+    return None if store_dir is None else PointStore(Path(store_dir) / _store_name(cfg, conventions))
+
+
 def _search(cfg: Config, conventions: Conventions, bound: float, store_dir: Path | None,
-            progress, seeds=()) -> tuple:
+            progress, seeds=()):
+    """The grid search with r <= bound (one search serves every smaller bound too)."""
     radii = tuple(r for r in cfg.pinion_radii if r <= bound + 1e-12)
-    plants = functools.partial(make_plants, deck_file=cfg.deck_file,
-                               conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
-    store = None
-    if store_dir is not None:
-        store = PointStore(Path(store_dir) / _store_name(cfg, conventions))
-    start = time.perf_counter()
-    result = search_geometry(plants, {"flap_chord": cfg.flap_chords, "pinion_radius": radii},
-                             order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs,
-                             gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter,
-                             progress=progress, checkpoint=store, seeds=seeds,
-                             refine=(bound == cfg.headline_bound))
-    return result, time.perf_counter() - start
+    return search_geometry(_plants_of(cfg, conventions),
+                           {"flap_chord": cfg.flap_chords, "pinion_radius": radii},
+                           order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs,
+                           gamma_rtol=cfg.grid_gamma_rtol, max_iter=cfg.grid_max_iter,
+                           progress=progress, checkpoint=_store(cfg, conventions, store_dir),
+                           seeds=seeds)
+
+
+def _best_within(table, bound: float):
+    """The best solved point of a search table with r <= bound."""
+    solved = [p for p in table if p.design is not None
+              and dict(p.params)["pinion_radius"] <= bound + 1e-12]
+    if not solved:
+        raise SynthError(f"no design with pinion radius <= {bound} m on the grid")
+    return min(solved, key=lambda p: p.index)
+
+
+def chord_lower_limit(cfg: Config, conventions: Conventions, chord: float) -> float:
+    """The smallest chord [m] below ``chord`` at which open-loop divergence exceeds max U_i.
+
+    Divergence is static and a network with finite Y(0) exerts no static force, so below
+    this chord no design can be stable at the top design speed. Found by bisection (brentq,
+    to 1e-6 m) in the interval of ``feasibility_chords`` where the divergence speed crosses
+    max U_i below ``chord``; the smallest tabulated chord if it never does.
+    """
+    base, top = base_section(cfg.deck_file), max(cfg.speeds)
+
+    def margin(c):
+        return divergence_speed(design_section(base, c, conventions)) - top
+
+    below = sorted(c for c in cfg.feasibility_chords if c < chord) + [chord]
+    for lo, hi in zip(below[-2::-1], below[:0:-1]):
+        if margin(lo) <= 0 < margin(hi):
+            return float(brentq(margin, lo, hi, xtol=1e-6))
+    return float(below[0])
+
+
+def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_dir):
+    """synth.refine_geometry of one bound's best point in (chord, r), brackets from the grid."""
+    chord, radius = start.params[0][1], start.params[1][1]
+    radii = sorted(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    chords = sorted(cfg.flap_chords)
+    limits = {"flap_chord": (chord_lower_limit(cfg, conventions, chord), cfg.max_flap_chord),
+              "pinion_radius": (min(radii), bound)}
+    limits = {name: (lo, hi) for name, (lo, hi) in limits.items()   # a single admissible
+              if hi - lo > cfg.refine_xatol}                        # value is not searched
+
+    def neighbours(values, x, lo, hi):
+        left = [v for v in values if v < x - 1e-12]
+        right = [v for v in values if v > x + 1e-12]
+        return (max(left[-1] if left else lo, lo), min(right[0] if right else hi, hi))
+
+    grids = {"flap_chord": (chords, chord), "pinion_radius": (radii, radius)}
+    brackets = {name: neighbours(*grids[name], *limits[name]) for name in limits}
+    return refine_geometry(_plants_of(cfg, conventions), start, limits,
+                           xatol={name: cfg.refine_xatol for name in limits},
+                           brackets=brackets, order=cfg.order, symmetric=True,
+                           gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter,
+                           checkpoint=_store(cfg, conventions, store_dir))
 
 
 #: Springs to ground on the racks [N/m] for the static evidence of `_feasibility`.
@@ -225,8 +299,9 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
     """Design per radius bound, the headline design, and its variants (JSON-ready).
 
     seeds : optional {bound: (params, compensator)} (see `seeds_from`) started alongside the
-    grid of that bound. The geometry is refined around the best point of the headline bound
-    only (refining every bound would multiply the cost by the number of bounds).
+    grid. One grid search with the largest bound serves every bound (its best point with
+    r <= bound, warm re-solves included); every bound's best point is then refined
+    (`chord_lower_limit`, synth.refine_geometry), the bounds in parallel.
     """
     if cfg.headline_bound not in cfg.radius_bounds:
         raise ValueError(f"headline_bound must be one of radius_bounds {cfg.radius_bounds}, "
@@ -236,19 +311,30 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
     baseline_index = evaluate(design_section(base, PAPER_DESIGN["flap_chord"], conventions),
                               lag_compensator(), PAPER_DESIGN["pinion_radius"],
                               conventions.coupling, speeds=cfg.speeds, exact=False).index
-    by_bound = []
-    tables = {}
-    for bound in sorted(cfg.radius_bounds, reverse=True):
-        logger.info("order %d, r <= %g m", cfg.order, bound)
-        seed = (seeds or {}).get(float(bound))
-        result, wall = _search(cfg, conventions, bound, store_dir, progress,
-                               seeds=[seed] if seed else [])
-        entry = _design_entry(result.best_design, result.best_params, bound, cfg,
-                              conventions, wall)
+    bounds = sorted(cfg.radius_bounds, reverse=True)
+    start = time.perf_counter()
+    search = _search(cfg, conventions, max(bounds), store_dir, progress,
+                     seeds=[seed for seed in (seeds or {}).values()])
+    search_time = time.perf_counter() - start
+    starts = {bound: _best_within(search.table, bound) for bound in bounds}
+    start = time.perf_counter()
+    refinements = Parallel(n_jobs=cfg.n_jobs)(
+        delayed(_refine)(cfg, conventions, bound, starts[bound], store_dir) for bound in bounds)
+    refine_time = (time.perf_counter() - start) / len(bounds)
+    by_bound, tables = [], {}
+    for bound, refinement in zip(bounds, refinements):
+        entry = _design_entry(refinement.best.design, refinement.best_params, bound, cfg,
+                              conventions, search_time + refine_time)
         entry["baseline_index"] = baseline_index
+        entry["refinement"] = {"grid_best": {"params": dict(starts[bound].params),
+                                             "index": starts[bound].index},
+                               "active_bounds": refinement.active,
+                               "solves": len(refinement.table)}
         by_bound.append(entry)
+        rows = [p for p in search.table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
         tables[str(bound)] = [{"params": p.to_json_dict()["params"], "index": p.index,
-                               "stage": p.stage, "error": p.error} for p in result.table]
+                               "stage": p.stage, "error": p.error}
+                              for p in rows + list(refinement.table)]
     by_bound.sort(key=lambda e: e["pinion_radius_bound"])
     headline = next(e for e in by_bound if e["pinion_radius_bound"] == cfg.headline_bound)
     out = {"order": cfg.order, **headline, "baseline_index": baseline_index,
@@ -263,44 +349,52 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
     out["sensitivity"] = {"omega": omega.tolist(),
                           "sigma": sensitivity_response(headline_plants, comp, omega).tolist()}
     if cfg.variants:
-        out["variants"] = _variants(cfg, params, comp, headline_plants, conventions)
+        out["variants"] = _variants(cfg, params, comp, conventions)
     return out
 
 
-def _variants(cfg: Config, params: dict, comp: PassiveCompensator, plants: list,
+def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
               conventions: Conventions) -> dict:
-    """Independent compensators, and the other E3/E4 conventions, at the headline geometry."""
-    variants = {}
+    """Independent compensators, and the other E3/E4 conventions, at the headline geometry.
+
+    The four designs are independent of each other and run in parallel (joblib).
+    """
+    cases = [("independent", conventions, False)] + [
+        (f"inertia={other.inertia},coupling={other.coupling}", other, True)
+        for other in (Conventions("physical", "paper"), Conventions("paper", "grounded"),
+                      Conventions("physical", "grounded"))]
+    entries = Parallel(n_jobs=cfg.n_jobs)(
+        delayed(_variant)(cfg, params, comp, other, symmetric) for _, other, symmetric in cases)
+    return {name: entry for (name, _, _), entry in zip(cases, entries)}
+
+
+def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: Conventions,
+             symmetric: bool) -> dict:
+    """One variant's design entry: independent channels started from the headline design,
+    or a symmetric design from a cold start under other conventions (with the static
+    feasibility evidence when none is found)."""
     start = time.perf_counter()
+    plants = make_plants(params, deck_file=cfg.deck_file,
+                         conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
     try:
-        independent = synthesize(plants, order=cfg.order, symmetric=False, initial=comp,
-                                 gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
-        variants["independent"] = _design_entry(independent, params, cfg.headline_bound, cfg,
-                                                conventions, time.perf_counter() - start)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            design = synthesize(plants, order=cfg.order, symmetric=symmetric,
+                                initial=None if symmetric else comp,
+                                gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+        entry = _design_entry(design, params, cfg.headline_bound, cfg, conventions,
+                              time.perf_counter() - start)
+        entry["warnings"] = sorted({str(w.message) for w in caught})
+        return entry
     except SynthError as error:
-        variants["independent"] = {"error": f"{type(error).__name__}: {error}"}
-    for other in (Conventions("physical", "paper"), Conventions("paper", "grounded"),
-                  Conventions("physical", "grounded")):
-        name = f"inertia={other.inertia},coupling={other.coupling}"
-        start = time.perf_counter()
-        other_plants = make_plants(params, deck_file=cfg.deck_file,
-                                   conventions=dataclasses.astuple(other), speeds=cfg.speeds)
-        try:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                design = synthesize(other_plants, order=cfg.order, symmetric=True,
-                                    gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
-            variants[name] = _design_entry(design, params, cfg.headline_bound, cfg, other,
-                                           time.perf_counter() - start)
-            variants[name]["warnings"] = sorted({str(w.message) for w in caught})
-        except SynthError as error:
-            variants[name] = {"error": f"{type(error).__name__}: {error}",
-                              "conventions": dataclasses.asdict(other),
-                              "feasibility": _feasibility(
-                                  dataclasses.replace(cfg,
-                                                      feasibility_chords=(params["flap_chord"],)),
-                                  other, params["pinion_radius"])}
-    return variants
+        entry = {"error": f"{type(error).__name__}: {error}"}
+        if symmetric:
+            entry["conventions"] = dataclasses.asdict(conventions)
+            entry["feasibility"] = _feasibility(
+                dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
+                conventions, params["pinion_radius"])
+        return entry
+
 
 def plot(result: dict, out: Path) -> list[Path]:
     """gamma versus iteration per bound, the index over the geometry grid, sigma_max(S)."""

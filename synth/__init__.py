@@ -15,7 +15,8 @@ from .design import PassiveDesign, verify_design
 from .exceptions import (InfeasibleError, InvalidInputError, NoStabilizingCompensatorError,
                          NotPositiveRealError, NotRealizableError, NotStabilizingError,
                          SolverFailedError, SynthError)
-from .geometry import GeometryPoint, GeometrySearchResult, search_geometry
+from .geometry import (GeometryPoint, GeometryRefinement, GeometrySearchResult, refine_geometry,
+                       search_geometry)
 from .initial import initial_compensator
 from .network import Element, Network, realize_admittance
 from .norms import (closed_loop_poles, frequency_response_matrices, hinf_norm,
@@ -27,7 +28,8 @@ __all__ = [
     "local_baseline", "PassiveCompensator", "synthesize", "PassiveDesign", "verify_design",
     "InfeasibleError", "InvalidInputError", "NoStabilizingCompensatorError",
     "NotPositiveRealError", "NotRealizableError", "NotStabilizingError", "SolverFailedError",
-    "SynthError", "GeometryPoint", "GeometrySearchResult", "search_geometry",
+    "SynthError", "GeometryPoint", "GeometryRefinement", "GeometrySearchResult",
+    "refine_geometry", "search_geometry",
     "initial_compensator", "Element", "Network", "realize_admittance",
     "closed_loop_poles", "frequency_response_matrices", "hinf_norm", "hinf_norm_hamiltonian",
     "sensitivity_norms", "sensitivity_response", "sensitivity_statespace",

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import control
 import numpy as np
@@ -46,7 +46,7 @@ from synth.design import (
 )
 from synth.exceptions import InvalidInputError, NoStabilizingCompensatorError
 from synth.initial import initial_compensator
-from synth.norms import sensitivity_norms, spectral_abscissa
+from synth.family import PlantFamily
 
 logger = logging.getLogger(__name__)
 
@@ -128,6 +128,7 @@ def local_baseline(
     seed: int = 0,
     time_budget: float | None = None,
     min_decay: float = 0.0,
+    progress: Callable[[int, float], None] | None = None,
 ) -> PassiveDesign:
     """Multi-start SLSQP on max_i ||(I + P_i K)^-1||_inf over PR coefficients.
 
@@ -150,6 +151,10 @@ def local_baseline(
         best stable, PR point evaluated so far is returned.
     min_decay : float
         Required decay rate (1/s) of every closed loop.
+    progress : callable(evaluations, index), optional
+        Called whenever the best stable, PR point improves, with the number of distinct
+        points evaluated so far and its index (exact ab13dd norms on the same numpy
+        arrays as the convex-concave loop's checks, :class:`synth.family.PlantFamily`).
 
     Returns
     -------
@@ -180,6 +185,7 @@ def local_baseline(
     n_groups = 1 if symmetric else m
     size = _parameter_count(order)
     rng = np.random.default_rng(seed)
+    family = PlantFamily(plants)
     best = {"index": np.inf, "theta": None}
     cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
 
@@ -195,13 +201,16 @@ def local_baseline(
             raise _Timeout
         theta = np.maximum(x[:-1], POLE_FLOOR)
         comp = _to_compensator(theta, order, m, symmetric, scaling)
-        abscissae = np.array([spectral_abscissa(p, comp) for p in plants]) / scaling.omega0
+        loops = family.loops(comp)
+        abscissae = np.array([loop.abscissa for loop in loops]) / scaling.omega0
         if np.all(abscissae < -min_decay / scaling.omega0):
-            norms = np.asarray(sensitivity_norms(plants, comp, method="exact")[0], dtype=float)
+            norms = np.array([loop.norm()[0] for loop in loops])
             pr_ok = order == 1 or all(
                 _pr_margin(theta[g * size:(g + 1) * size]) >= 0 for g in range(n_groups))
             if pr_ok and norms.max() < best["index"]:
                 best["index"], best["theta"] = float(norms.max()), theta.copy()
+                if progress is not None:
+                    progress(len(cache) + 1, best["index"])
         else:
             norms = np.full(len(plants), UNSTABLE_NORM)
         norms = np.where(np.isfinite(norms), norms, UNSTABLE_NORM)

@@ -255,8 +255,14 @@ class PassiveCompensator:
         """(A, B, C, D) of the m x m diagonal model, each channel realised minimally.
 
         Block-diagonal A; channel j's states drive only output j. Plain numpy, for the
-        synthesis loop's batched evaluations (:meth:`to_statespace` wraps it).
+        synthesis loop's batched evaluations (:meth:`to_statespace` wraps it). Computed
+        once per compensator (the coefficients are frozen); each call returns copies.
         """
+        if "_realization" not in self.__dict__:
+            object.__setattr__(self, "_realization", self._realize())
+        return tuple(X.copy() for X in self.__dict__["_realization"])
+
+    def _realize(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         blocks = [scalar_realization(n, d) for n, d in zip(self.num, self.den)]
         m = self.n_channels
         ns = [b[0].shape[0] for b in blocks]

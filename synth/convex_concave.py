@@ -55,22 +55,46 @@ MAX_ITER = 50
 MAX_HALVINGS = 4
 #: Step doublings tried after an accepted full step (see :func:`_extrapolate`).
 MAX_EXTRAPOLATIONS = 10
+#: Adaptive grid points (peaks, pole frequencies) kept per plant, the latest ones: with
+#: the 41-point base grid and a few resonances a family's grids then fit the first
+#: capacity of the step problem (synth.step.CAPACITY_STEP).
+MAX_ADAPTIVE = 16
 #: Two grid frequencies closer than this relative distance count as one.
 _GRID_RTOL = 1e-9
 
 
-def _merge(grid: np.ndarray, new) -> np.ndarray:
-    """Grid with the finite positive frequencies of ``new`` added (no near-duplicates)."""
-    new = np.atleast_1d(np.asarray(new, dtype=float))
-    new = new[np.isfinite(new) & (new > 0)]
-    for w in new:
-        if not np.any(np.abs(grid - w) <= _GRID_RTOL * w):
-            grid = np.sort(np.append(grid, w))
-    return grid
+class _Grid:
+    """One plant's frequency grid (internal units): fixed points and a window of adaptive ones.
+
+    The fixed points are the base grid and the plant's resonances (:func:`_base_grid`);
+    the adaptive ones are the peaks and pole frequencies that candidates add. Only the
+    latest MAX_ADAPTIVE of those are kept: old iterates' peaks say little about the current
+    one's, while every kept point costs a cone in every later step. (Every candidate is
+    checked exactly, so the window affects the speed of the loop, not what it accepts.)
+    """
+
+    def __init__(self, fixed: np.ndarray):
+        self.fixed = np.unique(fixed)
+        self.adaptive: list[float] = []
+        self.points = self.fixed
+
+    def add(self, new) -> bool:
+        """Add the finite positive frequencies of ``new``; True if the grid changed."""
+        new = np.atleast_1d(np.asarray(new, dtype=float))
+        changed = False
+        for w in new[np.isfinite(new) & (new > 0)]:
+            if not np.any(np.abs(self.points - w) <= _GRID_RTOL * w):
+                self.adaptive.append(float(w))
+                self.points = np.sort(np.append(self.points, w))
+                changed = True
+        if len(self.adaptive) > MAX_ADAPTIVE:
+            self.adaptive = self.adaptive[-MAX_ADAPTIVE:]
+            self.points = np.sort(np.concatenate([self.fixed, self.adaptive]))
+        return changed
 
 
 def _base_grid(poles: np.ndarray, scaling: Scaling, omega) -> np.ndarray:
-    """Internal-unit grid: BASE_GRID, the plant's resonances, and the user's points.
+    """Internal-unit fixed grid: BASE_GRID, the plant's resonances, and the user's points.
 
     Resonances are the |Im p| of the open-loop poles with damping ratio below 1/sqrt(2)
     (|Re p| < |Im p|): only those make sharp features in P(jw) that a log grid can miss.
@@ -80,7 +104,8 @@ def _base_grid(poles: np.ndarray, scaling: Scaling, omega) -> np.ndarray:
     extra = [np.abs(resonant.imag)]
     if omega is not None:
         extra.append(np.asarray(omega, dtype=float) / scaling.omega0)
-    return _merge(BASE_GRID.copy(), np.concatenate(extra))
+    points = np.concatenate([BASE_GRID, *extra])
+    return points[np.isfinite(points) & (points > 0)]
 
 
 def _check_omega(omega):
@@ -94,7 +119,7 @@ def _check_omega(omega):
     return arr
 
 
-def _candidate_index(family: PlantFamily, comp, min_decay):
+def _candidate_index(family: PlantFamily, comp, min_decay, timings: dict):
     """Exact norms and peaks of a candidate, or (None, extra) if it must be rejected.
 
     A candidate is rejected when a channel fails the solver-free positive-real test (the
@@ -102,14 +127,22 @@ def _candidate_index(family: PlantFamily, comp, min_decay):
     a pole at Re s >= -min_decay; ``extra`` then holds, per plant, the |Im| of those
     poles: the winding argument failed between grid points near there, so they join the
     grid. Norms are slycot ab13dd values on the family's arrays (the Hamiltonian
-    re-check is :func:`synth.design.verify_design`'s, on the returned design).
+    re-check is :func:`synth.design.verify_design`'s, on the returned design). The time
+    of each check is added to ``timings`` ("pr_screen", "eigenvalues", "norms").
     """
-    if not all(c.passed for c in certify_compensator(comp, lmi=False)):
+    start = time.perf_counter()
+    passive = all(c.passed for c in certify_compensator(comp, lmi=False))
+    timings["pr_screen"] += time.perf_counter() - start
+    if not passive:
         return None, [np.zeros(0) for _ in range(len(family))]
+    start = time.perf_counter()
     loops = family.loops(comp)
+    timings["eigenvalues"] += time.perf_counter() - start
     if not all(loop.abscissa < -min_decay for loop in loops):
         return None, [np.abs(loop.poles[loop.poles.real >= -min_decay].imag) for loop in loops]
+    start = time.perf_counter()
     norms, peaks = np.array([loop.norm() for loop in loops]).T
+    timings["norms"] += time.perf_counter() - start
     return norms, peaks
 
 
@@ -127,14 +160,14 @@ def _rejection_points(norms, frequencies, threshold) -> list[np.ndarray]:
     return [np.array([w]) if v >= threshold else np.zeros(0) for v, w in zip(norms, frequencies)]
 
 
-def _extrapolate(family, param, scaling, z_k, z_star, accepted, grids, min_decay):
+def _extrapolate(family, param, scaling, z_k, z_star, accepted, grids, min_decay, timings):
     """Try z_k + alpha (z* - z_k) for alpha = 2, 4, ... while the exact index keeps falling.
 
     The tangent constraints act like a trust region, so full steps can be short;
     doubling along the same direction is a cheap way to move faster. Every trial is
     verified exactly like a convex step (positive realness, eigenvalues, exact norms), so
     monotonicity and stability are kept. ``accepted`` = (z, comp, norms, peaks) of the
-    full step; returns the last improving one and the grids.
+    full step; returns the last improving one (the rejected trial's points join ``grids``).
     """
     alpha = 1.0
     for _ in range(MAX_EXTRAPOLATIONS):
@@ -144,14 +177,14 @@ def _extrapolate(family, param, scaling, z_k, z_star, accepted, grids, min_decay
             trial_comp = param.to_compensator(trial, scaling)
         except SynthError:
             break
-        trial_norms, frequencies = _candidate_index(family, trial_comp, min_decay)
+        trial_norms, frequencies = _candidate_index(family, trial_comp, min_decay, timings)
         best = accepted[2].max()
         if trial_norms is None or not trial_norms.max() < best:
-            new = _rejection_points(trial_norms, frequencies, best)
-            grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, new)]
+            for grid, w in zip(grids, _rejection_points(trial_norms, frequencies, best)):
+                grid.add(w / scaling.omega0)
             break
         accepted = (trial, trial_comp, trial_norms, frequencies)
-    return accepted, grids
+    return accepted
 
 
 def check_initial(plants, initial, *, symmetric: bool, min_decay: float) -> PassiveCompensator:
@@ -286,7 +319,8 @@ def synthesize(
         raise InvalidInputError(f"min_decay: expected a number >= 0 (1/s), got {min_decay!r}")
     omega = _check_omega(omega)
     settings = clarabel_settings(solver_options or {})
-    timings = dict.fromkeys(("initial", "step_data", "step_solve", "candidates"), 0.0)
+    timings = dict.fromkeys(("initial", "step_data", "step_solve", "candidates", "pr_screen",
+                             "eigenvalues", "norms"), 0.0)
     start = time.perf_counter()
     if initial is None:
         initial = initial_compensator(plants, order=order, symmetric=symmetric,
@@ -299,14 +333,19 @@ def synthesize(
     z_k = param.from_compensator(initial, scaling)
     comp_k = param.to_compensator(z_k, scaling)
     family = PlantFamily(plants)
-    norms, peaks = _candidate_index(family, comp_k, min_decay)
+    norms, peaks = _candidate_index(family, comp_k, min_decay, timings)
     if norms is None:
         raise NotStabilizingError(
             f"initial: its order-{order} realisation lost positive realness or stability "
             f"(this should not happen; plants {list(range(len(plants)))})")
     gamma_k = float(norms.max())
-    grids = [_merge(_base_grid(poles, scaling, omega), peaks[i] / scaling.omega0)
-             for i, poles in enumerate(family.open_loop_poles)]
+    if not np.isfinite(gamma_k):
+        raise NotStabilizingError(
+            f"initial: plant(s) {np.flatnonzero(~np.isfinite(norms)).tolist()} have an infinite "
+            "sensitivity norm (a closed-loop pole within rounding of the imaginary axis)")
+    grids = [_Grid(_base_grid(poles, scaling, omega)) for poles in family.open_loop_poles]
+    for grid, w in zip(grids, peaks):
+        grid.add(w / scaling.omega0)
     logger.info("synthesize: %d plants, order %d, omega0 %.4g rad/s, sigma %.4g, "
                 "initial index %.6g", len(plants), order, scaling.omega0, scaling.sigma, gamma_k)
 
@@ -316,9 +355,9 @@ def synthesize(
     iterations = 0
     for iterations in range(1, max_iter + 1):
         start = time.perf_counter()
-        capacity = capacity_for(grids)
+        capacity = capacity_for([g.points for g in grids])
         step = step_problem(param, len(plants), capacity)
-        step_grids = [filled(g, capacity) for g in grids]
+        step_grids = [filled(g.points, capacity) for g in grids]
         responses = [family.response(i, scaling.omega0 * w) / scaling.sigma
                      for i, w in enumerate(step_grids)]
         solution = step.solve(z_k, responses, step_grids, settings)
@@ -341,21 +380,20 @@ def synthesize(
                 if comp is None:
                     alpha /= 2
                     continue
-                norms, frequencies = _candidate_index(family, comp, min_decay)
+                norms, frequencies = _candidate_index(family, comp, min_decay, timings)
                 if norms is not None and norms.max() < gamma_k:
                     accepted = True
                     break
-                sizes = [g.size for g in grids]
-                new = _rejection_points(norms, frequencies, gamma_k)
-                grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, new)]
-                refined = refined or sizes != [g.size for g in grids]
+                for grid, w in zip(grids, _rejection_points(norms, frequencies, gamma_k)):
+                    refined = grid.add(w / scaling.omega0) or refined
                 alpha /= 2
             if accepted:
                 if alpha == 1.0:
-                    (z, comp, norms, frequencies), grids = _extrapolate(
+                    z, comp, norms, frequencies = _extrapolate(
                         family, param, scaling, z_k, z_star, (z, comp, norms, frequencies),
-                        grids, min_decay)
-                grids = [_merge(g, w / scaling.omega0) for g, w in zip(grids, frequencies)]
+                        grids, min_decay, timings)
+                for grid, w in zip(grids, frequencies):
+                    grid.add(w / scaling.omega0)
         timings["candidates"] += time.perf_counter() - checks
         times.append(time.perf_counter() - start)
         stop = predicted >= gamma_k * (1 - gamma_rtol)

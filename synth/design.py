@@ -81,8 +81,10 @@ class PassiveDesign:
     solver_iterations : tuple of int
         Interior-point iterations of every convex step (empty for SLSQP).
     timings : dict str -> float
-        Wall time (s) by part of the method (for the loop: "initial" search, "step_data",
-        "step_solve" in Clarabel, "candidates" checks) and of this "verify"-cation.
+        Wall time (s) by part of the method and of this verification ("verify"). For the
+        loop: the "initial" search, the convex steps' data ("step_data") and Clarabel
+        ("step_solve"), and the checks of the candidates ("candidates"; of which
+        "pr_screen", "eigenvalues" and "norms").
     """
 
     compensator: PassiveCompensator

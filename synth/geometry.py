@@ -1,14 +1,15 @@
 """Search over parameters the loop treats as fixed (e.g. a flap chord and a pinion radius).
 
 :func:`search_geometry` runs :func:`synth.convex_concave.synthesize` on every point of a
-Cartesian grid of such parameters, in parallel processes (joblib), then
+Cartesian grid of such parameters, in parallel processes (joblib), then re-solves each
+point from its best grid neighbour's design when that neighbour is better and its
+compensator is positive real and stabilises this point's plants (the loop is local: a
+good neighbour is often a better start than the generic initial compensator), keeping
+whichever design is better.
 
-1. *warm start*: re-solves each point from its best grid neighbour's design when that
-   neighbour is better and its compensator is positive real and stabilises this point's
-   plants (the loop is local: a good neighbour is often a better start than the generic
-   initial compensator), keeping whichever design is better;
-2. *refinement*: halves the grid spacing around the best point and solves the new points,
-   warm-started from the best design.
+:func:`refine_geometry` then refines the best point by a bounded search in each
+parameter in turn (golden section to a given resolution, every solve warm-started from
+the best design so far), or shows that the optimum sits on a bound.
 
 synth/ knows nothing of bridges: ``make_plants`` maps a parameter dict to a plant family.
 """
@@ -50,7 +51,7 @@ class GeometryPoint:
     design : PassiveDesign or None
     stage : str
         "grid" (cold start), "seed" (started from a given compensator), "warm" (re-solved
-        from a neighbour) or "refine".
+        from a neighbour) or "refine" (a solve of :func:`refine_geometry`).
     error : str
         Why no design was found ("" otherwise).
     """
@@ -87,7 +88,7 @@ class GeometrySearchResult:
     best : GeometryPoint
         The point with the smallest index (its design is verified).
     table : tuple of GeometryPoint
-        Every solve, in the order: grid, warm re-solves, refinement.
+        Every solve, in the order: grid, seeds, warm re-solves.
     """
 
     best: GeometryPoint
@@ -145,6 +146,41 @@ def _task_key(params: dict, stage: str, initial: PassiveCompensator | None,
                       sort_keys=True)
 
 
+class _TaskRunner:
+    """Solves lists of (params, stage, initial) tasks through joblib, with the checkpoint.
+
+    A task found in the checkpoint (key: :func:`_task_key`) is not solved again; every
+    finished task is written to it at once, so an interrupted search resumes.
+    """
+
+    def __init__(self, make_plants, options: dict, checkpoint, parallel: Parallel):
+        self.make_plants, self.options = make_plants, options
+        self.checkpoint, self.parallel = checkpoint, parallel
+
+    def __call__(self, tasks, progress=None) -> list[GeometryPoint]:
+        keys = [_task_key(p, s, init, self.options) for p, s, init in tasks]
+        saved = {}
+        if self.checkpoint is not None:
+            saved = {k: GeometryPoint.from_json_dict(self.checkpoint[k]) for k in keys
+                     if k in self.checkpoint}
+        todo = [(k, task) for k, task in zip(keys, tasks) if k not in saved]
+        jobs = (delayed(_solve_point)(self.make_plants, p, s, init, self.options)
+                for _, (p, s, init) in todo)
+        done = len(saved)
+        if progress is not None and done:
+            progress(done, len(tasks))
+        results = self.parallel(jobs) if todo else iter(())
+        for position, point in enumerate(results):
+            key = todo[position][0]
+            saved[key] = point
+            if self.checkpoint is not None:
+                self.checkpoint[key] = point.to_json_dict()
+            done += 1
+            if progress is not None:
+                progress(done, len(tasks))
+        return [saved[k] for k in keys]
+
+
 def _check_grid(grid) -> dict[str, np.ndarray]:
     if not isinstance(grid, Mapping) or not grid:
         raise InvalidInputError(f"grid: expected a non-empty mapping name -> values, got {grid!r}")
@@ -165,7 +201,6 @@ def search_geometry(
     order: int,
     symmetric: bool = True,
     n_jobs: int = 2,
-    refine: bool = True,
     progress: Callable[[int, int], None] | None = None,
     checkpoint: MutableMapping[str, dict] | None = None,
     seeds: Sequence[tuple[Mapping[str, float], PassiveCompensator]] = (),
@@ -184,8 +219,6 @@ def search_geometry(
     order, symmetric : as in :func:`synth.convex_concave.synthesize`.
     n_jobs : int
         joblib processes (2 on this project's machines).
-    refine : bool
-        Solve the half-spacing neighbours of the best point too.
     progress : callable(done, total), optional
         Called in the calling process after each solve of a stage.
     seeds : sequence of (params, compensator)
@@ -224,39 +257,17 @@ def search_geometry(
                                 "from the initial search or from their neighbours)")
     options = {"order": order, "symmetric": symmetric, **synthesize_options}
     names = list(values)
-    parallel = Parallel(n_jobs=n_jobs, return_as="generator")
-
-    def run(tasks: list[tuple[dict, str, PassiveCompensator | None]]) -> list[GeometryPoint]:
-        keys = [_task_key(p, s, init, options) for p, s, init in tasks]
-        saved = {}
-        if checkpoint is not None:
-            saved = {k: GeometryPoint.from_json_dict(checkpoint[k]) for k in keys
-                     if k in checkpoint}
-        todo = [(k, task) for k, task in zip(keys, tasks) if k not in saved]
-        jobs = (delayed(_solve_point)(make_plants, p, s, init, options)
-                for _, (p, s, init) in todo)
-        done = len(saved)
-        if progress is not None and done:
-            progress(done, len(tasks))
-        results = parallel(jobs) if todo else iter(())
-        for position, point in enumerate(results):
-            key = todo[position][0]
-            saved[key] = point
-            if checkpoint is not None:
-                checkpoint[key] = point.to_json_dict()
-            done += 1
-            if progress is not None:
-                progress(done, len(tasks))
-        return [saved[k] for k in keys]
-
+    solver = _TaskRunner(make_plants, options, checkpoint, Parallel(n_jobs=n_jobs,
+                                                                   return_as="generator"))
     shape = tuple(values[n].size for n in names)
     cells = list(itertools.product(*(range(s) for s in shape)))
     params_of = {c: {n: float(values[n][i]) for n, i in zip(names, c)} for c in cells}
-    table = run([(params_of[c], "grid", None) for c in cells])
+    table = solver([(params_of[c], "grid", None) for c in cells], progress)
     by_cell = dict(zip(cells, table))
-    table += run([({n: float(p[n]) for n in names}, "seed", comp) for p, comp in seeds])
+    table += solver([({n: float(p[n]) for n in names}, "seed", comp) for p, comp in seeds],
+                    progress)
 
-    # 1. warm start from the best better neighbour (grid distance 1 in one parameter)
+    # warm start from the best better neighbour (grid distance 1 in one parameter)
     warm_tasks = []
     for c in cells:
         own = by_cell[c].index
@@ -266,31 +277,14 @@ def search_geometry(
         if better:
             source = min(better, key=lambda p: p.index)
             warm_tasks.append((c, source.design.compensator))
-    warm = run([(params_of[c], "warm", init) for c, init in warm_tasks])
+    warm = solver([(params_of[c], "warm", init) for c, init in warm_tasks], progress)
     table += warm
 
-    # 2. refinement around the best point
     solved = [p for p in table if p.design is not None]
     if not solved:
         raise SynthError(f"search_geometry: no grid point gave a design; first error: "
                          f"{table[0].error}")
     best = min(solved, key=lambda p: p.index)
-    if refine:
-        centre = dict(best.params)
-        axes = []
-        for n in names:
-            v, grid_values = centre[n], values[n]
-            near = [v]
-            i = int(np.argmin(np.abs(grid_values - v)))
-            for j in (i - 1, i + 1):
-                if 0 <= j < grid_values.size:
-                    near.append(0.5 * (v + grid_values[j]))
-            axes.append(sorted(set(near)))
-        new = [dict(zip(names, combo)) for combo in itertools.product(*axes)]
-        new = [p for p in new if p != centre]
-        refined = run([(p, "refine", best.design.compensator) for p in new])
-        table += refined
-        best = min([best] + [p for p in refined if p.design is not None], key=lambda p: p.index)
     logger.info("search_geometry: best %s with index %.6g over %d solves",
                 dict(best.params), best.index, len(table))
     return GeometrySearchResult(best=best, table=tuple(table))
@@ -302,3 +296,158 @@ def _neighbours(cell: tuple[int, ...], shape: tuple[int, ...]):
             j = cell[axis] + step
             if 0 <= j < shape[axis]:
                 yield cell[:axis] + (j,) + cell[axis + 1:]
+
+
+#: The golden ratio's conjugate: each golden-section step keeps this fraction of the bracket.
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@dataclass(frozen=True)
+class GeometryRefinement:
+    """The refined point of :func:`refine_geometry` and how it was found.
+
+    Attributes
+    ----------
+    best : GeometryPoint
+        The best solve (the start point if nothing beat it).
+    table : tuple of GeometryPoint
+        Every solve of the refinement, in order (stage "refine").
+    active : dict name -> str
+        For each parameter: "lower" or "upper" if the optimum sits within ``xatol`` of
+        that bound, "" if it lies inside.
+    """
+
+    best: GeometryPoint
+    table: tuple[GeometryPoint, ...]
+    active: dict
+
+    @property
+    def best_params(self) -> dict:
+        return dict(self.best.params)
+
+    def to_json_dict(self) -> dict:
+        return {"best": self.best.to_json_dict(), "table": [p.to_json_dict() for p in self.table],
+                "active": dict(self.active)}
+
+    @classmethod
+    def from_json_dict(cls, d: dict) -> GeometryRefinement:
+        return cls(best=GeometryPoint.from_json_dict(d["best"]),
+                   table=tuple(GeometryPoint.from_json_dict(p) for p in d["table"]),
+                   active={str(k): str(v) for k, v in d["active"].items()})
+
+
+def refine_geometry(
+    make_plants: Callable[[dict], Sequence],
+    start: GeometryPoint,
+    bounds: Mapping[str, tuple[float, float]],
+    *,
+    xatol: Mapping[str, float],
+    order: int,
+    symmetric: bool = True,
+    brackets: Mapping[str, tuple[float, float]] | None = None,
+    checkpoint: MutableMapping[str, dict] | None = None,
+    **synthesize_options,
+) -> GeometryRefinement:
+    """Refine a solved point by a bounded search in each parameter, warm-started.
+
+    Parameters
+    ----------
+    make_plants : callable(dict) -> sequence of control.StateSpace
+        As in :func:`search_geometry`.
+    start : GeometryPoint
+        A solved point (with its design), e.g. the best of a grid search.
+    bounds : mapping name -> (lower, upper)
+        The admissible interval of each parameter that is refined, in the order they are
+        refined; parameters of ``start`` not named here stay fixed.
+    xatol : mapping name -> float
+        Resolution of each parameter (same units).
+    brackets : mapping name -> (a, b), optional
+        Where to search (inside the bounds; default: the bounds), e.g. the grid
+        neighbours of the start.
+    order, symmetric : as in :func:`synth.convex_concave.synthesize`.
+    checkpoint : mutable mapping, optional
+        As in :func:`search_geometry`: every solve is kept and not repeated on a rerun.
+    **synthesize_options
+        Passed to :func:`synth.convex_concave.synthesize` (gamma_rtol, max_iter, ...).
+
+    Returns
+    -------
+    GeometryRefinement
+
+    Raises
+    ------
+    InvalidInputError
+        A start without a design, a bound or tolerance that does not fit, a parameter
+        the start does not have.
+
+    Notes
+    -----
+    One pass over the parameters, each with the others at the best point so far:
+
+    1. if the best point lies within xatol of a bound, solve at the bound and at xatol
+       inside it; if the bound is no worse, the optimum is on the bound ("active"), and
+       this parameter is done;
+    2. otherwise a golden-section search on the bracket, to xatol. Each solve starts
+       from the best design found so far (falling back to a cold start if that design
+       does not stabilise the new plants), so the index of the returned point is never
+       above the start's. The index is only a local optimum of the loop at each point,
+       so the search treats it as a unimodal function up to that noise.
+    """
+    names = list(bounds)
+    if start.design is None:
+        raise InvalidInputError("start: expected a solved point with a design, got one "
+                                f"without ({start.error})")
+    params = dict(start.params)
+    for name in names:
+        lo, hi = (float(v) for v in bounds[name])
+        tol = xatol.get(name) if isinstance(xatol, Mapping) else None
+        if name not in params:
+            raise InvalidInputError(f"bounds: {name!r} is not a parameter of start "
+                                    f"({sorted(params)})")
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise InvalidInputError(f"bounds[{name!r}]: expected finite lower < upper, "
+                                    f"got {bounds[name]!r}")
+        if tol is None or not (np.isfinite(tol) and 0 < tol < hi - lo):
+            raise InvalidInputError(f"xatol[{name!r}]: expected a positive number below the "
+                                    f"bound width {hi - lo:g}, got {tol!r}")
+    options = {"order": check_order(order), "symmetric": symmetric, **synthesize_options}
+    solver = _TaskRunner(make_plants, options, checkpoint, Parallel(n_jobs=1))
+    best, table, active = start, [], {}
+
+    def solve(name: str, value: float) -> float:
+        nonlocal best
+        task = ({**dict(best.params), name: float(value)}, "refine", best.design.compensator)
+        point = solver([task])[0]
+        table.append(point)
+        if point.design is not None and point.index < best.index:
+            best = point
+        return point.index
+
+    for name in names:
+        lo, hi = (float(v) for v in bounds[name])
+        tol = float(xatol[name])
+        a, b = (float(v) for v in (brackets or {}).get(name, (lo, hi)))
+        a, b = max(a, lo), min(b, hi)
+        x = dict(best.params)[name]
+        edge = lo if abs(x - lo) <= tol else hi if abs(x - hi) <= tol else None
+        if edge is not None:
+            inside = edge + tol if edge == lo else edge - tol
+            if solve(name, edge) <= solve(name, inside):
+                active[name] = "lower" if edge == lo else "upper"
+                continue
+        c, d = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
+        fc, fd = solve(name, c), solve(name, d)
+        while b - a > tol:
+            if fc <= fd:
+                b, d, fd = d, c, fc
+                c = b - _GOLDEN * (b - a)
+                fc = solve(name, c)
+            else:
+                a, c, fc = c, d, fd
+                d = a + _GOLDEN * (b - a)
+                fd = solve(name, d)
+        x = dict(best.params)[name]
+        active[name] = ("lower" if x - lo <= tol else "upper" if hi - x <= tol else "")
+    logger.info("refine_geometry: %s -> %s, index %.6g -> %.6g over %d solves",
+                dict(start.params), dict(best.params), start.index, best.index, len(table))
+    return GeometryRefinement(best=best, table=tuple(table), active=active)

@@ -9,7 +9,7 @@ import pytest
 
 from synth.examples import mass_spring_chain
 from synth.exceptions import InvalidInputError, SynthError
-from synth.geometry import GeometrySearchResult, search_geometry
+from synth.geometry import GeometryPoint, GeometrySearchResult, refine_geometry, search_geometry
 
 
 def chain_family(params: dict) -> list:
@@ -61,11 +61,47 @@ def test_best_is_where_the_physics_says(result):
     assert result.best_params["damping"] >= -0.025
 
 
-def test_refinement_points_lie_between_grid_values(result):
-    refined = [dict(p.params) for p in result.table if p.stage == "refine"]
-    assert refined
-    for p in refined:
-        assert -0.04 <= p["damping"] <= -0.01 and 0.7 <= p["stiffness"] <= 1.0
+def valley_family(params: dict) -> list:
+    """The worst member's damping is -0.01 - 0.05 |p - 0.3|: the best p is 0.3 exactly."""
+    worst = -0.01 - 0.05 * abs(params["p"] - 0.3)
+    return [mass_spring_chain(2, damping, stiffness=[1.0, 0.8])
+            for damping in np.linspace(0.02, worst, 3)]
+
+
+@pytest.fixture(scope="module")
+def valley_start() -> GeometryPoint:
+    return search_geometry(valley_family, {"p": [0.0]}, order=1, n_jobs=1).best
+
+
+def test_refinement_finds_an_interior_optimum(valley_start):
+    out = refine_geometry(valley_family, valley_start, {"p": (-0.5, 1.0)}, xatol={"p": 1e-3},
+                          order=1)
+    assert abs(out.best_params["p"] - 0.3) < 5e-3
+    assert out.active == {"p": ""}
+    assert out.best.index < valley_start.index
+    assert all(-0.5 <= dict(p.params)["p"] <= 1.0 for p in out.table)
+    assert all(p.stage == "refine" for p in out.table)
+
+
+def test_refinement_stops_at_an_active_bound(valley_start):
+    """With the optimum 0.3 outside the bounds [-0.5, 0] and the start on the upper bound,
+    the bound is shown active with two solves."""
+    out = refine_geometry(valley_family, valley_start, {"p": (-0.5, 0.0)}, xatol={"p": 1e-3},
+                          order=1)
+    assert out.active == {"p": "upper"}
+    assert len(out.table) == 2
+    assert out.best_params["p"] == 0.0
+
+
+@pytest.mark.parametrize("bounds, xatol, match", [
+    ({"q": (0.0, 1.0)}, {"q": 0.1}, "'q' is not a parameter"),
+    ({"p": (1.0, 0.0)}, {"p": 0.1}, r"bounds\['p'\]: expected finite lower < upper"),
+    ({"p": (0.0, 1.0)}, {"p": 2.0}, r"xatol\['p'\]: expected a positive number"),
+    ({"p": (0.0, 1.0)}, {}, r"xatol\['p'\]"),
+])
+def test_refinement_rejects_bad_bounds(valley_start, bounds, xatol, match):
+    with pytest.raises(InvalidInputError, match=match):
+        refine_geometry(valley_family, valley_start, bounds, xatol=xatol, order=1)
 
 
 def test_warm_starts_never_report_a_worse_point_as_best(result):
@@ -88,7 +124,7 @@ def test_json_round_trip(result):
 
 
 def test_serial_and_parallel_agree(result):
-    serial = search_geometry(chain_family, GRID, order=1, n_jobs=1, refine=False)
+    serial = search_geometry(chain_family, GRID, order=1, n_jobs=1)
     grid_points = {p.params: p.index for p in result.table if p.stage == "grid"}
     for p in serial.table:
         if p.stage == "grid":
@@ -135,7 +171,7 @@ def test_checkpoint_resumes_without_solving_again(result):
 def test_seed_from_a_lower_order_design_is_no_worse(result):
     """A second-order search seeded with the first-order best ends no worse than it."""
     first = result.best
-    second = search_geometry(chain_family, GRID, order=2, n_jobs=2, refine=False,
+    second = search_geometry(chain_family, GRID, order=2, n_jobs=2,
                              seeds=[(dict(first.params), first.design.compensator)])
     seeded = [p for p in second.table if p.stage == "seed"]
     assert len(seeded) == 1 and seeded[0].design is not None
