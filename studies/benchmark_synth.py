@@ -44,6 +44,12 @@ logger = logging.getLogger(__name__)
 
 #: The comparison's target: within this fraction of the best index either method finds.
 TARGET_RTOL = 1e-3
+#: The loop's stopping rule in the comparison: both methods run to their own end (SLSQP's
+#: 8 starts to convergence), and the loop's default GAMMA_RTOL = 1e-4 can stop on a flat
+#: stretch that a few more iterations leave (order 2 at the paper's geometry: 1.4908 at
+#: 1e-4, 1.4871 at 1e-6); the time to the target is read off each method's trace.
+COMPARE_GAMMA_RTOL = 1e-6
+COMPARE_MAX_ITER = 200
 #: (flap chord [m], pinion radius [m]) of the comparison: the paper's, the headline
 #: bound's grid point, and a long flap with a large pinion.
 COMPARE_GEOMETRIES = ((PAPER_DESIGN["flap_chord"], PAPER_DESIGN["pinion_radius"]),
@@ -154,13 +160,16 @@ def run(cfg: Config) -> Result:
     return Result(config=cfg, cases=tuple(cases))
 
 
-def run_profile(cfg: Config) -> Result:
-    """One bridge design per case, with its timings."""
+#: The designs of ``--profile``: (name, order, symmetric).
+PROFILE_CASES = (("order 1, symmetric", 1, True), ("order 2, symmetric", 2, True),
+                 ("order 1, independent", 1, False))
+
+
+def run_profile(cfg: Config, cases=PROFILE_CASES) -> Result:
+    """One bridge design (14 plants, the paper's geometry, cold start) per case, timed."""
     plants = bridge_family()
     profiles = []
-    for case, order, symmetric in (("order 1, symmetric", 1, True),
-                                   ("order 2, symmetric", 2, True),
-                                   ("order 1, independent", 1, False)):
+    for case, order, symmetric in cases:
         start = time.perf_counter()
         design = synthesize(plants, order=order, symmetric=symmetric,
                             gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
@@ -249,8 +258,11 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     if args.compare:
-        result = run_compare(Config(orders=(1,), slsqp_starts=2, geometries=COMPARE_GEOMETRIES[:1])
-                             if args.quick else Config(orders=(1, 2)))
+        result = run_compare(Config(orders=(1,), slsqp_starts=2, geometries=COMPARE_GEOMETRIES[:1],
+                                    gamma_rtol=COMPARE_GAMMA_RTOL, max_iter=COMPARE_MAX_ITER)
+                             if args.quick else
+                             Config(orders=(1, 2), gamma_rtol=COMPARE_GAMMA_RTOL,
+                                    max_iter=COMPARE_MAX_ITER))
     elif args.profile:
         result = run_profile(Config())
     else:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import os
 import resource
 import sys
 import time
@@ -24,7 +25,7 @@ import numpy as np
 
 from synth.compensator import PassiveCompensator
 
-from . import baseline, open_loop, passive_design
+from . import baseline, benchmark_synth, open_loop, passive_design
 from .common import (base_parser, configure_logging, progress_bar, run_metadata,
                      write_json_atomic, write_study)
 from .designs import Conventions, base_section, closed_loop_locus, design_section
@@ -70,6 +71,8 @@ def run(cfg: Config, out: Path, progress=None) -> dict:
         results[name] = result
         write_study(out / name, result, _design_figures(
             result, lambda d, r=result: passive_design.plot(r, d)), design_cfg)
+    if cfg.deck_file is None:       # the benchmark's bridge family is the default deck
+        results["cost"] = benchmark_synth.run_profile(benchmark_synth.Config()).to_json_dict()
     return results
 
 
@@ -201,6 +204,25 @@ def report(results: dict, *, wall_time: float, peak_memory_mb: float, quick: boo
                 lines.append(f"| {name} | {c['inertia']} | {c['coupling']} | "
                              f"{_fmt(variant['index'])} | {_fmt(variant['stable'])} | "
                              f"{_fmt(variant['critical_speed'], 2)} | |")
+    lines += ["", "## Geometry: grid and continuous refinement", "",
+              "Each bound's best grid point is refined in chord and r to 1 mm "
+              "(synth.refine_geometry); an active bound is where the optimum sits on it (the "
+              "chord's lower limit is where the open-loop divergence speed reaches max U_i). "
+              "The stability margin is the closed-loop critical speed minus max U_i.", "",
+              "| design | grid chord [m] | grid r [m] | grid index | refined chord [m] | "
+              "refined r [m] | index | active bounds | solves | stability margin [m/s] |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, result in (("first order", first), ("second order", second)):
+        for entry in result["by_radius_bound"]:
+            refinement = entry["refinement"]
+            grid = refinement["grid_best"]
+            active = ", ".join(f"{k} {v}" for k, v in refinement["active_bounds"].items() if v)
+            lines.append(f"| {name}, r <= {entry['pinion_radius_bound']:g} m | "
+                         f"{grid['params']['flap_chord']:.4f} | "
+                         f"{grid['params']['pinion_radius']:.3f} | {_fmt(grid['index'])} | "
+                         f"{entry['flap_chord']:.4f} | {entry['pinion_radius']:.3f} | "
+                         f"{_fmt(entry['index'])} | {active or 'none'} | "
+                         f"{refinement['solves']} | {_fmt(entry['stability_margin'], 4)} |")
     feasibility = first["feasibility"]
     lines += ["", "Open-loop divergence speed per chord (paper conventions; a network with "
               "finite Y(0) cannot move it, so chords below max U_i are infeasible): "
@@ -216,10 +238,18 @@ def report(results: dict, *, wall_time: float, peak_memory_mb: float, quick: boo
             names.append("network")
         lines += [f"![{study}/{name}.png]({study}/{name}.png)" for name in names]
     lines += ["", "## Run", "",
-              f"Wall time {wall_time:.0f} s; peak resident memory {peak_memory_mb:.0f} MB "
-              f"(this process and its finished children). Design points: {points_solved} "
-              f"solved in this run, {points_reused} reused from an earlier run's saved points "
-              "(a run that reuses points is faster than a fresh one)."]
+              f"Wall time {wall_time:.0f} s; peak resident memory of the process tree at most "
+              f"{peak_memory_mb:.0f} MB (the sum of each process's own peak). Design points: "
+              f"{points_solved} solved in this run, {points_reused} reused from an earlier "
+              "run's saved points (a run that reuses points is faster than a fresh one)."]
+    for profile in results.get("cost", {}).get("profiles", []):
+        steps = profile["solver_iterations"]
+        parts = ", ".join(f"{k} {v:.2f} s" for k, v in profile["timings"].items())
+        lines.append(f"- One design on the 14 plants at the paper's geometry ({profile['case']}, "
+                     f"cold start): {profile['total_time']:.2f} s wall, index "
+                     f"{profile['index']:.6f}, {len(steps)} convex steps of {min(steps)}-"
+                     f"{max(steps)} Clarabel iterations; {parts} "
+                     "(`python -m studies.benchmark_synth --profile`).")
     return "\n".join(lines) + "\n"
 
 
@@ -261,9 +291,36 @@ def _saved_points(out: Path) -> int:
 
 
 def _peak_memory_mb() -> float:
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return max(own, children) / 1024.0  # ru_maxrss is in KiB on Linux
+    """An upper bound (MB) on the peak resident memory of this process tree.
+
+    The sum of the own peaks (VmHWM, /proc/PID/status) of this process and of its live
+    descendants (joblib's worker processes stay alive for reuse), plus the largest peak of
+    the children already reaped (getrusage). Peaks of different processes need not
+    coincide, so the true peak of the tree is at most this. Linux only.
+    """
+    def hwm_kib(pid) -> int:
+        try:
+            status = Path(f"/proc/{pid}/status").read_text()
+        except OSError:
+            return 0
+        return next((int(line.split()[1]) for line in status.splitlines()
+                     if line.startswith("VmHWM:")), 0)
+
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parents[int(stat.parent.name)] = int(fields[1])
+    tree, frontier = {os.getpid()}, [os.getpid()]
+    while frontier:
+        pid = frontier.pop()
+        children = [c for c, p in parents.items() if p == pid and c not in tree]
+        tree.update(children)
+        frontier += children
+    reaped = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return (sum(hwm_kib(pid) for pid in tree) + reaped) / 1024.0
 
 
 def main(argv=None) -> int:

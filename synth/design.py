@@ -83,8 +83,9 @@ class PassiveDesign:
     timings : dict str -> float
         Wall time (s) by part of the method and of this verification ("verify"). For the
         loop: the "initial" search, the convex steps' data ("step_data") and Clarabel
-        ("step_solve"), and the checks of the candidates ("candidates"; of which
-        "pr_screen", "eigenvalues" and "norms").
+        ("step_solve"), and the checks of the candidates ("candidates"); "pr_screen",
+        "eigenvalues" and "norms" split the checks of every candidate, the initial one's
+        included, so they add up to part of "initial" + "candidates".
     """
 
     compensator: PassiveCompensator

@@ -14,3 +14,26 @@ def test_quick_benchmark_writes_every_case(tmp_path, capsys):
         assert len(case["iteration_times"]) >= 1 and case["total_time"] > 0
         assert all(b <= a for a, b in zip(case["gamma_history"], case["gamma_history"][1:]))
     assert "per-iteration s" in capsys.readouterr().out
+
+
+def test_profile_parts_add_up_to_no_more_than_the_design_time():
+    """One bridge design: one Clarabel iteration count per convex step, and the timed parts
+    (the checks of the candidates, the initial one's included, split part of 'initial' and
+    'candidates') within the wall time."""
+    result = benchmark_synth.run_profile(benchmark_synth.Config(),
+                                         cases=benchmark_synth.PROFILE_CASES[:1])
+    (profile,) = result.profiles
+    t = profile.timings
+    assert set(t) == {"initial", "step_data", "step_solve", "candidates", "pr_screen",
+                      "eigenvalues", "norms", "verify"}
+    assert t["pr_screen"] + t["eigenvalues"] + t["norms"] <= t["candidates"] + t["initial"]
+    top_level = t["initial"] + t["step_data"] + t["step_solve"] + t["candidates"] + t["verify"]
+    assert top_level <= profile.total_time
+    assert len(profile.solver_iterations) >= 1 and min(profile.solver_iterations) > 0
+    assert "convex steps" in benchmark_synth.report(result)
+
+
+def test_time_to_target_reads_the_trace():
+    trace = [(0.5, 1.6), (1.0, 1.51), (2.0, 1.5)]
+    assert benchmark_synth._time_to(trace, 1.51) == 1.0
+    assert benchmark_synth._time_to(trace, 1.4) is None

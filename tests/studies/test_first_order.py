@@ -9,7 +9,14 @@ import time
 
 import pytest
 
+from models import divergence_speed
 from studies import first_order
+from studies.designs import Conventions, base_section, design_section
+from studies.passive_design import chord_lower_limit, quick_config
+
+
+def first_order_config():
+    return quick_config(1)
 
 KEYS = {"index", "compensator", "pinion_radius", "pinion_radius_bound", "flap_chord",
         "critical_speed", "certificate", "baseline_index", "wall_time", "by_radius_bound",
@@ -42,6 +49,33 @@ def test_design_is_certified_stable_and_beats_the_baseline(quick):
     assert result["index"] < result["baseline_index"]
     history = result["gamma_history"]
     assert all(b <= a for a, b in zip(history, history[1:]))  # never increases
+
+
+def test_refinement_is_no_worse_than_the_grid_and_within_the_limits(quick):
+    """Each bound's refined point is at least as good as its best grid point, lies inside
+    the bound and above the chord where open-loop divergence reaches max U_i, and its
+    stability margin is its critical speed minus max U_i."""
+    _, result = quick
+    cfg = first_order_config()
+    for entry in result["by_radius_bound"]:
+        refinement = entry["refinement"]
+        assert entry["index"] <= refinement["grid_best"]["index"]
+        assert entry["pinion_radius"] <= entry["pinion_radius_bound"] + 1e-12
+        assert entry["flap_chord"] <= cfg.max_flap_chord
+        section = design_section(base_section(None), entry["flap_chord"], Conventions())
+        assert divergence_speed(section) > max(cfg.speeds)
+        assert entry["stability_margin"] == pytest.approx(
+            entry["critical_speed"] - max(cfg.speeds), abs=1e-12)
+        assert refinement["solves"] >= 2
+
+
+def test_chord_lower_limit_is_where_divergence_reaches_the_top_speed():
+    cfg = first_order_config()
+    limit = chord_lower_limit(cfg, Conventions(), 1.5579)
+    top = max(cfg.speeds)
+    below = design_section(base_section(None), limit - 1e-4, Conventions())
+    above = design_section(base_section(None), limit + 1e-4, Conventions())
+    assert divergence_speed(below) < top < divergence_speed(above)
 
 
 def _strip_times(value):
