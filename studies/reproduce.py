@@ -6,8 +6,9 @@ Runs studies.open_loop, studies.baseline, studies.first_order and studies.second
 DIR/<study>/ (each with its own result.json, figures and meta.json; the design studies keep
 their solved points in DIR/<study>/points and resume from them), then writes DIR/report.md:
 paper versus ours, first versus second order, symmetric versus independent, both wind
-directions, quartic versus exact C(k), both conventions of errata E3/E4, with the figures,
-the run time and the peak memory.
+directions, quartic versus exact C(k), both conventions of errata E3/E4, the geometry
+refinement, with the figures, the run time, the peak memory and (full run on the default
+deck) the cost of one design per case (studies.benchmark_synth.run_profile).
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ def run(cfg: Config, out: Path, progress=None) -> dict:
         results[name] = result
         write_study(out / name, result, _design_figures(
             result, lambda d, r=result: passive_design.plot(r, d)), design_cfg)
-    if cfg.deck_file is None:       # the benchmark's bridge family is the default deck
+    if cfg.deck_file is None and not cfg.quick:   # the benchmark's family is the default deck
         results["cost"] = benchmark_synth.run_profile(benchmark_synth.Config()).to_json_dict()
     return results
 
