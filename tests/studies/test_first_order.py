@@ -7,12 +7,17 @@ import subprocess
 import sys
 import time
 
+import control
+import numpy as np
 import pytest
 
-from models import divergence_speed
+from models import divergence_speed, linearize
 from studies import first_order
 from studies.designs import Conventions, base_section, design_section
 from studies.passive_design import chord_lower_limit, quick_config
+from synth.compensator import PassiveCompensator
+from synth.norms import hinf_norm_hamiltonian
+from synth.positive_real import certify_compensator
 
 
 def first_order_config():
@@ -43,9 +48,22 @@ def test_result_has_the_documented_keys(quick):
 
 
 def test_design_is_certified_stable_and_beats_the_baseline(quick):
+    """The headline compensator re-checked here from result.json alone: a fresh
+    positive-real certificate, stable closed loops (python-control feedback of
+    models.linearize plants at every U_i, built here), the index recomputed by the
+    Hamiltonian norm, and better than the paper's design."""
     _, result = quick
-    assert result["certificate"]["passed"] is True
-    assert result["stable"] is True
+    comp = PassiveCompensator.from_json_dict(result["compensator"])
+    assert all(c.passed for c in certify_compensator(comp))
+    section = design_section(base_section(None), result["flap_chord"], Conventions())
+    identity = control.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((2, 0)), np.eye(2))
+    norms = []
+    for speed in first_order_config().speeds:
+        plant = linearize(section, speed, pinion_radius=result["pinion_radius"])
+        loop = control.feedback(identity, plant * comp.to_statespace())
+        assert np.linalg.eigvals(loop.A).real.max() < 0
+        norms.append(hinf_norm_hamiltonian(loop)[0])
+    assert max(norms) == pytest.approx(result["index"], rel=1e-6)
     assert result["index"] < result["baseline_index"]
     history = result["gamma_history"]
     assert all(b <= a for a, b in zip(history, history[1:]))  # never increases

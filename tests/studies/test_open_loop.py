@@ -4,7 +4,9 @@ import json
 
 import pytest
 
-from models import BridgeSection, divergence_speed, flutter_point
+import numpy as np
+
+from models import BridgeSection, state_matrix
 from studies import open_loop
 
 
@@ -28,16 +30,29 @@ def test_writes_result_meta_and_figure(output):
 
 
 def test_numbers_match_the_paper_and_the_models(output):
+    """The paper's Fig. 6 to the digits it can be read, and each critical speed checked by
+    an eigenvalue computation of its own (not the search the study used): 0.01 m/s below
+    the reported flutter speed every eigenvalue of the state matrix is stable, 0.01 m/s
+    above it one complex pair is unstable at the reported frequency; at divergence a real
+    eigenvalue crosses zero."""
     result = json.loads((output / "result.json").read_text())
     bare = result["bare_deck"]
     assert abs(bare["flutter_speed"] - 52.0) < 1.0      # Fig. 6, read off a plot
     assert abs(bare["divergence_speed"] - 70.0) < 2.0   # Fig. 6, "approximately 70"
     assert abs(bare["flutter_speed"] - bare["flutter_speed_exact"]) < 0.1
     assert result["quartic_fit_error"] < 0.005
-    assert bare["flutter_speed"] == pytest.approx(
-        flutter_point(BridgeSection().without_flaps()).speed, rel=1e-9)
-    assert result["free_flaps"]["divergence_speed"] == pytest.approx(
-        divergence_speed(BridgeSection()), rel=1e-12)
+    deck = BridgeSection().without_flaps()
+    below = np.linalg.eigvals(state_matrix(deck, bare["flutter_speed"] - 0.01))
+    above = np.linalg.eigvals(state_matrix(deck, bare["flutter_speed"] + 0.01))
+    assert below.real.max() < 0 < above.real.max()
+    crossing = above[np.argmax(above.real)]
+    assert abs(crossing.imag) == pytest.approx(bare["flutter_frequency"], rel=1e-3)
+    for name, section in (("bare_deck", deck), ("free_flaps", BridgeSection())):
+        speed = result[name]["divergence_speed"]
+        real = [lam.real[np.abs(lam.imag) < 1e-12]
+                for lam in (np.linalg.eigvals(state_matrix(section, u))
+                            for u in (speed - 0.01, speed + 0.01))]
+        assert real[0].max() < 0 < real[1].max()
 
 
 def test_custom_deck_file(tmp_path):

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import json
 
+import control
 import numpy as np
 import pytest
 
 from synth.examples import mass_spring_chain
 from synth.exceptions import InvalidInputError, SynthError
+from synth.norms import hinf_norm_hamiltonian, sensitivity_norms
+from synth.positive_real import certify_compensator
 from synth.geometry import GeometryPoint, GeometrySearchResult, refine_geometry, search_geometry
 
 
@@ -47,13 +50,27 @@ def test_every_grid_point_is_in_the_table(result):
     assert all(p.design is not None for p in grid_points)
 
 
-def test_best_is_the_minimum_of_the_table_and_verified(result):
+def test_best_design_passes_checks_made_here(result):
+    """The best point's design re-checked without the search's own records: a fresh
+    certificate, closed-loop eigenvalues of a python-control feedback loop built here, and
+    each plant's norm by the Hamiltonian method; their maximum is the reported index, and no
+    solved point of the table has a lower recomputed index."""
+    def index_of(point):
+        comp = point.design.compensator
+        plants = chain_family(dict(point.params))
+        norms = []
+        for plant in plants:
+            identity = control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.eye(1))
+            loop = control.feedback(identity, plant * comp.to_statespace())
+            assert np.linalg.eigvals(loop.A).real.max() < 0
+            norms.append(hinf_norm_hamiltonian(loop)[0])
+        return max(norms)
+
+    assert all(c.passed for c in certify_compensator(result.best_design.compensator))
+    best = index_of(result.best)
+    assert best == pytest.approx(result.best.index, rel=1e-6)
     solved = [p for p in result.table if p.design is not None]
-    assert result.best.index == min(p.index for p in solved)
-    design = result.best_design
-    assert all(c.passed for c in design.certificates)
-    assert max(design.spectral_abscissae) < 0
-    assert design.index == result.best.index
+    assert all(best <= index_of(p) * (1 + 1e-6) for p in solved)
 
 
 def test_best_is_where_the_physics_says(result):
@@ -104,10 +121,32 @@ def test_refinement_rejects_bad_bounds(valley_start, bounds, xatol, match):
         refine_geometry(valley_family, valley_start, bounds, xatol=xatol, order=1)
 
 
-def test_warm_starts_never_report_a_worse_point_as_best(result):
-    for p in result.table:
-        if p.stage == "warm" and p.design is not None:
-            assert p.design.gamma_history[0] >= p.index
+def test_warm_starts_begin_at_the_best_better_neighbour_and_improve_on_it(result):
+    """Each warm re-solve starts from the best neighbour (one grid step in one parameter)
+    that beats the point's own cold solve (a start that does not stabilise this point's
+    plants is reported as a failed point); recomputed here, that neighbour's compensator
+    on this point's plants has the re-solve's starting index, and the re-solve ends no
+    worse than it."""
+    cold = {tuple(v for _, v in p.params): p for p in result.table if p.stage == "grid"}
+    axes = [sorted(GRID["damping"]), sorted(GRID["stiffness"])]
+    warm = [p for p in result.table if p.stage == "warm" and p.design is not None]
+    assert warm
+    for point in warm:
+        key = tuple(v for _, v in point.params)
+        neighbours = []
+        for axis in range(2):
+            i = axes[axis].index(key[axis])
+            for j in (i - 1, i + 1):
+                if 0 <= j < len(axes[axis]):
+                    other = list(key)
+                    other[axis] = axes[axis][j]
+                    neighbours.append(cold[tuple(other)])
+        better = [n for n in neighbours if n.index < cold[key].index * (1 - 1e-4)]
+        source = min(better, key=lambda n: n.index)
+        start, _ = sensitivity_norms(chain_family(dict(point.params)),
+                                     source.design.compensator)
+        assert point.design.gamma_history[0] == pytest.approx(start.max(), rel=1e-6)
+        assert point.index <= start.max()
 
 
 def test_progress_reports_each_solve(search):
