@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from models import divergence_speed, linearize
-from studies import first_order
+from studies import first_order, passive_design
 from studies.designs import Conventions, base_section, design_section
 from studies.passive_design import chord_lower_limit, quick_config
 from synth.compensator import PassiveCompensator
@@ -85,6 +85,28 @@ def test_refinement_is_no_worse_than_the_grid_and_within_the_limits(quick):
         assert entry["stability_margin"] == pytest.approx(
             entry["critical_speed"] - max(cfg.speeds), abs=1e-12)
         assert refinement["solves"] >= 2
+
+
+def test_symmetric_designs_are_insensitive_to_the_wind_direction(quick):
+    """On the symmetric default deck a symmetric network sees the same plants, ports swapped,
+    when the wind turns round: equal index and critical speed both ways (a mirror that
+    forgot to swap the ports, or a design with Y_l != Y_t, would differ)."""
+    _, result = quick
+    for entry in result["by_radius_bound"]:
+        assert entry["symmetric"] is True
+        assert entry["reverse"]["index"] == pytest.approx(entry["index"], rel=1e-9)
+        assert entry["reverse"]["critical_speed"] == pytest.approx(entry["critical_speed"],
+                                                                   abs=1e-6)
+
+
+def test_figures_redraw_from_the_reloaded_result(quick, tmp_path):
+    """plot() needs nothing but result.json: every figure of the run is drawn again from
+    the file alone."""
+    out, _ = quick
+    reloaded = json.loads((out / "result.json").read_text())
+    paths = passive_design.plot(reloaded, tmp_path)
+    assert {p.name for p in paths} == {p.name for p in out.glob("*.png")}
+    assert all(p.stat().st_size > 10_000 for p in paths)
 
 
 def test_chord_lower_limit_is_where_divergence_reaches_the_top_speed():

@@ -55,6 +55,14 @@ def test_numbers_match_the_paper_and_the_models(output):
         assert real[0].max() < 0 < real[1].max()
 
 
+def test_figures_redraw_from_the_reloaded_result(output, tmp_path):
+    """The root-locus figure is drawn again from result.json alone (typed on reading)."""
+    reloaded = open_loop.Result.from_json_dict(json.loads((output / "result.json").read_text()))
+    paths = open_loop.plot(reloaded, tmp_path)
+    assert {p.name for p in paths} == {p.name for p in output.glob("*.png")}
+    assert all(p.stat().st_size > 10_000 for p in paths)
+
+
 def test_custom_deck_file(tmp_path):
     deck = tmp_path / "deck.toml"
     deck.write_text("[deck]\npitch_frequency = 1.2\n[flaps]\ntrailing_edge_chord = 1.0\n")
