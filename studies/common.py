@@ -25,9 +25,20 @@ _PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "control", "slycot", "matplo
 
 
 def to_jsonable(value):
-    """Convert numpy scalars/arrays and complex numbers to plain JSON types (recursively)."""
+    """Convert to plain, strict JSON types (recursively).
+
+    numpy scalars and arrays become Python numbers and lists, complex numbers
+    {"re": ..., "im": ...}, and every non-finite float (inf, nan) becomes None, written as
+    null: result files hold no Infinity/NaN tokens, which strict JSON readers reject. What a
+    null means is said where the field is defined (e.g. an index that is null is the
+    infinite norm of an unstable loop; a critical speed that is null was not found).
+    """
+    import math
+
     import numpy as np
 
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -37,7 +48,7 @@ def to_jsonable(value):
     if isinstance(value, (complex, np.complexfloating)):
         return {"re": float(value.real), "im": float(value.imag)}
     if isinstance(value, np.generic):
-        return value.item()
+        return to_jsonable(value.item())
     if isinstance(value, Path):
         return str(value)
     return value
@@ -54,7 +65,7 @@ def write_json_atomic(path: Path, data) -> None:
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     try:
         with os.fdopen(handle, "w") as stream:
-            json.dump(to_jsonable(data), stream, indent=2, allow_nan=True)
+            json.dump(to_jsonable(data), stream, indent=2, allow_nan=False)
             stream.write("\n")
             stream.flush()
             os.fsync(stream.fileno())

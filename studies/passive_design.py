@@ -158,17 +158,25 @@ def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
     }
 
 
+#: Version of the saved design points (DIR/points): part of every store's name, so that
+#: points written by an older version are solved again, not misread. Raise it whenever the
+#: stored form or the meaning of its numbers changes. 2: strict JSON (null for non-finite
+#: numbers), the convex step of synth.step, the refinement stage.
+POINT_SCHEMA = 2
+
+
 def _store_name(cfg: Config, conventions: Conventions) -> str:
-    """Directory of one plant family's saved points: its deck, speeds and conventions.
+    """Directory of one plant family's saved points: schema, deck, speeds and conventions.
 
     The search's own keys name stage, geometry, warm start and options but not the plants,
-    so the family is in the directory name. Code changes are not: after changing the model,
-    start in a fresh output directory.
+    so the family is in the directory name, after the schema version (POINT_SCHEMA). Other
+    code changes are not: after changing the model, start in a fresh output directory.
     """
     family = json.dumps({"section": base_section(cfg.deck_file).to_json_dict(),
                          "speeds": list(cfg.speeds)}, sort_keys=True)
     digest = hashlib.sha256(family.encode()).hexdigest()[:12]
-    return f"order{cfg.order}_{conventions.inertia}_{conventions.coupling}_symmetric_{digest}"
+    return (f"v{POINT_SCHEMA}_order{cfg.order}_{conventions.inertia}_{conventions.coupling}_"
+            f"symmetric_{digest}")
 
 
 def _plants_of(cfg: Config, conventions: Conventions):

@@ -287,8 +287,8 @@ def _poly(coefficients) -> str:
 
 
 def _saved_points(out: Path) -> int:
-    """How many design points the studies under `out` have saved (studies.common.PointStore)."""
-    return sum(1 for _ in Path(out).glob("*/points/*/*.json"))
+    """How many design points of this version the studies under `out` have saved."""
+    return sum(1 for _ in Path(out).glob(f"*/points/v{passive_design.POINT_SCHEMA}_*/*.json"))
 
 
 def _peak_memory_mb() -> float:

@@ -109,6 +109,40 @@ def test_figures_redraw_from_the_reloaded_result(quick, tmp_path):
     assert all(p.stat().st_size > 10_000 for p in paths)
 
 
+def test_result_files_are_strict_json(quick):
+    """No Infinity/NaN tokens in result.json or the saved points (non-finite numbers are
+    null), and no "inf" strings in the study's own fields."""
+    out, _ = quick
+    def refuse(token):
+        raise AssertionError(f"non-strict JSON token {token}")
+    files = [out / "result.json"] + sorted((out / "points").glob("*/*.json"))
+    assert len(files) > 1
+    for path in files:
+        json.loads(path.read_text(), parse_constant=refuse)
+    text = (out / "result.json").read_text()
+    assert '"index": "inf"' not in text and '"critical_speed": "inf"' not in text
+
+
+def test_points_of_another_schema_version_are_not_reused(quick, tmp_path):
+    """Saved points live under a store named with POINT_SCHEMA: a store of another version
+    (here the quick run's own points, renamed and with every index corrupted) is ignored,
+    and the rerun ends with the fresh result."""
+    out, reference = quick
+    rerun = tmp_path / "rerun"
+    (rerun / "points").mkdir(parents=True)
+    for store in (out / "points").iterdir():
+        assert store.name.startswith(f"v{passive_design.POINT_SCHEMA}_")
+        old = rerun / "points" / store.name.replace(f"v{passive_design.POINT_SCHEMA}_", "v1_", 1)
+        old.mkdir()
+        for point in store.glob("*.json"):
+            entry = json.loads(point.read_text())
+            entry["value"]["index"] = 0.5
+            (old / point.name).write_text(json.dumps(entry))
+    assert first_order.main(["--out", str(rerun), "--quick"]) == 0
+    again = json.loads((rerun / "result.json").read_text())
+    assert again["index"] == pytest.approx(reference["index"], rel=1e-12)
+
+
 def test_chord_lower_limit_is_where_divergence_reaches_the_top_speed():
     cfg = first_order_config()
     limit = chord_lower_limit(cfg, Conventions(), 1.5579)

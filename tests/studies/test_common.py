@@ -1,0 +1,33 @@
+"""studies/common.py: strict JSON on disk, atomic writes."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from studies.common import read_json, to_jsonable, write_json_atomic
+
+
+def test_non_finite_numbers_are_written_as_null(tmp_path):
+    data = {"index": math.inf, "frequency": float("nan"), "norms": np.array([1.5, np.inf]),
+            "margin": np.float64(-np.inf), "ok": 2.0, "pole": 1 - 2j}
+    path = tmp_path / "result.json"
+    write_json_atomic(path, data)
+    text = path.read_text()
+    for token in ("Infinity", "NaN", '"inf"'):
+        assert token not in text
+    assert read_json(path) == {"index": None, "frequency": None, "norms": [1.5, None],
+                               "margin": None, "ok": 2.0, "pole": {"re": 1.0, "im": -2.0}}
+
+
+def test_to_jsonable_keeps_finite_values_and_types():
+    assert to_jsonable({"a": (np.int64(3), np.float32(0.5))}) == {"a": [3, 0.5]}
+    assert json.dumps(to_jsonable([np.nan])) == "[null]"
+
+
+def test_a_value_json_cannot_hold_is_refused_and_nothing_is_left_behind(tmp_path):
+    path = tmp_path / "result.json"
+    with pytest.raises(TypeError):
+        write_json_atomic(path, {"bad": object()})
+    assert not path.exists() and list(tmp_path.iterdir()) == []
