@@ -4,6 +4,8 @@ Physics only: deck parameters -> a linear plant per wind speed (python-control S
 The plant's inputs are the forces u of the two rack-and-pinion networks, its outputs the rack
 velocities y that the networks sense, and a network of admittance Y closes the loop as
 u = -Y(s) y (a plain damper, Y = c > 0, adds damping). This is the convention of `synth`.
+`closed_loop` holds the loop closed by networks given as plain coefficients (NetworkAdmittance),
+with the exact C(k): dynamic stiffness, critical speed and sensitivity peak.
 """
 
 from .aero import AeroCoefficients, aero_coefficients, aero_matrix
@@ -11,6 +13,8 @@ from .analysis import (CriticalSpeedNotFoundError, FlutterPoint, UnstableAtLower
                        divergence_speed,
                        eigenvalues_vs_wind, first_unstable_speed, flutter_point,
                        flutter_point_exact, track_eigenvalues)
+from .closed_loop import (NetworkAdmittance, closed_loop_critical_speed_exact,
+                          closed_loop_sensitivity_peak, closed_loop_stiffness)
 from .exceptions import InvalidParameterError, ModelError
 from .parameters import (INERTIA_CONVENTIONS, BridgeSection, DeckParameters, FlapParameters,
                          load_section)
@@ -26,6 +30,8 @@ __all__ = [
     "CriticalSpeedNotFoundError", "FlutterPoint", "UnstableAtLowerSpeedError",
     "divergence_speed", "eigenvalues_vs_wind",
     "first_unstable_speed", "flutter_point", "flutter_point_exact", "track_eigenvalues",
+    "NetworkAdmittance", "closed_loop_critical_speed_exact", "closed_loop_sensitivity_peak",
+    "closed_loop_stiffness",
     "InvalidParameterError", "ModelError",
     "INERTIA_CONVENTIONS", "BridgeSection", "DeckParameters", "FlapParameters", "load_section",
     "COUPLINGS", "DEFAULT_PINION_RADIUS", "frequency_response_exact", "linearize",

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment, root
+from scipy.optimize import OptimizeResult, linear_sum_assignment, root
 
 from .exceptions import InvalidParameterError, ModelError
 from .parameters import BridgeSection
@@ -40,6 +40,11 @@ REAL_EIGENVALUE_TOL = 1e-6
 #: whose computed real part is rounding, ~1e-16 times the matrix norm (~1e2 here). Genuine
 #: crossings are located by bisection, which this shifts by a negligible speed.
 STABILITY_TOL = 1e-10
+#: A complex (flutter) branch is stable while its real part [1/s] is below this, and its
+#: crossing is bisected to where it equals it: exactly 0, the neutral-stability condition
+#: that `flutter_point_exact` solves with the exact C(k). No tolerance is needed because
+#: an oscillatory branch is never a conserved mode (those are real, see STABILITY_TOL).
+STABILITY_BOUNDARY = 0.0
 
 
 class CriticalSpeedNotFoundError(ModelError):
@@ -138,7 +143,7 @@ def flutter_point(section: BridgeSection, *, lower: float = 1.0, upper: float = 
     if np.max(real[0]) > STABILITY_TOL:
         raise UnstableAtLowerSpeedError(f"already unstable at the lower speed {lower} m/s")
     for k in range(len(speeds) - 1):
-        crossing = (real[k] < 0.0) & (real[k + 1] >= 0.0)
+        crossing = (real[k] < STABILITY_BOUNDARY) & (real[k + 1] >= STABILITY_BOUNDARY)
         oscillatory = np.abs(branches[k + 1].imag) > REAL_EIGENVALUE_TOL * np.abs(branches[k + 1])
         candidates = np.flatnonzero(crossing & oscillatory & (branches[k + 1].imag > 0.0))
         if candidates.size:
@@ -154,7 +159,7 @@ def _bisect_branch(matrix, u_lo, lam_lo, u_hi, lam_hi) -> FlutterPoint:
     while u_hi - u_lo > SPEED_RTOL * u_hi:
         u_mid = 0.5 * (u_lo + u_hi)
         lam_mid = _nearest(np.linalg.eigvals(matrix(u_mid)), 0.5 * (lam_lo + lam_hi))
-        if lam_mid.real < 0.0:
+        if lam_mid.real < STABILITY_BOUNDARY:
             u_lo, lam_lo = u_mid, lam_mid
         else:
             u_hi, lam_hi = u_mid, lam_mid
@@ -272,6 +277,63 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
     return float(1.0 / math.sqrt(max(positive)))
 
 
+def _neutral_point(model, start: FlutterPoint, *, xtol: float, stiffness=dynamic_stiffness):
+    """Solve det Z(j omega; U, C(omega b / U)) = 0 for real (U, omega), from `start`.
+
+    The determinant method at neutral stability, where the exact C(k) is defined; shared by the
+    open loop (`flutter_point_exact`) and the closed loop (`models.closed_loop`).
+
+    Parameters
+    ----------
+    model : AeroelasticModel
+    start : FlutterPoint
+        Initial (U [m/s], omega [rad/s]).
+    xtol : float
+        Relative step tolerance of scipy's hybr.
+    stiffness : callable
+        (model, U, omega, C) -> Z, ndarray (n, n) complex; the open-loop
+        `models.plant.dynamic_stiffness` by default.
+
+    Returns
+    -------
+    scipy.optimize.OptimizeResult
+        ``x`` = (U, omega); the caller decides whether it is acceptable. ``success`` is False
+        also when an iterate leaves U > 0, omega >= 0 (where C(k) is not defined), with ``x``
+        that iterate.
+
+    Notes
+    -----
+    Z is scaled by diag(K)^-1/2 on both sides (K the structural stiffness) so that the
+    determinant is dimensionless and of order one.
+    """
+    scale = 1.0 / np.sqrt(np.diag(model.stiffness))
+
+    def residual(x):
+        speed, frequency = x
+        if not (speed > 0.0 and frequency >= 0.0):
+            raise _OutsideDomain(np.array(x, dtype=float))
+        c_value = theodorsen(np.array([frequency * model.half_chord / speed]))[0]
+        Z = stiffness(model, speed, frequency, c_value)
+        det = np.linalg.det(scale[:, None] * Z * scale[None, :])
+        return [det.real, det.imag]
+
+    try:
+        return root(residual, [start.speed, start.frequency], method="hybr",
+                    options={"xtol": xtol})
+    except _OutsideDomain as outside:
+        return OptimizeResult(x=outside.point, success=False,
+                              message=f"the iteration left U > 0, omega >= 0 at "
+                                      f"{outside.point.tolist()}")
+
+
+class _OutsideDomain(Exception):
+    """An iterate of `_neutral_point` with U <= 0 or omega < 0 (C(k) needs k >= 0)."""
+
+    def __init__(self, point: np.ndarray):
+        super().__init__(point)
+        self.point = point
+
+
 def flutter_point_exact(section: BridgeSection, *, initial: FlutterPoint | None = None,
                         xtol: float = 1e-12) -> FlutterPoint:
     """Flutter speed and frequency with the exact Theodorsen function C(k).
@@ -287,17 +349,7 @@ def flutter_point_exact(section: BridgeSection, *, initial: FlutterPoint | None 
     """
     start = initial or flutter_point(section)
     model = aeroelastic_model(section)
-    scale = 1.0 / np.sqrt(np.diag(model.stiffness))
-
-    def residual(x):
-        speed, frequency = x
-        c_value = theodorsen(np.array([frequency * model.half_chord / speed]))[0]
-        Z = dynamic_stiffness(model, speed, frequency, c_value)
-        det = np.linalg.det(scale[:, None] * Z * scale[None, :])
-        return [det.real, det.imag]
-
-    solution = root(residual, [start.speed, start.frequency], method="hybr",
-                    options={"xtol": xtol})
+    solution = _neutral_point(model, start, xtol=xtol)
     speed, frequency = solution.x
     if not solution.success or speed <= 0.0 or frequency <= 0.0:
         raise ModelError(f"exact-C flutter iteration failed: {solution.message}")

@@ -15,19 +15,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar, root
 
-from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint,
-                    UnstableAtLowerSpeedError, divergence_speed, first_unstable_speed,
-                    frequency_response_exact, linearize, load_section, theodorsen,
+from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, NetworkAdmittance,
+                    UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
+                    closed_loop_sensitivity_peak, first_unstable_speed, linearize, load_section,
                     track_eigenvalues)
-from models.plant import aeroelastic_model, dynamic_stiffness
 from synth.compensator import PassiveCompensator
 from synth.norms import closed_loop_poles, sensitivity_norms
 
 __all__ = ["PAPER_SPEEDS", "PAPER_DESIGN", "lag_compensator", "base_section", "Conventions", "design_section", "plant_family",
            "Evaluation", "evaluate", "closed_loop_critical_speed", "closed_loop_locus",
-           "first_order_network"]
+           "first_order_network", "network_admittance"]
 
 #: The wind speeds U_i of the paper's index (11): 4 to 69 m/s in steps of 5 (Section 4).
 PAPER_SPEEDS = tuple(float(u) for u in range(4, 70, 5))
@@ -35,10 +33,6 @@ PAPER_SPEEDS = tuple(float(u) for u in range(4, 70, 5))
 #: The paper's first-order lag design (Section 4, eq. (12)).
 PAPER_DESIGN = {"k": 20936.0141, "z0": 1.2639, "p0": 0.2687, "pinion_radius": 0.4868,
                 "flap_chord": 1.5579, "index": 1.4937}
-
-#: How far [relative] the exact-C closed-loop neutral point may lie from the quartic-C one
-#: before it is taken for another mode's (the quartic's C differs from C(k) by < 0.5%).
-EXACT_SPEED_RTOL = 0.05
 
 #: The closed-loop wind sweep that locates the critical speed [m/s]: from the lowest U_i to
 #: well past the paper's 70 m/s, fine enough not to step over a stable window.
@@ -100,80 +94,9 @@ def closed_loop_locus(section, comp, pinion_radius, coupling, speeds) -> np.ndar
         for u in speeds])
 
 
-def _static_residue(comp: PassiveCompensator) -> np.ndarray:
-    """lim_{s->0} s Y_j(s) per channel: the spring to ground a channel carries (N/m)."""
-    residues = []
-    for num, den in zip(comp.num, comp.den):
-        residues.append(num[-1] / den[-2] if den[-1] == 0.0 else 0.0)
-    return np.array(residues)
-
-
-def _exact_closed_loop_stiffness(model, comp, speed, omega):
-    """Z_cl(j w) = Z(j w) + j w B_u K(j w) G with the exact C(k) (the loop u = -K y)."""
-    k_value = theodorsen(np.array([omega * model.half_chord / speed]))[0]
-    Z = dynamic_stiffness(model, speed, omega, k_value)
-    K = comp.frequency_response(np.array([omega]))[0]
-    return Z + 1j * omega * model.port_force @ np.diag(K) @ model.port_velocity
-
-
-def exact_critical_speed(section, comp, pinion_radius, coupling, quartic_point):
-    """Closed-loop critical speed with the exact C(k), from the quartic-C crossing.
-
-    An oscillatory crossing is refined by solving det Z_cl(j w; U) = 0 for real (U, w); a real
-    crossing (w = 0) is static divergence with the networks' springs to ground (zero for
-    networks without a pole at s = 0), models.divergence_speed with C(0) = 1.
-    """
-    if quartic_point.frequency < 1e-9:
-        return {"speed": divergence_speed(section, approximation="exact",
-                                          rack_stiffness=_static_residue(comp),
-                                          pinion_radius=pinion_radius, coupling=coupling),
-                "frequency": 0.0}
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
-    scale = 1.0 / np.sqrt(np.diag(model.stiffness))
-
-    def residual(x):
-        det = np.linalg.det(scale[:, None] * _exact_closed_loop_stiffness(
-            model, comp, x[0], x[1]) * scale[None, :])
-        return [det.real, det.imag]
-
-    solution = root(residual, [quartic_point.speed, quartic_point.frequency], method="hybr",
-                    options={"xtol": 1e-12})
-    speed, frequency = solution.x
-    # The quartic is within 0.5% of C(k): a neutral point far from the quartic's belongs to
-    # another mode, and is not this crossing.
-    if (not solution.success or speed <= 0.0 or frequency <= 0.0
-            or abs(speed / quartic_point.speed - 1.0) > EXACT_SPEED_RTOL
-            or abs(frequency / quartic_point.frequency - 1.0) > EXACT_SPEED_RTOL):
-        return {"speed": math.nan, "frequency": math.nan,
-                "message": f"no exact-C neutral point near the quartic one: {solution.message}"}
-    return {"speed": float(speed), "frequency": float(frequency)}
-
-
-def exact_sensitivity_peak(section, comp, pinion_radius, coupling, speed, *,
-                           approximation: str = "exact"):
-    """sup_w sigma_max((I + P(j w) K(j w))^-1) with the exact C(k): dense grid, then refined.
-
-    No state space exists for the exact C(k), so this is a grid maximum (800 log points over
-    1e-3..1e3 rad/s) polished by a bounded scalar search around the best point. With
-    approximation="quartic" the same computation must equal the state-space norm (a test).
-    It does not check closed-loop stability (see `evaluate`).
-    """
-    def sigma(omega):
-        P = frequency_response_exact(section, speed, omega, pinion_radius=pinion_radius,
-                                     coupling=coupling, approximation=approximation)
-        K = comp.frequency_response(np.asarray(omega, dtype=float))
-        eye = np.eye(P.shape[1])
-        return 1.0 / np.linalg.svd(eye + P * K[:, None, :], compute_uv=False)[:, -1]
-
-    grid = np.logspace(-3, 3, 800)
-    values = sigma(grid)
-    j = int(np.argmax(values))
-    lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
-    best = minimize_scalar(lambda w: -sigma([w])[0], bounds=(lo, hi), method="bounded",
-                           options={"xatol": 1e-10 * hi})
-    if -best.fun >= values[j]:
-        return float(-best.fun), float(best.x)
-    return float(values[j]), float(grid[j])
+def network_admittance(comp: PassiveCompensator) -> NetworkAdmittance:
+    """The compensator's coefficients as the plain network data of models.closed_loop."""
+    return NetworkAdmittance(num=comp.num, den=comp.den)
 
 
 @dataclass(frozen=True)
@@ -221,14 +144,17 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
         exact_result = {"critical_speed": critical.speed, "critical_frequency": math.nan,
                         "per_speed_norm": [], "stable": False, "index": math.inf}
     elif exact:
-        peaks = [exact_sensitivity_peak(section, comp, pinion_radius, coupling, u)
-                 for u in speeds]
+        network = network_admittance(comp)
+        peaks = [closed_loop_sensitivity_peak(section, network, u, pinion_radius=pinion_radius,
+                                              coupling=coupling) for u in speeds]
         exact_result = {"critical_speed": None, "critical_frequency": None,
                         "per_speed_norm": [p[0] for p in peaks]}
         if critical is not None:
-            point = exact_critical_speed(section, comp, pinion_radius, coupling, critical)
-            exact_result["critical_speed"] = point["speed"]
-            exact_result["critical_frequency"] = point["frequency"]
+            point = closed_loop_critical_speed_exact(
+                section, network, pinion_radius=pinion_radius, coupling=coupling,
+                start_speed=critical.speed, start_frequency=critical.frequency)
+            exact_result["critical_speed"] = point.speed
+            exact_result["critical_frequency"] = point.frequency
         stable_exact = (critical is None or exact_result["critical_speed"] > max(speeds))
         exact_result["stable"] = bool(stable_exact)
         exact_result["index"] = float(max(p[0] for p in peaks)) if stable_exact else math.inf

@@ -72,31 +72,35 @@ def test_fig_7_rejects_a_lead():
 
 def test_frequency_domain_peak_equals_the_state_space_norm_with_the_quartic():
     """The exact-C index path, run with the quartic, must reproduce the slycot norms."""
-    from models import BridgeSection
-    from studies.designs import exact_sensitivity_peak, lag_compensator, plant_family
+    from models import BridgeSection, closed_loop_sensitivity_peak
+    from studies.designs import lag_compensator, network_admittance, plant_family
     from synth.norms import sensitivity_norms
 
     section, comp = BridgeSection(), lag_compensator()
     speeds = (9.0, 44.0, 64.0)
     norms, peaks = sensitivity_norms(plant_family(section, speeds, 0.4868, "paper"), comp)
     for speed, norm, peak in zip(speeds, norms, peaks):
-        value, frequency = exact_sensitivity_peak(section, comp, 0.4868, "paper", speed,
-                                                  approximation="quartic")
+        value, frequency = closed_loop_sensitivity_peak(
+            section, network_admittance(comp), speed, pinion_radius=0.4868, coupling="paper",
+            approximation="quartic")
         assert value == pytest.approx(norm, rel=1e-7)
         assert frequency == pytest.approx(peak, rel=1e-3)
 
 
 def test_exact_closed_loop_flutter_with_a_vanishing_network_is_open_loop_flutter():
     """Y -> 0 leaves the free-flap deck, whose exact-C flutter point models already knows."""
-    from models import BridgeSection, flutter_point, flutter_point_exact
-    from studies.designs import closed_loop_critical_speed, exact_critical_speed
+    from models import (BridgeSection, closed_loop_critical_speed_exact, flutter_point,
+                        flutter_point_exact)
+    from studies.designs import closed_loop_critical_speed, network_admittance
     from synth.compensator import PassiveCompensator
 
     section = BridgeSection()
     tiny = PassiveCompensator.symmetric((1e-9,), (1.0,), 2)
     quartic = closed_loop_critical_speed(section, tiny, 0.4868, "paper")
     assert quartic.speed == pytest.approx(flutter_point(section).speed, rel=1e-7)
-    exact = exact_critical_speed(section, tiny, 0.4868, "paper", quartic)
+    exact = closed_loop_critical_speed_exact(
+        section, network_admittance(tiny), pinion_radius=0.4868, coupling="paper",
+        start_speed=quartic.speed, start_frequency=quartic.frequency)
     reference = flutter_point_exact(section)
-    assert exact["speed"] == pytest.approx(reference.speed, rel=1e-8)
-    assert exact["frequency"] == pytest.approx(reference.frequency, rel=1e-8)
+    assert exact.speed == pytest.approx(reference.speed, rel=1e-8)
+    assert exact.frequency == pytest.approx(reference.frequency, rel=1e-8)

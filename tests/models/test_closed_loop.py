@@ -1,0 +1,308 @@
+"""Tests of models/closed_loop.py: the loop u = -K y closed by networks given as coefficients.
+
+Expected values come from elsewhere: python-control on the state space of models.linearize
+with a realisation of the network written here, the open-loop exact-C flutter point, the
+divergence speed, and Z_cl assembled here from the plant's matrices.
+"""
+
+import math
+
+import control
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from models import (BridgeSection, FlutterPoint, InvalidParameterError, NetworkAdmittance,
+                    closed_loop_critical_speed_exact, closed_loop_sensitivity_peak,
+                    closed_loop_stiffness, divergence_speed, first_unstable_speed,
+                    flutter_point, flutter_point_exact, linearize, theodorsen)
+from models.plant import aeroelastic_model, dynamic_stiffness
+
+SECTION = BridgeSection()  # Akashi-Kaikyo deck, both flap chords 1.5579 m (the paper's)
+R = 0.4868  # the paper's pinion radius [m] (Section 4)
+# The paper's lag Y = k (s + z0)/(s + p0), eq. (12), on both flaps.
+K_LAG, Z0, P0 = 20936.0141, 1.2639, 0.2687
+LAG = NetworkAdmittance(num=((K_LAG, K_LAG * Z0),) * 2, den=((1.0, P0),) * 2)
+# A different lag on the TE flap, so that P K and K P differ.
+LAGS = ((K_LAG, Z0, P0), (1.0e4, 2.0, 0.5))
+ASYMMETRIC = NetworkAdmittance(num=tuple((k, k * z0) for k, z0, _ in LAGS),
+                               den=tuple((1.0, p0) for _, _, p0 in LAGS))
+
+
+def lag_statespace(lags=((K_LAG, Z0, P0),) * 2):
+    """diag(Y_l, Y_t) realised by hand: Y = k + k (z0 - p0)/(s + p0) per channel."""
+    return control.append(*[control.ss([[-p0]], [[1.0]], [[k * (z0 - p0)]], [[k]])
+                            for k, z0, p0 in lags])
+
+
+def damper(c):
+    return NetworkAdmittance(num=((c,),) * 2, den=((1.0,),) * 2)
+
+
+def scaled_conditioning(model, Z):
+    """sigma_min / sigma_max of diag(K)^-1/2 Z diag(K)^-1/2: 0 for a singular Z."""
+    scale = 1.0 / np.sqrt(np.diag(model.stiffness))
+    s = np.linalg.svd(scale[:, None] * Z * scale[None, :], compute_uv=False)
+    return s[-1] / s[0]
+
+
+# --- (a) the sensitivity peak against the state-space H-infinity norm --------------------
+
+@pytest.mark.parametrize("network, lags", [(LAG, ((K_LAG, Z0, P0),) * 2), (ASYMMETRIC, LAGS)],
+                         ids=["paper-lag", "two-lags"])
+@pytest.mark.parametrize("coupling", ["paper", "grounded"])
+@pytest.mark.parametrize("speed", [9.0, 44.0, 64.0])
+def test_quartic_sensitivity_peak_is_the_state_space_hinf_norm(network, lags, coupling, speed):
+    plant = linearize(SECTION, speed, pinion_radius=R, coupling=coupling)
+    S = control.feedback(control.ss([], [], [], np.eye(2)), plant * lag_statespace(lags))
+    assert np.max(S.poles().real) < 0.0  # a stable loop, so the peak is the H-inf norm
+    # slycot ab13dd with relative accuracy 1e-10 (1e-12 is too tight: at 9 m/s "grounded" it
+    # returns the value at omega = inf, 1.0, instead of the peak 1.0598).
+    norm, _ = control.linfnorm(S, tol=1e-10)
+    value, frequency = closed_loop_sensitivity_peak(SECTION, network, speed, pinion_radius=R,
+                                                    coupling=coupling,
+                                                    approximation="quartic")
+    # The polish locates omega to ~sqrt(eps) = 1.5e-8 relative (scipy's bounded Brent), so the
+    # value is off by ~(Q * 1.5e-8)^2 < 1e-12 for peaks of quality Q < 100; with ab13dd's 1e-10
+    # that is well inside 1e-9.
+    assert value == pytest.approx(norm, rel=1e-9)
+    # The frequency is where python-control's own S(j omega) reaches the norm (python-control
+    # evaluates the 14-state realisation to ~1e-11 here).
+    at_peak = np.linalg.svd(S(1j * frequency), compute_uv=False)[0]
+    assert at_peak == pytest.approx(norm, rel=1e-9)
+
+
+def test_exact_sensitivity_peak_is_close_to_the_quartic_one():
+    # The quartic is within 0.5% of C(k) (Table 1), so the peaks differ by far less than 1%.
+    quartic, _ = closed_loop_sensitivity_peak(SECTION, LAG, 44.0, pinion_radius=R,
+                                              coupling="paper", approximation="quartic")
+    exact, _ = closed_loop_sensitivity_peak(SECTION, LAG, 44.0, pinion_radius=R,
+                                            coupling="paper")
+    assert exact != quartic
+    assert exact == pytest.approx(quartic, rel=1e-2)
+
+
+# --- (b) a vanishing network leaves the open-loop flutter point --------------------------
+
+@pytest.fixture(scope="module")
+def open_loop_flutter():
+    quartic = flutter_point(SECTION)
+    return quartic, flutter_point_exact(SECTION, initial=quartic)
+
+
+@pytest.mark.parametrize("coupling", ["paper", "grounded"])
+def test_vanishing_network_gives_the_open_loop_exact_flutter_point(open_loop_flutter,
+                                                                   coupling):
+    quartic, reference = open_loop_flutter
+    point = closed_loop_critical_speed_exact(SECTION, damper(1e-12), pinion_radius=R,
+                                             coupling=coupling, start_speed=quartic.speed,
+                                             start_frequency=quartic.frequency)
+    # A 1e-12 N s/m damper changes the scaled determinant by ~1e-18; both iterations stop at
+    # a relative step of 1e-12.
+    assert point.speed == pytest.approx(reference.speed, rel=1e-10)
+    assert point.frequency == pytest.approx(reference.frequency, rel=1e-10)
+    # Independently of any root-finder: the open-loop Z(j omega) with the exact C(k) is
+    # singular there, and clearly not 0.1% away.
+    model = aeroelastic_model(SECTION)
+
+    def conditioning(speed, omega):
+        c_value = theodorsen(np.array([omega * model.half_chord / speed]))[0]
+        return scaled_conditioning(model, dynamic_stiffness(model, speed, omega, c_value))
+    assert conditioning(point.speed, point.frequency) < 1e-10
+    assert conditioning(1.001 * point.speed, point.frequency) > 1e-6
+
+
+def test_a_far_neutral_point_or_a_lost_iteration_gives_nan():
+    # From 80 m/s the iteration converges to the 51.3 m/s flutter point: another crossing,
+    # more than 5% away, so rejected; from (30 m/s, 2 rad/s) it runs to U < 0.
+    for start_speed, start_frequency in ((80.0, 0.7), (30.0, 2.0)):
+        point = closed_loop_critical_speed_exact(SECTION, damper(1e-12), pinion_radius=R,
+                                                 coupling="paper", start_speed=start_speed,
+                                                 start_frequency=start_frequency)
+        assert isinstance(point, FlutterPoint)
+        assert math.isnan(point.speed) and math.isnan(point.frequency)
+
+
+def test_damped_closed_loop_flutter_is_a_root_of_the_hand_built_stiffness():
+    """A 2000 N s/m damper, grounded: an oscillatory closed-loop crossing (about 67 m/s)."""
+    c = 2000.0
+    K = control.ss([], [], [], c * np.eye(2))
+
+    def spectrum(speed):
+        return control.feedback(linearize(SECTION, speed, pinion_radius=R,
+                                          coupling="grounded"), K).poles()
+    quartic = first_unstable_speed(spectrum, lower=4.0, upper=120.0, step=0.5)
+    assert quartic.frequency > 0.1
+    point = closed_loop_critical_speed_exact(SECTION, damper(c), pinion_radius=R,
+                                             coupling="grounded", start_speed=quartic.speed,
+                                             start_frequency=quartic.frequency)
+    # The quartic's C is within 0.5% of C(k) (Table 1): the crossing moves by less.
+    assert point.speed == pytest.approx(quartic.speed, rel=5e-3)
+    assert point.frequency == pytest.approx(quartic.frequency, rel=5e-3)
+    model = aeroelastic_model(SECTION, pinion_radius=R, coupling="grounded")
+
+    def conditioning(speed, omega):
+        c_value = theodorsen(np.array([omega * model.half_chord / speed]))[0]
+        Z = (dynamic_stiffness(model, speed, omega, c_value)
+             + 1j * omega * c * model.port_force @ model.port_velocity)
+        return scaled_conditioning(model, Z)
+    assert conditioning(point.speed, point.frequency) < 1e-10
+    assert conditioning(1.001 * point.speed, point.frequency) > 1e-6
+    assert conditioning(point.speed, 1.001 * point.frequency) > 1e-6
+
+
+# --- (c) springs to ground: static divergence ---------------------------------------------
+
+def test_static_stiffness_is_the_residue_at_zero():
+    spring = NetworkAdmittance(num=((5.0e4,), (0.0, 2.0e5)), den=((1.0, 0.0), (1.0, 0.0)))
+    assert_allclose(spring.static_stiffness(), [5.0e4, 2.0e5], rtol=0, atol=0)
+    # A damper in parallel with a spring: Y = (c s + K)/s -> K.
+    parallel = NetworkAdmittance(num=((3.0e3, 1.0e5),), den=((1.0, 0.0),))
+    assert_allclose(parallel.static_stiffness(), [1.0e5], rtol=0, atol=0)
+    # The residue is num(0) / den'(0): Y = 4 / (2 s) -> 2, Y = (2 s + 6) / (s^2 + 4 s) -> 1.5.
+    assert_allclose(NetworkAdmittance(num=((4.0,),), den=((2.0, 0.0),)).static_stiffness(),
+                    [2.0], rtol=0, atol=0)
+    assert_allclose(NetworkAdmittance(num=((2.0, 6.0),), den=((1.0, 4.0, 0.0),))
+                    .static_stiffness(), [1.5], rtol=0, atol=0)
+    # Finite Y(0), also with a cancelled factor s: no spring.
+    assert_allclose(LAG.static_stiffness(), [0.0, 0.0], rtol=0, atol=0)
+    assert_allclose(NetworkAdmittance(num=((1.0, 0.0),), den=((1.0, 1.0, 0.0),))
+                    .static_stiffness(), [0.0], rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("spring", [5.0e4, 2.0e5])
+def test_spring_network_diverges_at_the_divergence_speed_with_those_springs(spring):
+    network = NetworkAdmittance(num=((spring,),) * 2, den=((1.0, 0.0),) * 2)
+    reference = divergence_speed(SECTION, approximation="exact", rack_stiffness=spring,
+                                 pinion_radius=R, coupling="grounded")
+    # The springs stiffen the deck: divergence moves up from the free-flap 68.87 m/s.
+    assert reference > divergence_speed(SECTION, approximation="exact") + 10.0
+    point = closed_loop_critical_speed_exact(SECTION, network, pinion_radius=R,
+                                             coupling="grounded", start_speed=60.0,
+                                             start_frequency=0.0)
+    assert point.frequency == 0.0
+    assert point.speed == pytest.approx(reference, rel=1e-12)
+    # The closed-loop stiffness agrees: near omega = 0 (C -> 1, damping terms O(omega)) it is
+    # singular at that speed to ~1e-7 and ~1e-3 from singular 1% away.
+    model = aeroelastic_model(SECTION, pinion_radius=R, coupling="grounded")
+
+    def conditioning(speed):
+        Z = closed_loop_stiffness(SECTION, network, speed, [1e-6], pinion_radius=R,
+                                  coupling="grounded")[0]
+        return scaled_conditioning(model, Z)
+    assert conditioning(point.speed) < 1e-5
+    assert conditioning(0.99 * point.speed) > 1e-4
+    assert conditioning(1.01 * point.speed) > 1e-4
+
+
+# --- (d) the closed-loop stiffness ----------------------------------------------------------
+
+@pytest.mark.parametrize("coupling", ["paper", "grounded"])
+def test_zero_network_leaves_the_open_loop_dynamic_stiffness(coupling):
+    omega = np.array([0.05, 0.7, 3.0, 30.0])
+    speed = 40.0
+    Z_cl = closed_loop_stiffness(SECTION, damper(0.0), speed, omega, pinion_radius=R,
+                                 coupling=coupling)
+    model = aeroelastic_model(SECTION, pinion_radius=R, coupling=coupling)
+    assert Z_cl.shape == (4, len(model.dofs), len(model.dofs))
+    for w, Z in zip(omega, Z_cl):
+        c_value = theodorsen(np.array([w * model.half_chord / speed]))[0]
+        assert_allclose(Z, dynamic_stiffness(model, speed, w, c_value), rtol=1e-15, atol=0)
+
+
+@pytest.mark.parametrize("coupling", ["paper", "grounded"])
+def test_quartic_closed_loop_stiffness_gives_the_state_space_closed_loop(coupling):
+    """j omega G Z_cl^-1 B_u = P (I + K P)^-1, python-control's feedback(P, K)."""
+    speed, omega = 44.0, np.array([0.05, 0.7, 3.0, 30.0])
+    reference = control.feedback(linearize(SECTION, speed, pinion_radius=R, coupling=coupling),
+                                 lag_statespace(LAGS))
+    Z_cl = closed_loop_stiffness(SECTION, ASYMMETRIC, speed, omega, pinion_radius=R,
+                                 coupling=coupling, approximation="quartic")
+    model = aeroelastic_model(SECTION, pinion_radius=R, coupling=coupling)
+    for w, Z in zip(omega, Z_cl):
+        ours = 1j * w * model.port_velocity @ np.linalg.solve(Z, model.port_force)
+        expected = reference(1j * w)
+        # python-control's evaluation of the 14-state realisation agrees to ~1e-11 here.
+        assert np.linalg.norm(ours - expected) <= 1e-8 * np.linalg.norm(expected)
+
+
+def test_network_frequency_response_is_y_of_j_omega():
+    omega = np.array([0.1, 1.0, 10.0])
+    expected = K_LAG * (1j * omega + Z0) / (1j * omega + P0)
+    response = LAG.frequency_response(omega)
+    assert response.shape == (3, 2)
+    assert_allclose(response, np.column_stack([expected, expected]), rtol=1e-14)
+
+
+# --- (e) bad inputs ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("num, den, match", [
+    (((1.0, 2.0, 3.0),), ((1.0, 2.0),), r"network num\[0\]: expected a proper admittance"),
+    (((1.0,), (math.nan,)), ((1.0,), (1.0,)), r"network num\[1\]: expected finite"),
+    (((1.0,),), ((1.0, math.inf),), r"network den\[0\]: expected finite"),
+    (((1.0,), (1.0,)), ((1.0,),), r"network: expected as many den as num channels, found 2"),
+    (((1.0,),), ((0.0, 1.0),), r"network den\[0\]: expected a nonzero leading coefficient"),
+    (((1.0,),), ((1.0, 0.0, 0.0),), r"network den\[0\]: expected at most a simple pole"),
+    (((),), ((1.0,),), r"network num\[0\]: expected a non-empty"),
+    (((1.0, "a"),), ((1.0,),), r"network num\[0\]: expected a sequence of real"),
+    ((), (), r"network num: expected at least one channel"),
+    ("1", ((1.0,),), r"network num: expected a sequence of coefficient sequences"),
+])
+def test_bad_network_coefficients_are_rejected(num, den, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        NetworkAdmittance(num=num, den=den)
+
+
+def test_leading_zeros_of_num_are_allowed_and_padded():
+    network = NetworkAdmittance(num=((0.0, 0.0, 3.0),), den=((1.0, 2.0),))
+    assert network.num == ((0.0, 3.0),) and network.den == ((1.0, 2.0),)
+
+
+def test_wrong_channel_count_or_type_is_rejected_at_every_entry():
+    three = NetworkAdmittance(num=((1.0,),) * 3, den=((1.0,),) * 3)
+    calls = [
+        lambda net: closed_loop_stiffness(SECTION, net, 40.0, [1.0], pinion_radius=R,
+                                          coupling="paper"),
+        lambda net: closed_loop_sensitivity_peak(SECTION, net, 40.0, pinion_radius=R,
+                                                 coupling="paper"),
+        lambda net: closed_loop_critical_speed_exact(SECTION, net, pinion_radius=R,
+                                                     coupling="paper", start_speed=50.0,
+                                                     start_frequency=0.7),
+    ]
+    for call in calls:
+        with pytest.raises(InvalidParameterError,
+                           match=r"network: expected one channel per port \(2: le, te\), "
+                                 r"found 3"):
+            call(three)
+        with pytest.raises(InvalidParameterError,
+                           match=r"network: expected a models.NetworkAdmittance, found tuple"):
+            call(((1.0,), (1.0,)))
+
+
+def test_other_bad_arguments_are_rejected():
+    with pytest.raises(InvalidParameterError, match=r"omega: expected a 1-D array of finite"):
+        closed_loop_stiffness(SECTION, LAG, 40.0, [0.0], pinion_radius=R, coupling="paper")
+    with pytest.raises(InvalidParameterError, match=r"approximation: expected 'exact' or"):
+        closed_loop_stiffness(SECTION, LAG, 40.0, [1.0], pinion_radius=R, coupling="paper",
+                              approximation="pade")
+    with pytest.raises(InvalidParameterError, match=r"wind_speed must be finite and > 0"):
+        closed_loop_sensitivity_peak(SECTION, LAG, -1.0, pinion_radius=R, coupling="paper")
+    for start_speed, start_frequency, match in (
+            (50.0, math.nan, r"start_frequency: expected a finite frequency >= 0 rad/s, "
+                             r"found nan"),
+            (50.0, -0.1, r"start_frequency: expected a finite frequency >= 0"),
+            (0.0, 0.7, r"start_speed: expected a finite speed > 0 m/s, found 0.0"),
+            (True, 0.7, r"start_speed: expected a finite speed > 0 m/s, found True")):
+        with pytest.raises(InvalidParameterError, match=match):
+            closed_loop_critical_speed_exact(SECTION, LAG, pinion_radius=R, coupling="paper",
+                                             start_speed=start_speed,
+                                             start_frequency=start_frequency)
+    with pytest.raises(InvalidParameterError, match=r"speed_rtol: expected a finite number"):
+        closed_loop_critical_speed_exact(SECTION, LAG, pinion_radius=R, coupling="paper",
+                                         start_speed=50.0, start_frequency=0.7,
+                                         speed_rtol=0.0)
+    with pytest.raises(InvalidParameterError, match=r"section: expected at least one flap"):
+        closed_loop_stiffness(SECTION.without_flaps(), LAG, 40.0, [1.0], pinion_radius=R,
+                              coupling="paper")
+    with pytest.raises(InvalidParameterError, match=r"omega: expected a finite 1-D array"):
+        LAG.frequency_response([math.nan])
