@@ -11,7 +11,6 @@ used, and ``variants``: the same design under the other conventions of errata E3
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import sys
 import time
@@ -29,6 +28,7 @@ from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_locus, design_section, evaluate, first_order_network,
                       lag_compensator, plant_family)
 from .figures import plot_network, plot_root_locus, plot_sensitivity
+from .results import BaselineResult, Curves, Locus
 
 logger = logging.getLogger(__name__)
 
@@ -61,8 +61,8 @@ def quick_config(deck_file: str | None = None) -> Config:
                   locus_speeds=tuple(np.arange(5.0, 70.01, 5.0)))
 
 
-def run(cfg: Config) -> dict:
-    """Evaluate the paper's design; returns the JSON-ready result."""
+def run(cfg: Config) -> BaselineResult:
+    """Evaluate the paper's design."""
     base = base_section(cfg.deck_file)
     comp = cfg.compensator()
     conventions = Conventions()
@@ -74,42 +74,38 @@ def run(cfg: Config) -> dict:
     sigma = sensitivity_response(plants, comp, omega)
     locus = closed_loop_locus(section, comp, cfg.pinion_radius, conventions.coupling,
                               cfg.locus_speeds)
-    result = {
-        "paper": {"index": PAPER_DESIGN["index"], "critical_speed": 70.0},
-        "conventions": dataclasses.asdict(conventions),
-        "compensator": comp.to_json_dict(),
-        "pinion_radius": cfg.pinion_radius, "flap_chord": cfg.flap_chord,
-        **evaluation.to_json_dict(),
-        "index_relative_to_paper": evaluation.index / PAPER_DESIGN["index"] - 1.0,
-        "network": first_order_network(cfg.k, cfg.z0, cfg.p0),
-        "network_realisation": realize_admittance(comp.num[0], comp.den[0]).to_json_dict(),
-        "sensitivity": {"omega": omega.tolist(), "sigma": sigma.tolist()},
-        "locus": {"speeds": list(cfg.locus_speeds), "real": locus.real.tolist(),
-                  "imag": locus.imag.tolist()},
-        "variants": [],
-    }
+    variants = []
     if cfg.variants:
         for variant in VARIANTS:
             logger.info("variant %s", variant)
             other = design_section(base, cfg.flap_chord, variant)
-            result["variants"].append({
-                "conventions": dataclasses.asdict(variant),
-                **evaluate(other, comp, cfg.pinion_radius, variant.coupling,
-                           speeds=cfg.speeds, exact=cfg.exact).to_json_dict()})
-    return result
+            variants.append((variant, evaluate(other, comp, cfg.pinion_radius, variant.coupling,
+                                               speeds=cfg.speeds, exact=cfg.exact)))
+    return BaselineResult(
+        compensator=comp, pinion_radius=cfg.pinion_radius, flap_chord=cfg.flap_chord,
+        conventions=conventions, evaluation=evaluation,
+        index_relative_to_paper=evaluation.index / PAPER_DESIGN["index"] - 1.0,
+        network=first_order_network(cfg.k, cfg.z0, cfg.p0),
+        network_realisation=realize_admittance(comp.num[0], comp.den[0]).to_json_dict(),
+        sensitivity=Curves(omega=tuple(omega.tolist()),
+                           sigma=tuple(tuple(row) for row in sigma.tolist())),
+        locus=Locus(speeds=tuple(float(u) for u in cfg.locus_speeds),
+                    real=tuple(tuple(row) for row in locus.real.tolist()),
+                    imag=tuple(tuple(row) for row in locus.imag.tolist())),
+        variants=tuple(variants))
 
 
-def plot(result: dict, out: Path) -> list[Path]:
+def plot(result: BaselineResult, out: Path) -> list[Path]:
     """Closed-loop root locus (Fig. 8) and sigma_max(S) versus frequency for every U_i."""
     out = Path(out)
-    locus = np.asarray(result["locus"]["real"]) + 1j * np.asarray(result["locus"]["imag"])
-    speeds = result["locus"]["speeds"]
-    paths = [plot_root_locus(speeds, locus, "Closed loop, paper's design (Fig. 8)",
+    locus = np.asarray(result.locus.real) + 1j * np.asarray(result.locus.imag)
+    paths = [plot_root_locus(result.locus.speeds, locus, "Closed loop, paper's design (Fig. 8)",
                              out / "closed_loop_root_locus.png")]
-    paths.append(plot_sensitivity(result, f"Paper's design: index {result['index']:.4f}",
+    paths.append(plot_sensitivity(result.sensitivity, result.evaluation.per_speed_index,
+                                  f"Paper's design: index {result.index:.4f}",
                                   out / "sensitivity.png"))
-    paths.append(plot_network(result["network_realisation"], "Paper's design (Fig. 7): "
-                              + result["network_realisation"]["description"],
+    paths.append(plot_network(result.network_realisation, "Paper's design (Fig. 7): "
+                              + result.network_realisation["description"],
                               out / "network.png"))
     return paths
 
@@ -122,9 +118,10 @@ def main(argv=None) -> int:
     result = run(cfg)
     write_study(args.out, result, lambda d: plot(result, d), cfg,
                 wall_time=time.perf_counter() - start)
-    critical = result["critical_speed"]
-    print(f"paper's design on our model: index {result['index']:.4f} (paper 1.4937, "
-          f"{100 * result['index_relative_to_paper']:+.2f}%), stable on U_i: {result['stable']}, "
+    critical = result.evaluation.critical_speed
+    print(f"paper's design on our model: index {result.index:.4f} (paper 1.4937, "
+          f"{100 * result.index_relative_to_paper:+.2f}%), stable on U_i: "
+          f"{result.evaluation.stable}, "
           "closed-loop critical speed "
           + ("none up to 120 m/s" if critical is None else f"{critical:.3f} m/s"))
     return 0

@@ -174,15 +174,17 @@ def progress_bar(description: str):
         bar.close()
 
 
-def write_study(directory: Path, result: dict, plot, config, **extra) -> list:
+def write_study(directory: Path, result, plot, config, **extra) -> list:
     """A study's files: DIR/result.json, the figures ``plot(DIR)`` draws, DIR/meta.json.
 
+    ``result`` is a typed result (its ``to_json_dict()`` is written) or a JSON-ready dict.
     The result is written first, so the figures can always be redrawn from it; `extra`
     (e.g. wall_time) goes into the metadata beside the configuration dataclass.
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(directory / "result.json", result)
+    data = result.to_json_dict() if hasattr(result, "to_json_dict") else result
+    write_json_atomic(directory / "result.json", data)
     figures = list(plot(directory))
     write_json_atomic(directory / "meta.json", run_metadata(
         dataclasses.asdict(config), figures=[Path(p).name for p in figures], **extra))

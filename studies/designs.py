@@ -10,9 +10,7 @@ sweep, bisected), the same with the wind from the other side, and with the exact
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,6 +20,8 @@ from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, Net
                     track_eigenvalues)
 from synth.compensator import PassiveCompensator
 from synth.norms import closed_loop_poles, sensitivity_norms
+
+from .results import Conventions, Evaluation, ExactTheodorsen, Reverse, SpeedNorm
 
 __all__ = ["PAPER_SPEEDS", "PAPER_DESIGN", "lag_compensator", "base_section", "Conventions", "design_section", "plant_family",
            "Evaluation", "evaluate", "closed_loop_critical_speed", "closed_loop_locus",
@@ -49,13 +49,6 @@ def base_section(deck_file: str | None) -> BridgeSection:
     """The deck of a TOML file, or the Akashi-Kaikyo default when none is given."""
     return load_section(deck_file) if deck_file else BridgeSection()
 
-
-@dataclass(frozen=True)
-class Conventions:
-    """The modelling choices of errata E3 (flap inertia) and E4 (network coupling)."""
-
-    inertia: str = "paper"
-    coupling: str = "paper"
 
 
 def design_section(base: BridgeSection, flap_chord: float, conventions: Conventions) -> BridgeSection:
@@ -99,34 +92,11 @@ def network_admittance(comp: PassiveCompensator) -> NetworkAdmittance:
     return NetworkAdmittance(num=comp.num, den=comp.den)
 
 
-@dataclass(frozen=True)
-class Evaluation:
-    """A design on the model: the index (11), stability and critical speeds.
-
-    per_speed_index: list of {"wind_speed", "norm", "peak_frequency"} (exact norms, quartic C).
-    critical_speed: first unstable wind speed of the closed loop on 4..120 m/s (None if none).
-    reverse: the same for wind from the other side ({"index", "critical_speed"}).
-    exact_theodorsen: index and critical speed with the exact C(k) (None if not asked);
-    ``index_stable_speeds`` is the index over the U_i below the exact-C critical speed.
-    """
-
-    index: float
-    per_speed_index: list
-    stable: bool
-    critical_speed: float | None
-    critical_frequency: float | None
-    reverse: dict
-    exact_theodorsen: dict | None
-
-    def to_json_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
-
 def _index(section, comp, pinion_radius, coupling, speeds, reverse_wind=False):
     plants = plant_family(section, speeds, pinion_radius, coupling, reverse_wind=reverse_wind)
     norms, peaks = sensitivity_norms(plants, comp, method="exact")
-    rows = [{"wind_speed": float(u), "norm": float(n), "peak_frequency": float(w)}
-            for u, n, w in zip(speeds, norms, peaks)]
+    rows = tuple(SpeedNorm(wind_speed=float(u), norm=float(n), peak_frequency=float(w))
+                 for u, n, w in zip(speeds, norms, peaks))
     return float(np.max(norms)), rows
 
 
@@ -141,33 +111,33 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
     exact_result = None
     unstable_at_lower = critical is not None and math.isnan(critical.frequency)
     if exact and unstable_at_lower:
-        exact_result = {"critical_speed": critical.speed, "critical_frequency": math.nan,
-                        "per_speed_norm": [], "stable": False, "index": math.inf}
+        exact_result = ExactTheodorsen(index=math.inf, stable=False, critical_speed=critical.speed,
+                                       critical_frequency=math.nan, per_speed_norm=())
     elif exact:
         network = network_admittance(comp)
         peaks = [closed_loop_sensitivity_peak(section, network, u, pinion_radius=pinion_radius,
-                                              coupling=coupling) for u in speeds]
-        exact_result = {"critical_speed": None, "critical_frequency": None,
-                        "per_speed_norm": [p[0] for p in peaks]}
+                                              coupling=coupling)[0] for u in speeds]
+        point = None
         if critical is not None:
             point = closed_loop_critical_speed_exact(
                 section, network, pinion_radius=pinion_radius, coupling=coupling,
                 start_speed=critical.speed, start_frequency=critical.frequency)
-            exact_result["critical_speed"] = point.speed
-            exact_result["critical_frequency"] = point.frequency
-        stable_exact = (critical is None or exact_result["critical_speed"] > max(speeds))
-        exact_result["stable"] = bool(stable_exact)
-        exact_result["index"] = float(max(p[0] for p in peaks)) if stable_exact else math.inf
+        stable_exact = point is None or point.speed > max(speeds)
         # Where the exact-C loop is unstable at some U_i, the index over the stable ones.
-        limit = exact_result["critical_speed"] if critical is not None else math.inf
-        stable_peaks = [p[0] for u, p in zip(speeds, peaks) if u < limit]
-        exact_result["index_stable_speeds"] = max(stable_peaks) if stable_peaks else None
+        limit = math.inf if point is None else point.speed
+        stable_peaks = [p for u, p in zip(speeds, peaks) if u < limit]
+        exact_result = ExactTheodorsen(
+            index=float(max(peaks)) if stable_exact else math.inf, stable=bool(stable_exact),
+            critical_speed=None if point is None else point.speed,
+            critical_frequency=None if point is None else point.frequency,
+            per_speed_norm=tuple(peaks),
+            index_stable_speeds=max(stable_peaks) if stable_peaks else None)
     return Evaluation(
         index=index, per_speed_index=rows, stable=bool(np.isfinite(index)),
         critical_speed=None if critical is None else critical.speed,
         critical_frequency=None if critical is None else critical.frequency,
-        reverse={"index": reverse_index,
-                 "critical_speed": None if reverse_critical is None else reverse_critical.speed},
+        reverse=Reverse(index=reverse_index,
+                        critical_speed=None if reverse_critical is None else reverse_critical.speed),
         exact_theodorsen=exact_result)
 
 

@@ -42,18 +42,17 @@ def plot_root_locus(speeds, locus, title: str, path: Path, *, xlim=(-0.8, 0.2),
     return Path(path)
 
 
-def plot_sensitivity(result: dict, title: str, path: Path) -> Path:
+def plot_sensitivity(curves, per_speed_index, title: str, path: Path) -> Path:
     """sigma_max(S(j w)) against frequency, one curve per wind speed U_i.
 
-    `result` holds ``per_speed_index`` (rows with ``wind_speed``) and ``sensitivity``
-    (``omega`` and one ``sigma`` curve per row), as the design studies write them.
+    ``curves``: a studies.results.Curves (``omega``, one ``sigma`` row per U_i);
+    ``per_speed_index``: the SpeedNorm rows of the same U_i (for the legend).
     """
-    omega = result["sensitivity"]["omega"]
-    curves = result["sensitivity"]["sigma"]
+    omega, curves, rows = curves.omega, curves.sigma, per_speed_index
     figure, axis = plt.subplots(figsize=(7, 4.5))
     colours = plt.cm.viridis(np.linspace(0, 1, max(len(curves), 1)))
-    for colour, row, sigma in zip(colours, result["per_speed_index"], curves):
-        axis.semilogx(omega, sigma, color=colour, lw=1.0, label=f"{row['wind_speed']:g} m/s")
+    for colour, row, sigma in zip(colours, rows, curves):
+        axis.semilogx(omega, sigma, color=colour, lw=1.0, label=f"{row.wind_speed:g} m/s")
     axis.set(xlabel="frequency [rad/s]", ylabel="sigma_max of (I + P K)^-1", title=title)
     axis.grid(True, which="both", lw=0.3)
     axis.legend(fontsize=6, ncol=2)

@@ -43,6 +43,9 @@ from synth.norms import sensitivity_response
 from .common import PointStore
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section,
                       evaluate, lag_compensator, plant_family)
+from .results import (CertificateSummary, Curves, DesignEntry, DesignStudyResult,
+                      DivergenceRow, Feasibility, Refinement, SpringRow, TableRow,
+                      VariantFailure)
 
 logger = logging.getLogger(__name__)
 
@@ -124,38 +127,23 @@ def _network(comp: PassiveCompensator) -> dict:
 
 
 def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
-                  wall_time: float) -> dict:
-    """The result.json object of one design (issue #4 item 7 keys)."""
+                  wall_time: float, **extra) -> DesignEntry:
+    """One design, evaluated like the paper's (studies.designs.evaluate); ``extra`` sets the
+    optional fields of DesignEntry (baseline_index, refinement, warnings)."""
     base = base_section(cfg.deck_file)
     section = design_section(base, params["flap_chord"], conventions)
     evaluation = evaluate(section, design.compensator, params["pinion_radius"],
                           conventions.coupling, speeds=cfg.speeds, exact=cfg.exact)
-    certificates = [c.to_json_dict() for c in design.certificates]
-    return {
-        "index": design.index,
-        "compensator": design.compensator.to_json_dict(),
-        "symmetric": design.compensator.is_symmetric(),
-        "pinion_radius": params["pinion_radius"], "pinion_radius_bound": bound,
-        "flap_chord": params["flap_chord"],
-        "critical_speed": evaluation.critical_speed,
-        "stability_margin": (None if evaluation.critical_speed is None
-                             else evaluation.critical_speed - max(cfg.speeds)),
-        "critical_frequency": evaluation.critical_frequency,
-        "stable": evaluation.stable,
-        "certificate": {"passed": all(c["passed"] for c in certificates),
-                        "kyp_margin": min(c["kyp_margin"] for c in certificates),
-                        "p_margin": min(c["p_margin"] for c in certificates),
-                        "scattering_norm": max(c["scattering_norm"] for c in certificates),
-                        "channels": certificates},
-        "per_speed_index": evaluation.per_speed_index,
-        "reverse": evaluation.reverse,
-        "exact_theodorsen": evaluation.exact_theodorsen,
-        "gamma_history": list(design.gamma_history),
-        "iterations": design.iterations, "converged": design.converged,
-        "network": _network(design.compensator),
-        "conventions": dataclasses.asdict(conventions),
-        "wall_time": wall_time,
-    }
+    return DesignEntry(
+        index=design.index, compensator=design.compensator,
+        pinion_radius=params["pinion_radius"], pinion_radius_bound=bound,
+        flap_chord=params["flap_chord"], conventions=conventions, evaluation=evaluation,
+        stability_margin=(None if evaluation.critical_speed is None
+                          else evaluation.critical_speed - max(cfg.speeds)),
+        certificate=CertificateSummary.of(design.certificates),
+        gamma_history=tuple(design.gamma_history), iterations=design.iterations,
+        converged=design.converged, network=_network(design.compensator),
+        wall_time=wall_time, **extra)
 
 
 #: Version of the saved design points (DIR/points): part of every store's name, so that
@@ -258,7 +246,7 @@ def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_di
 RACK_SPRINGS = (0.0, 1e2, 1e3, 1e4, 1e5)
 
 
-def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float) -> dict:
+def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float) -> Feasibility:
     """Why a specification can fail: static divergence against the highest U_i.
 
     Divergence is static, and a passive network acts statically only through its spring to
@@ -271,45 +259,37 @@ def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float) ->
     rows = []
     for chord in cfg.feasibility_chords:
         section = design_section(base, chord, conventions)
-        rows.append({"flap_chord": chord,
-                     "divergence_speed": divergence_speed(section),
-                     "divergence_speed_exact": divergence_speed(section, approximation="exact"),
-                     "divergence_with_rack_spring": [
-                         {"rack_stiffness": k, "divergence_speed": divergence_speed(
-                             section, rack_stiffness=k, pinion_radius=pinion_radius,
-                             coupling=conventions.coupling)} for k in RACK_SPRINGS]})
-    return {"max_wind_speed": max(cfg.speeds), "pinion_radius": pinion_radius,
-            "conventions": dataclasses.asdict(conventions), "divergence_by_chord": rows,
-            "feasible_without_spring": [r["flap_chord"] for r in rows
-                                        if r["divergence_speed"] > max(cfg.speeds)],
-            "feasible_with_some_spring": [
-                r["flap_chord"] for r in rows
-                if max(x["divergence_speed"] for x in r["divergence_with_rack_spring"])
-                > max(cfg.speeds)]}
+        rows.append(DivergenceRow(
+            flap_chord=chord, divergence_speed=divergence_speed(section),
+            divergence_speed_exact=divergence_speed(section, approximation="exact"),
+            divergence_with_rack_spring=tuple(
+                SpringRow(rack_stiffness=k, divergence_speed=divergence_speed(
+                    section, rack_stiffness=k, pinion_radius=pinion_radius,
+                    coupling=conventions.coupling)) for k in RACK_SPRINGS)))
+    return Feasibility(max_wind_speed=max(cfg.speeds), pinion_radius=pinion_radius,
+                       conventions=conventions, divergence_by_chord=tuple(rows))
 
 
-def seeds_from(result: dict) -> dict:
+def seeds_from(result: DesignStudyResult) -> dict:
     """Per radius bound, (geometry, compensator) of a study's designs, to seed another study.
 
     A second-order search seeded with the first-order designs (embedded with a cancelling
     pole-zero pair by synth) ends no worse than them at their geometry.
     """
-    seeds = {}
-    for entry in result["by_radius_bound"]:
-        comp = PassiveCompensator.from_json_dict(entry["compensator"])
-        seeds[float(entry["pinion_radius_bound"])] = (
-            {"flap_chord": entry["flap_chord"], "pinion_radius": entry["pinion_radius"]}, comp)
-    return seeds
+    return {float(e.pinion_radius_bound): ({"flap_chord": e.flap_chord,
+                                            "pinion_radius": e.pinion_radius}, e.compensator)
+            for e in result.by_radius_bound}
 
 
 def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
-        seeds: dict | None = None) -> dict:
-    """Design per radius bound, the headline design, and its variants (JSON-ready).
+        seeds: dict | None = None) -> DesignStudyResult:
+    """Design per radius bound, the headline design, and its variants.
 
     seeds : optional {bound: (params, compensator)} (see `seeds_from`) started alongside the
     grid. One grid search with the largest bound serves every bound (its best point with
     r <= bound, warm re-solves included); every bound's best point is then refined
-    (`chord_lower_limit`, synth.refine_geometry), the bounds in parallel.
+    (`chord_lower_limit`, synth.refine_geometry), the bounds in parallel. ``store_dir``: where
+    solved points are kept (the search's checkpoint), so that a rerun resumes.
     """
     if cfg.headline_bound not in cfg.radius_bounds:
         raise ValueError(f"headline_bound must be one of radius_bounds {cfg.radius_bounds}, "
@@ -331,34 +311,32 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
     refine_time = (time.perf_counter() - start) / len(bounds)
     by_bound, tables = [], {}
     for bound, refinement in zip(bounds, refinements):
-        entry = _design_entry(refinement.best.design, refinement.best_params, bound, cfg,
-                              conventions, search_time + refine_time)
-        entry["baseline_index"] = baseline_index
-        entry["refinement"] = {"grid_best": {"params": dict(starts[bound].params),
-                                             "index": starts[bound].index},
-                               "active_bounds": refinement.active,
-                               "solves": len(refinement.table)}
-        by_bound.append(entry)
+        grid = starts[bound]
+        by_bound.append(_design_entry(
+            refinement.best.design, refinement.best_params, bound, cfg, conventions,
+            search_time + refine_time, baseline_index=baseline_index,
+            refinement=Refinement(grid_params=dict(grid.params), grid_index=grid.index,
+                                  active_bounds=dict(refinement.active),
+                                  solves=len(refinement.table))))
         rows = [p for p in search.table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
-        tables[str(bound)] = [{"params": p.to_json_dict()["params"], "index": p.index,
-                               "stage": p.stage, "error": p.error}
-                              for p in rows + list(refinement.table)]
-    by_bound.sort(key=lambda e: e["pinion_radius_bound"])
-    headline = next(e for e in by_bound if e["pinion_radius_bound"] == cfg.headline_bound)
-    out = {"order": cfg.order, **headline, "baseline_index": baseline_index,
-           "by_radius_bound": by_bound, "geometry_tables": tables,
-           "feasibility": _feasibility(cfg, conventions, headline["pinion_radius"]),
-           "variants": {}}
-    omega = np.logspace(-2, 2, 600)
-    comp = PassiveCompensator.from_json_dict(headline["compensator"])
-    params = {"flap_chord": headline["flap_chord"], "pinion_radius": headline["pinion_radius"]}
+        tables[str(bound)] = tuple(TableRow(params=dict(p.params), index=p.index,
+                                            stage=p.stage, error=p.error)
+                                   for p in rows + list(refinement.table))
+    by_bound.sort(key=lambda e: e.pinion_radius_bound)
+    headline = next(e for e in by_bound if e.pinion_radius_bound == cfg.headline_bound)
+    params = {"flap_chord": headline.flap_chord, "pinion_radius": headline.pinion_radius}
     headline_plants = make_plants(params, deck_file=cfg.deck_file,
                                   conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
-    out["sensitivity"] = {"omega": omega.tolist(),
-                          "sigma": sensitivity_response(headline_plants, comp, omega).tolist()}
-    if cfg.variants:
-        out["variants"] = _variants(cfg, params, comp, conventions)
-    return out
+    omega = np.logspace(-2, 2, 600)
+    sigma = sensitivity_response(headline_plants, headline.compensator, omega)
+    return DesignStudyResult(
+        order=cfg.order, headline=headline, by_radius_bound=tuple(by_bound),
+        geometry_tables=tables,
+        feasibility=_feasibility(cfg, conventions, headline.pinion_radius),
+        variants=(_variants(cfg, params, headline.compensator, conventions)
+                  if cfg.variants else {}),
+        sensitivity=Curves(omega=tuple(omega.tolist()),
+                           sigma=tuple(tuple(row) for row in sigma.tolist())))
 
 
 def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
@@ -377,9 +355,9 @@ def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
 
 
 def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: Conventions,
-             symmetric: bool) -> dict:
-    """One variant's design entry: independent channels started from the headline design,
-    or a symmetric design from a cold start under other conventions (with the static
+             symmetric: bool) -> DesignEntry | VariantFailure:
+    """One variant's design: independent channels started from the headline design, or a
+    symmetric design from a cold start under other conventions (with the static
     feasibility evidence when none is found)."""
     start = time.perf_counter()
     plants = make_plants(params, deck_file=cfg.deck_file,
@@ -390,51 +368,48 @@ def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: C
             design = synthesize(plants, order=cfg.order, symmetric=symmetric,
                                 initial=None if symmetric else comp,
                                 gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
-        entry = _design_entry(design, params, cfg.headline_bound, cfg, conventions,
-                              time.perf_counter() - start)
-        entry["warnings"] = sorted({str(w.message) for w in caught})
-        return entry
+        return _design_entry(design, params, cfg.headline_bound, cfg, conventions,
+                             time.perf_counter() - start,
+                             warnings=tuple(sorted({str(w.message) for w in caught})))
     except SynthError as error:
-        entry = {"error": f"{type(error).__name__}: {error}"}
-        if symmetric:
-            entry["conventions"] = dataclasses.asdict(conventions)
-            entry["feasibility"] = _feasibility(
-                dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
-                conventions, params["pinion_radius"])
-        return entry
+        message = f"{type(error).__name__}: {error}"
+        if not symmetric:
+            return VariantFailure(error=message)
+        return VariantFailure(error=message, conventions=conventions, feasibility=_feasibility(
+            dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
+            conventions, params["pinion_radius"]))
 
 
-def plot(result: dict, out: Path) -> list[Path]:
+def plot(result: DesignStudyResult, out: Path) -> list[Path]:
     """gamma versus iteration per bound, the index over the geometry grid, sigma_max(S)."""
     import matplotlib.pyplot as plt
 
     from .figures import plot_gamma_history, plot_network, plot_sensitivity
 
     out = Path(out)
-    order = result["order"]
+    order, headline = result.order, result.headline
     paths = [plot_gamma_history(
-        {f"r <= {e['pinion_radius_bound']:g} m": e["gamma_history"]
-         for e in result["by_radius_bound"]},
+        {f"r <= {e.pinion_radius_bound:g} m": e.gamma_history for e in result.by_radius_bound},
         f"Order {order}: index per iteration (best geometry per bound)",
         out / "gamma_history.png")]
-    paths.append(plot_sensitivity(result, f"Order {order} headline design: index "
-                                  f"{result['index']:.4f}", out / "sensitivity.png"))
-    table = result["geometry_tables"][str(max(float(b) for b in result["geometry_tables"]))]
-    grid = [row for row in table if row["stage"] == "grid"]
-    chords = sorted({row["params"]["flap_chord"] for row in grid})
-    radii = sorted({row["params"]["pinion_radius"] for row in grid})
+    paths.append(plot_sensitivity(result.sensitivity, headline.evaluation.per_speed_index,
+                                  f"Order {order} headline design: index {headline.index:.4f}",
+                                  out / "sensitivity.png"))
+    table = result.geometry_tables[str(max(float(b) for b in result.geometry_tables))]
+    grid = [row for row in table if row.stage == "grid"]
+    chords = sorted({row.params["flap_chord"] for row in grid})
+    radii = sorted({row.params["pinion_radius"] for row in grid})
     values = np.full((len(chords), len(radii)), np.nan)
     for row in grid:
-        index = row["index"]
-        values[chords.index(row["params"]["flap_chord"]),
-               radii.index(row["params"]["pinion_radius"])] = (
-            float(index) if index not in ("inf", None) else np.nan)
+        values[chords.index(row.params["flap_chord"]),
+               radii.index(row.params["pinion_radius"])] = (
+            row.index if np.isfinite(row.index) else np.nan)
     figure, axis = plt.subplots(figsize=(6, 4))
     for i, chord in enumerate(chords):
         axis.semilogx(radii, values[i], "o-", label=f"flap chord {chord:g} m")
     axis.set_xticks(radii, [f"{r:g}" for r in radii])
     axis.minorticks_off()
-    axis.axhline(result["baseline_index"], color="k", ls="--", lw=0.8, label="paper's design")
+    axis.axhline(headline.baseline_index, color="k", ls="--", lw=0.8, label="paper's design")
     axis.set(xlabel="pinion radius r [m]", ylabel="index (cold-start grid solve)",
              title=f"Order {order}: index over the geometry grid (blank: infeasible)")
     axis.grid(True, which="both", lw=0.3)
@@ -444,9 +419,9 @@ def plot(result: dict, out: Path) -> list[Path]:
     figure.savefig(path, dpi=130)
     plt.close(figure)
     paths.append(path)
-    if result["network"].get("parts") or result["network"].get("kind"):
-        paths.append(plot_network(result["network"], f"Order {order} headline design: "
-                                  f"{result['network']['description']}", out / "network.png"))
+    if headline.network.get("parts") or headline.network.get("kind"):
+        paths.append(plot_network(headline.network, f"Order {order} headline design: "
+                                  f"{headline.network['description']}", out / "network.png"))
     return paths
 
 
@@ -461,18 +436,19 @@ def main(argv, *, order: int) -> int:
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     cfg = quick_config(order) if args.quick else Config(order=order)
-    seeds = seeds_from(read_json(args.seed_from)) if args.seed_from else None
+    seeds = (seeds_from(DesignStudyResult.from_json_dict(read_json(args.seed_from)))
+             if args.seed_from else None)
     cfg = dataclasses.replace(cfg, deck_file=args.deck)
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     with progress_bar(f"order {order} design points") as progress:
         result = run(cfg, store_dir=args.out / "points", progress=progress, seeds=seeds)
-    result["wall_time_total"] = time.perf_counter() - start
+    result = dataclasses.replace(result, wall_time_total=time.perf_counter() - start)
     write_study(args.out, result, lambda d: plot(result, d), cfg,
-                wall_time=result["wall_time_total"])
-    for entry in result["by_radius_bound"]:
-        print(f"order {order}, r <= {entry['pinion_radius_bound']:g} m: index "
-              f"{entry['index']:.4f} (paper's design {entry['baseline_index']:.4f}) at chord "
-              f"{entry['flap_chord']:g} m, r = {entry['pinion_radius']:g} m; certificate "
-              f"{'passed' if entry['certificate']['passed'] else 'FAILED'}")
+                wall_time=result.wall_time_total)
+    for entry in result.by_radius_bound:
+        print(f"order {order}, r <= {entry.pinion_radius_bound:g} m: index "
+              f"{entry.index:.4f} (paper's design {entry.baseline_index:.4f}) at chord "
+              f"{entry.flap_chord:g} m, r = {entry.pinion_radius:g} m; certificate "
+              f"{'passed' if entry.certificate.passed else 'FAILED'}")
     return 0

@@ -24,13 +24,13 @@ from pathlib import Path
 
 import numpy as np
 
-from synth.compensator import PassiveCompensator
-
 from . import baseline, benchmark_synth, open_loop, passive_design
 from .common import (base_parser, configure_logging, progress_bar, run_metadata,
                      write_json_atomic, write_study)
 from .designs import Conventions, base_section, closed_loop_locus, design_section
 from .figures import plot_root_locus
+from .results import (BaselineResult, DesignEntry, DesignStudyResult, DivergenceRow, Feasibility,
+                      Locus, VariantFailure)
 
 logger = logging.getLogger(__name__)
 
@@ -41,58 +41,79 @@ class Config:
     deck_file: str | None = None
 
 
+@dataclass(frozen=True)
+class Result:
+    """Every study of the main job, typed; ``cost`` is None in quick runs and other decks."""
+
+    open_loop: open_loop.Result
+    baseline: BaselineResult
+    first_order: DesignStudyResult
+    second_order: DesignStudyResult
+    cost: benchmark_synth.Result | None
+
+
 def _design_config(cfg: Config, order: int) -> passive_design.Config:
     chosen = passive_design.quick_config(order) if cfg.quick else passive_design.Config(order=order)
     return dataclasses.replace(chosen, deck_file=cfg.deck_file)
 
 
-def run(cfg: Config, out: Path, progress=None) -> dict:
-    """Run every study, writing each one's files under `out`; returns their results."""
-    out = Path(out)
-    results = {}
+def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
+    """Run every study; ``store_dir`` keeps the design studies' solved points (resume)."""
     ol_cfg = (open_loop.quick_config(cfg.deck_file) if cfg.quick
               else open_loop.Config(deck_file=cfg.deck_file))
-    results["open_loop"] = open_loop.run(ol_cfg).to_json_dict()
-    write_study(out / "open_loop", results["open_loop"],
-                lambda d: open_loop.plot(open_loop.Result.from_json_dict(results["open_loop"]), d),
-                ol_cfg)
     bl_cfg = (baseline.quick_config(cfg.deck_file) if cfg.quick
               else baseline.Config(deck_file=cfg.deck_file))
-    results["baseline"] = baseline.run(bl_cfg)
-    write_study(out / "baseline", results["baseline"],
-                lambda d: baseline.plot(results["baseline"], d), bl_cfg)
+    designs = {}
     for name, order in (("first_order", 1), ("second_order", 2)):
-        design_cfg = _design_config(cfg, order)
         start = time.perf_counter()
-        seeds = passive_design.seeds_from(results["first_order"]) if order == 2 else None
-        result = passive_design.run(design_cfg, store_dir=out / name / "points",
+        seeds = passive_design.seeds_from(designs["first_order"]) if order == 2 else None
+        result = passive_design.run(_design_config(cfg, order),
+                                    store_dir=None if store_dir is None else store_dir / name / "points",
                                     progress=progress, seeds=seeds)
-        result["wall_time_total"] = time.perf_counter() - start
-        result["locus"] = _design_locus(result, cfg)
-        results[name] = result
-        write_study(out / name, result, _design_figures(
-            result, lambda d, r=result: passive_design.plot(r, d)), design_cfg)
+        designs[name] = dataclasses.replace(result, locus=_design_locus(result, cfg),
+                                            wall_time_total=time.perf_counter() - start)
+    cost = None
     if cfg.deck_file is None and not cfg.quick:   # the benchmark's family is the default deck
-        results["cost"] = benchmark_synth.run_profile(benchmark_synth.Config()).to_json_dict()
-    return results
+        cost = benchmark_synth.run_profile(benchmark_synth.Config())
+    return Result(open_loop=open_loop.run(ol_cfg), baseline=baseline.run(bl_cfg),
+                  first_order=designs["first_order"], second_order=designs["second_order"],
+                  cost=cost)
 
 
-def _design_locus(result: dict, cfg: Config) -> dict:
+def write(result: Result, cfg: Config, out: Path) -> None:
+    """Each study's files under ``out``/<study> (result.json, figures, meta.json)."""
+    out = Path(out)
+    write_study(out / "open_loop", result.open_loop,
+                lambda d: open_loop.plot(result.open_loop, d),
+                open_loop.quick_config(cfg.deck_file) if cfg.quick
+                else open_loop.Config(deck_file=cfg.deck_file))
+    write_study(out / "baseline", result.baseline, lambda d: baseline.plot(result.baseline, d),
+                baseline.quick_config(cfg.deck_file) if cfg.quick
+                else baseline.Config(deck_file=cfg.deck_file))
+    for name, order in (("first_order", 1), ("second_order", 2)):
+        study = getattr(result, name)
+        write_study(out / name, study, _design_figures(study), _design_config(cfg, order))
+    if result.cost is not None:
+        write_study(out / "cost", result.cost, lambda d: [], benchmark_synth.Config())
+
+
+def _design_locus(result: DesignStudyResult, cfg: Config) -> Locus:
     """Closed-loop root locus (5 -> 70 m/s) of a design study's headline design."""
-    base = base_section(cfg.deck_file)
-    section = design_section(base, result["flap_chord"], Conventions())
-    comp = PassiveCompensator.from_json_dict(result["compensator"])
+    headline = result.headline
+    section = design_section(base_section(cfg.deck_file), headline.flap_chord, Conventions())
     speeds = np.arange(5.0, 70.01, 5.0 if cfg.quick else 0.5)
-    locus = closed_loop_locus(section, comp, result["pinion_radius"], "paper", speeds)
-    return {"speeds": speeds.tolist(), "real": locus.real.tolist(), "imag": locus.imag.tolist()}
+    locus = closed_loop_locus(section, headline.compensator, headline.pinion_radius, "paper",
+                              speeds)
+    return Locus(speeds=tuple(speeds.tolist()), real=tuple(map(tuple, locus.real.tolist())),
+                 imag=tuple(map(tuple, locus.imag.tolist())))
 
 
-def _design_figures(result: dict, plot):
+def _design_figures(result: DesignStudyResult):
     """The design study's own figures plus the closed-loop root locus of its headline."""
     def draw(directory):
-        locus = np.asarray(result["locus"]["real"]) + 1j * np.asarray(result["locus"]["imag"])
-        return list(plot(directory)) + [plot_root_locus(
-            result["locus"]["speeds"], locus, f"Closed loop, order-{result['order']} design",
+        locus = np.asarray(result.locus.real) + 1j * np.asarray(result.locus.imag)
+        return list(passive_design.plot(result, directory)) + [plot_root_locus(
+            result.locus.speeds, locus, f"Closed loop, order-{result.order} design",
             directory / "closed_loop_root_locus.png")]
     return draw
 
@@ -109,31 +130,36 @@ def _fmt(value, digits=4):
     return f"{value:.{digits}f}"
 
 
-def _exact_index(exact: dict) -> str:
+def _exact_index(exact) -> str:
     """The exact-C index, or where unstable at some U_i, the index over the stable ones."""
-    index = exact.get("index")
-    if index is None or np.isfinite(index):
-        return _fmt(index)
-    partial, critical = exact.get("index_stable_speeds"), exact.get("critical_speed")
-    if partial is None or critical is None:
+    if exact is None:
+        return "none"
+    if np.isfinite(exact.index):
+        return _fmt(exact.index)
+    if exact.index_stable_speeds is None or exact.critical_speed is None:
         return "unstable"
-    return f"unstable ({partial:.4f} over U_i < {critical:.2f} m/s)"
+    return f"unstable ({exact.index_stable_speeds:.4f} over U_i < {exact.critical_speed:.2f} m/s)"
 
 
-def _design_row(label, entry):
-    exact = entry.get("exact_theodorsen") or {}
-    return (f"| {label} | {_fmt(entry['index'])} | {_fmt(entry['flap_chord'], 4)} | "
-            f"{_fmt(entry['pinion_radius'], 3)} | {_fmt(entry['critical_speed'], 2)} | "
-            f"{_fmt(entry['reverse']['index'])} | {_fmt(entry['reverse']['critical_speed'], 2)} | "
-            f"{_exact_index(exact)} | {_fmt(exact.get('critical_speed'), 2)} | "
-            f"{_fmt(entry.get('certificate', {}).get('passed', True))} |")
+def _design_row(label, index, flap_chord, pinion_radius, evaluation, certified: bool) -> str:
+    exact = evaluation.exact_theodorsen
+    return (f"| {label} | {_fmt(index)} | {_fmt(flap_chord, 4)} | {_fmt(pinion_radius, 3)} | "
+            f"{_fmt(evaluation.critical_speed, 2)} | {_fmt(evaluation.reverse.index)} | "
+            f"{_fmt(evaluation.reverse.critical_speed, 2)} | {_exact_index(exact)} | "
+            f"{_fmt(None if exact is None else exact.critical_speed, 2)} | {_fmt(certified)} |")
 
 
-def report(results: dict, *, wall_time: float, peak_memory_mb: float, quick: bool,
+def _entry_row(label: str, entry: DesignEntry) -> str:
+    return _design_row(label, entry.index, entry.flap_chord, entry.pinion_radius,
+                       entry.evaluation, entry.certificate.passed)
+
+
+def report(results: Result, *, wall_time: float, peak_memory_mb: float, quick: bool,
            points_solved: int, points_reused: int) -> str:
     """report.md from the results alone."""
-    ol, bl = results["open_loop"], results["baseline"]
-    first, second = results["first_order"], results["second_order"]
+    ol, bl = results.open_loop, results.baseline
+    first, second = results.first_order, results.second_order
+    studies = (("first order", first), ("second order", second))
     lines = ["# bridgeflap reproduction report", ""]
     if quick:
         lines += ["**Quick mode**: coarse grids, few wind speeds and iterations; the numbers "
@@ -141,70 +167,69 @@ def report(results: dict, *, wall_time: float, peak_memory_mb: float, quick: boo
     lines += [
         "## Paper versus ours (Akashi-Kaikyo, paper conventions)", "",
         "| quantity | paper | ours |", "|---|---|---|",
-        f"| open-loop flutter speed [m/s] | ~52 (Fig. 6) | {_fmt(ol['bare_deck']['flutter_speed'], 3)} "
-        f"(exact C: {_fmt(ol['bare_deck']['flutter_speed_exact'], 3)}) |",
+        f"| open-loop flutter speed [m/s] | ~52 (Fig. 6) | {_fmt(ol.bare_deck.flutter_speed, 3)} "
+        f"(exact C: {_fmt(ol.bare_deck.flutter_speed_exact, 3)}) |",
         f"| open-loop divergence speed [m/s] | ~70 (Fig. 6) | "
-        f"{_fmt(ol['bare_deck']['divergence_speed'], 3)} (exact C: "
-        f"{_fmt(ol['bare_deck']['divergence_speed_exact'], 3)}) |",
+        f"{_fmt(ol.bare_deck.divergence_speed, 3)} (exact C: "
+        f"{_fmt(ol.bare_deck.divergence_speed_exact, 3)}) |",
         f"| with free flaps: flutter / divergence [m/s] | - | "
-        f"{_fmt(ol['free_flaps']['flutter_speed'], 3)} / {_fmt(ol['free_flaps']['divergence_speed'], 3)} |",
-        f"| paper's design: index (11) | 1.4937 | {_fmt(bl['index'])} "
-        f"({100 * bl['index_relative_to_paper']:+.2f}%) |",
+        f"{_fmt(ol.free_flaps.flutter_speed, 3)} / {_fmt(ol.free_flaps.divergence_speed, 3)} |",
+        f"| paper's design: index (11) | 1.4937 | {_fmt(bl.index)} "
+        f"({100 * bl.index_relative_to_paper:+.2f}%) |",
         f"| paper's design: closed-loop critical speed [m/s] | ~70 (Fig. 8) | "
-        f"{_fmt(bl['critical_speed'], 3)} |",
+        f"{_fmt(bl.evaluation.critical_speed, 3)} |",
         f"| paper's design: network (Fig. 7) D1, K1, D2 | - | "
-        f"{bl['network']['D1']:.1f} N s/m, {bl['network']['K1']:.1f} N/m, "
-        f"{bl['network']['D2']:.1f} N s/m |", "",
+        f"{bl.network['D1']:.1f} N s/m, {bl.network['K1']:.1f} N/m, "
+        f"{bl.network['D2']:.1f} N s/m |", "",
         _divergence_sentence(bl, ol), "",
         "## Designs: first versus second order, per bound on the pinion radius", "",
         "| design | index | chord [m] | r [m] | critical [m/s] | index, reversed wind | "
         "critical, reversed | index, exact C | critical, exact C | certificate |",
         "|---|---|---|---|---|---|---|---|---|---|",
-        _design_row("paper's design (baseline)", {**bl, "certificate": {"passed": True}}),
+        _design_row("paper's design (baseline)", bl.index, bl.flap_chord, bl.pinion_radius,
+                    bl.evaluation, True),
     ]
-    for name, result in (("first order", first), ("second order", second)):
-        for entry in result["by_radius_bound"]:
-            lines.append(_design_row(f"{name}, r <= {entry['pinion_radius_bound']:g} m", entry))
-    lines += ["", f"Headline designs use the bound r <= {first['pinion_radius_bound']:g} m "
+    for name, result in studies:
+        for entry in result.by_radius_bound:
+            lines.append(_entry_row(f"{name}, r <= {entry.pinion_radius_bound:g} m", entry))
+    lines += ["", f"Headline designs use the bound r <= {first.headline.pinion_radius_bound:g} m "
               "(a pinion no larger than the flap chord).", ""]
-    for name, result in (("first order", first), ("second order", second)):
-        network = result["network"]
-        lines.append(f"- {name}: Y(s) = {_poly(result['compensator']['num'][0])} / "
-                     f"{_poly(result['compensator']['den'][0])}; network: "
-                     f"{network.get('description') or network.get('reason')}")
+    for name, result in studies:
+        headline = result.headline
+        lines.append(f"- {name}: Y(s) = {_poly(headline.compensator.num[0])} / "
+                     f"{_poly(headline.compensator.den[0])}; network: "
+                     f"{headline.network.get('description') or headline.network.get('reason')}")
     lines += ["", "## Symmetric versus independent compensators (headline geometry)", "",
               "| design | symmetric index | independent index |", "|---|---|---|"]
-    for name, result in (("first order", first), ("second order", second)):
-        independent = result["variants"].get("independent", {})
-        lines.append(f"| {name} | {_fmt(result['index'])} | "
-                     f"{_fmt(independent.get('index', independent.get('error', 'not run')))} |")
+    for name, result in studies:
+        independent = result.variants.get("independent")
+        shown = ("not run" if independent is None else independent.error
+                 if isinstance(independent, VariantFailure) else independent.index)
+        lines.append(f"| {name} | {_fmt(result.headline.index)} | {_fmt(shown)} |")
     lines += ["", "## Conventions of errata E3 (flap inertia) and E4 (network coupling)", "",
               "| design | inertia | coupling | index | stable on U_i | critical [m/s] | note |",
               "|---|---|---|---|---|---|---|",
-              f"| paper's design | paper | paper | {_fmt(bl['index'])} | {_fmt(bl['stable'])} | "
-              f"{_fmt(bl['critical_speed'], 2)} | |"]
-    for variant in bl.get("variants", []):
-        c = variant["conventions"]
-        lines.append(f"| paper's design | {c['inertia']} | {c['coupling']} | "
-                     f"{_fmt(variant['index'])} | {_fmt(variant['stable'])} | "
-                     f"{_fmt(variant['critical_speed'], 2)} | |")
-    for name, result in (("first order", first), ("second order", second)):
-        for key, variant in result["variants"].items():
+              f"| paper's design | paper | paper | {_fmt(bl.index)} | "
+              f"{_fmt(bl.evaluation.stable)} | {_fmt(bl.evaluation.critical_speed, 2)} | |"]
+    for conventions, evaluation in bl.variants:
+        lines.append(f"| paper's design | {conventions.inertia} | {conventions.coupling} | "
+                     f"{_fmt(evaluation.index)} | {_fmt(evaluation.stable)} | "
+                     f"{_fmt(evaluation.critical_speed, 2)} | |")
+    for name, result in studies:
+        for key, variant in result.variants.items():
             if key == "independent":
                 continue
-            if "error" in variant:
-                feasibility = variant.get("feasibility", {})
-                rows = feasibility.get("divergence_by_chord", [])
-                note = (_infeasibility_note(feasibility, rows[0]) if rows
-                        else variant["error"][:200])
-                c = variant.get("conventions", {})
-                lines.append(f"| {name} | {c.get('inertia')} | {c.get('coupling')} | - | no | - | "
-                             f"{note} |")
+            if isinstance(variant, VariantFailure):
+                rows = variant.feasibility.divergence_by_chord if variant.feasibility else ()
+                note = (_infeasibility_note(variant.feasibility, rows[0]) if rows
+                        else variant.error[:200])
+                c = variant.conventions or Conventions("-", "-")
+                lines.append(f"| {name} | {c.inertia} | {c.coupling} | - | no | - | {note} |")
             else:
-                c = variant["conventions"]
-                lines.append(f"| {name} | {c['inertia']} | {c['coupling']} | "
-                             f"{_fmt(variant['index'])} | {_fmt(variant['stable'])} | "
-                             f"{_fmt(variant['critical_speed'], 2)} | |")
+                c = variant.conventions
+                lines.append(f"| {name} | {c.inertia} | {c.coupling} | {_fmt(variant.index)} | "
+                             f"{_fmt(variant.evaluation.stable)} | "
+                             f"{_fmt(variant.evaluation.critical_speed, 2)} | |")
     lines += ["", "## Geometry: grid and continuous refinement", "",
               "Each bound's best grid point is refined in chord and r to 1 mm "
               "(synth.refine_geometry); an active bound is where the optimum sits on it (the "
@@ -213,29 +238,27 @@ def report(results: dict, *, wall_time: float, peak_memory_mb: float, quick: boo
               "| design | grid chord [m] | grid r [m] | grid index | refined chord [m] | "
               "refined r [m] | index | active bounds | solves | stability margin [m/s] |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-    for name, result in (("first order", first), ("second order", second)):
-        for entry in result["by_radius_bound"]:
-            refinement = entry["refinement"]
-            grid = refinement["grid_best"]
-            active = ", ".join(f"{k} {v}" for k, v in refinement["active_bounds"].items() if v)
-            lines.append(f"| {name}, r <= {entry['pinion_radius_bound']:g} m | "
-                         f"{grid['params']['flap_chord']:.4f} | "
-                         f"{grid['params']['pinion_radius']:.3f} | {_fmt(grid['index'])} | "
-                         f"{entry['flap_chord']:.4f} | {entry['pinion_radius']:.3f} | "
-                         f"{_fmt(entry['index'])} | {active or 'none'} | "
-                         f"{refinement['solves']} | {_fmt(entry['stability_margin'], 4)} |")
-    feasibility = first["feasibility"]
+    for name, result in studies:
+        for entry in result.by_radius_bound:
+            refinement = entry.refinement
+            active = ", ".join(f"{k} {v}" for k, v in refinement.active_bounds.items() if v)
+            lines.append(f"| {name}, r <= {entry.pinion_radius_bound:g} m | "
+                         f"{refinement.grid_params['flap_chord']:.4f} | "
+                         f"{refinement.grid_params['pinion_radius']:.3f} | "
+                         f"{_fmt(refinement.grid_index)} | {entry.flap_chord:.4f} | "
+                         f"{entry.pinion_radius:.3f} | {_fmt(entry.index)} | {active or 'none'} | "
+                         f"{refinement.solves} | {_fmt(entry.stability_margin, 4)} |")
     lines += ["", "Open-loop divergence speed per chord (paper conventions; a network with "
               "finite Y(0) cannot move it, so chords below max U_i are infeasible): "
-              + ", ".join(f"{r['flap_chord']:g} m: {r['divergence_speed']:.2f} m/s"
-                          for r in feasibility["divergence_by_chord"]) + ".", "",
+              + ", ".join(f"{r.flap_chord:g} m: {r.divergence_speed:.2f} m/s"
+                          for r in first.feasibility.divergence_by_chord) + ".", "",
               "## Figures", ""]
     for path in ("open_loop/root_locus.png", "baseline/closed_loop_root_locus.png",
                  "baseline/sensitivity.png", "baseline/network.png"):
         lines.append(f"![{path}]({path})")
-    for study in ("first_order", "second_order"):
+    for study, result in (("first_order", first), ("second_order", second)):
         names = ["closed_loop_root_locus", "sensitivity", "gamma_history", "geometry_grid"]
-        if results[study]["network"].get("description"):
+        if result.headline.network.get("description"):
             names.append("network")
         lines += [f"![{study}/{name}.png]({study}/{name}.png)" for name in names]
     lines += ["", "## Run", "",
@@ -243,22 +266,22 @@ def report(results: dict, *, wall_time: float, peak_memory_mb: float, quick: boo
               f"{peak_memory_mb:.0f} MB (the sum of each process's own peak). Design points: "
               f"{points_solved} solved in this run, {points_reused} reused from an earlier "
               "run's saved points (a run that reuses points is faster than a fresh one)."]
-    for profile in results.get("cost", {}).get("profiles", []):
-        steps = profile["solver_iterations"]
-        parts = ", ".join(f"{k} {v:.2f} s" for k, v in profile["timings"].items())
-        lines.append(f"- One design on the 14 plants at the paper's geometry ({profile['case']}, "
-                     f"cold start): {profile['total_time']:.2f} s wall, index "
-                     f"{profile['index']:.6f}, {len(steps)} convex steps of {min(steps)}-"
+    for profile in (results.cost.profiles if results.cost is not None else ()):
+        steps = profile.solver_iterations
+        parts = ", ".join(f"{k} {v:.2f} s" for k, v in profile.timings.items())
+        lines.append(f"- One design on the 14 plants at the paper's geometry ({profile.case}, "
+                     f"cold start): {profile.total_time:.2f} s wall, index "
+                     f"{profile.index:.6f}, {len(steps)} convex steps of {min(steps)}-"
                      f"{max(steps)} Clarabel iterations; {parts} "
                      "(`python -m studies.benchmark_synth --profile`).")
     return "\n".join(lines) + "\n"
 
 
-def _divergence_sentence(baseline_result: dict, open_loop_result: dict) -> str:
+def _divergence_sentence(bl: BaselineResult, ol: open_loop.Result) -> str:
     """Say that the closed loop diverges statically only when the numbers show it."""
-    critical = baseline_result["critical_speed"]
-    divergence = open_loop_result["free_flaps"]["divergence_speed"]
-    if (critical is not None and baseline_result["critical_frequency"] == 0.0
+    critical = bl.evaluation.critical_speed
+    divergence = ol.free_flaps.divergence_speed
+    if (critical is not None and bl.evaluation.critical_frequency == 0.0
             and abs(critical / divergence - 1.0) < 1e-6):
         return ("The closed-loop critical speed of the paper's design is the static divergence "
                 f"speed of the deck with its flaps ({divergence:.3f} m/s): a network with a "
@@ -267,14 +290,14 @@ def _divergence_sentence(baseline_result: dict, open_loop_result: dict) -> str:
             f"divergence speed of the deck with its flaps ({divergence:.3f} m/s).")
 
 
-def _infeasibility_note(feasibility: dict, row: dict) -> str:
+def _infeasibility_note(feasibility: Feasibility, row: DivergenceRow) -> str:
     """Static evidence of why no design exists (passive_design._feasibility)."""
-    springs = row["divergence_with_rack_spring"]
-    best = max(springs, key=lambda x: x["divergence_speed"])
-    return (f"no stabilising design; open-loop divergence {row['divergence_speed']:.2f} m/s "
-            f"< max U_i = {feasibility['max_wind_speed']:g} m/s, and a passive spring to ground "
-            f"K0 on the racks reaches at most {best['divergence_speed']:.2f} m/s "
-            f"(K0 = {best['rack_stiffness']:g} N/m of {[x['rack_stiffness'] for x in springs]})")
+    springs = row.divergence_with_rack_spring
+    best = max(springs, key=lambda x: x.divergence_speed)
+    return (f"no stabilising design; open-loop divergence {row.divergence_speed:.2f} m/s "
+            f"< max U_i = {feasibility.max_wind_speed:g} m/s, and a passive spring to ground "
+            f"K0 on the racks reaches at most {best.divergence_speed:.2f} m/s "
+            f"(K0 = {best.rack_stiffness:g} N/m of {[x.rack_stiffness for x in springs]})")
 
 
 def _poly(coefficients) -> str:
@@ -333,7 +356,8 @@ def main(argv=None) -> int:
     reused = _saved_points(args.out)
     start = time.perf_counter()
     with progress_bar("design points") as progress:
-        results = run(cfg, args.out, progress=progress)
+        results = run(cfg, store_dir=args.out, progress=progress)
+    write(results, cfg, args.out)
     wall_time = time.perf_counter() - start
     memory = _peak_memory_mb()
     solved = _saved_points(args.out) - reused

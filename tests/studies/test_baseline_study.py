@@ -1,12 +1,14 @@
-"""The baseline study: the paper's design on our model (issue #4, item 1)."""
+"""The baseline study: the paper's design on our model."""
 
 import json
 
 import numpy as np
 import pytest
 
+from models import BridgeSection, divergence_speed, linearize
 from studies import baseline
 from studies.designs import PAPER_DESIGN, first_order_network
+from studies.results import BaselineResult
 
 
 @pytest.fixture(scope="module")
@@ -19,18 +21,38 @@ def result(tmp_path_factory):
 
 
 def test_index_is_within_two_percent_of_the_paper(result):
-    # Paper Section 4: index 1.4937 (5 digits); the issue asks for 2%.
+    """Paper Section 4: index 1.4937 (5 digits; our model is 1% off, the issue asks for 2%).
+    Each per-speed norm is checked here by a dense frequency sweep of
+    sigma_max((I + P K)^-1), P from models.linearize and K from the paper's k, z0, p0
+    (a lower bound, within the sweep's resolution of the exact norm)."""
     assert abs(result["index"] / 1.4937 - 1.0) < 0.02
     assert result["stable"] is True
     per_speed = result["per_speed_index"]
     assert [row["wind_speed"] for row in per_speed] == list(np.arange(4.0, 70.0, 5.0))
-    assert max(row["norm"] for row in per_speed) == result["index"]
-    assert all(row["peak_frequency"] > 0 for row in per_speed)
+    section = BridgeSection().with_flaps(leading_edge_chord=PAPER_DESIGN["flap_chord"],
+                                         trailing_edge_chord=PAPER_DESIGN["flap_chord"])
+    k, z0, p0 = PAPER_DESIGN["k"], PAPER_DESIGN["z0"], PAPER_DESIGN["p0"]
+    for row in per_speed:
+        plant = linearize(section, row["wind_speed"], pinion_radius=PAPER_DESIGN["pinion_radius"])
+        omega = np.concatenate([np.logspace(-3, 3, 3000),
+                                row["peak_frequency"] * (1 + np.linspace(-1e-3, 1e-3, 201))])
+        A, B, C, D = (np.asarray(X) for X in (plant.A, plant.B, plant.C, plant.D))
+        swept = 0.0
+        for w in omega:
+            P = C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B) + D
+            Y = k * (1j * w + z0) / (1j * w + p0)
+            swept = max(swept, 1.0 / np.linalg.svd(np.eye(2) + P * Y, compute_uv=False)[-1])
+        assert swept <= row["norm"] * (1 + 1e-9)
+        assert swept >= row["norm"] * (1 - 1e-6)
 
 
 def test_closed_loop_critical_speed_is_about_70(result):
-    # Paper Fig. 8: "approximately 70 m/s", read off a plot.
+    """Paper Fig. 8: "approximately 70 m/s", read off a plot (hence +-2 m/s); and on our
+    model exactly the static divergence of the deck with free flaps, since the lag's
+    finite Y(0) exerts no static force (to the 1e-3 m/s of the critical-speed bisection)."""
     assert abs(result["critical_speed"] - 70.0) < 2.0
+    assert result["critical_frequency"] == 0.0
+    assert result["critical_speed"] == pytest.approx(divergence_speed(BridgeSection()), abs=1e-3)
     assert result["conventions"] == {"inertia": "paper", "coupling": "paper"}
 
 
@@ -43,10 +65,21 @@ def test_network_is_fig_7():
         assert y_network == pytest.approx(2.0 * (s + 3.0) / (s + 0.5), rel=1e-14)
 
 
-def test_result_network_uses_the_paper_values(result):
+def test_result_network_realises_the_paper_lag(result):
+    """The written element values, put into the network's admittance here,
+    D1 + K1 D2 / (D2 s + K1), give the paper's Y = k (s + z0)/(s + p0) (eq. (12))."""
     k, z0, p0 = PAPER_DESIGN["k"], PAPER_DESIGN["z0"], PAPER_DESIGN["p0"]
-    assert result["network"] == pytest.approx({"D1": k, "K1": k * (z0 - p0),
-                                               "D2": k * (z0 / p0 - 1)}, rel=1e-15)
+    n = result["network"]
+    for s in (0.05j, 0.3j, 1.0 + 2.0j, 10.0):
+        y_network = n["D1"] + n["K1"] * n["D2"] / (n["D2"] * s + n["K1"])
+        assert y_network == pytest.approx(k * (s + z0) / (s + p0), rel=1e-12)
+
+
+def test_figures_redraw_from_the_reloaded_result(result, tmp_path):
+    paths = baseline.plot(BaselineResult.from_json_dict(result), tmp_path)
+    assert sorted(p.name for p in paths) == ["closed_loop_root_locus.png", "network.png",
+                                             "sensitivity.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
 
 
 def test_a_loop_unstable_at_the_lowest_speed_is_not_reported_stable():
@@ -61,8 +94,8 @@ def test_a_loop_unstable_at_the_lowest_speed_is_not_reported_stable():
     assert point.speed == 4.0 and math.isnan(point.frequency)
     evaluation = evaluate(BridgeSection(), active, 0.4868, "paper", speeds=(4.0, 9.0))
     assert evaluation.stable is False and math.isinf(evaluation.index)
-    assert evaluation.exact_theodorsen["stable"] is False
-    assert math.isinf(evaluation.exact_theodorsen["index"])
+    assert evaluation.exact_theodorsen.stable is False
+    assert math.isinf(evaluation.exact_theodorsen.index)
 
 
 def test_fig_7_rejects_a_lead():

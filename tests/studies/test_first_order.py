@@ -15,6 +15,7 @@ from models import divergence_speed, linearize
 from studies import first_order, passive_design
 from studies.designs import Conventions, base_section, design_section
 from studies.passive_design import chord_lower_limit, quick_config
+from studies.results import DesignStudyResult
 from synth.compensator import PassiveCompensator
 from synth.norms import hinf_norm_hamiltonian
 from synth.positive_real import certify_compensator
@@ -101,9 +102,9 @@ def test_symmetric_designs_are_insensitive_to_the_wind_direction(quick):
 
 def test_figures_redraw_from_the_reloaded_result(quick, tmp_path):
     """plot() needs nothing but result.json: every figure of the run is drawn again from
-    the file alone."""
+    the file alone (read through its type)."""
     out, _ = quick
-    reloaded = json.loads((out / "result.json").read_text())
+    reloaded = DesignStudyResult.from_json_dict(json.loads((out / "result.json").read_text()))
     paths = passive_design.plot(reloaded, tmp_path)
     assert {p.name for p in paths} == {p.name for p in out.glob("*.png")}
     assert all(p.stat().st_size > 10_000 for p in paths)

@@ -1,0 +1,571 @@
+"""Typed results of the studies, and their one JSON form.
+
+Every study's ``run(config)`` returns one of these frozen dataclasses; its ``plot`` and the
+main job's report read them, and result.json is ``to_json_dict()`` of them, read back by
+``from_json_dict`` (which checks the keys and types as it goes, so a result.json that does
+not match its type raises InvalidResultError naming the field).
+
+JSON policy: strict JSON. A non-finite number is written as null (studies.common.to_jsonable)
+and read back as the value the field's docstring names (inf for an index of an unstable
+loop, nan for an undefined frequency); optional values (a critical speed that was not found)
+are null too.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from synth.compensator import PassiveCompensator
+from synth.positive_real import Certificate
+
+from .common import to_jsonable
+
+__all__ = ["InvalidResultError", "Conventions", "SpeedNorm", "Reverse", "ExactTheodorsen",
+           "Evaluation", "CertificateSummary", "Refinement", "DesignEntry", "VariantFailure",
+           "SpringRow", "DivergenceRow", "Feasibility", "TableRow", "Curves", "Locus",
+           "DesignStudyResult", "BaselineResult"]
+
+
+class InvalidResultError(ValueError):
+    """A result dict (e.g. a result.json) that does not match its type; names the field."""
+
+
+def _get(data: Mapping, key: str, where: str):
+    if not isinstance(data, Mapping):
+        raise InvalidResultError(f"{where}: expected an object, found {type(data).__name__}")
+    if key not in data:
+        raise InvalidResultError(f"{where}.{key}: missing (found keys {sorted(data)})")
+    return data[key]
+
+
+def _number(data: Mapping, key: str, where: str, *, null: float | None = None) -> float | None:
+    """A float field; null reads as ``null`` (inf, nan, or None for an optional value)."""
+    value = _get(data, key, where)
+    if value is None:
+        return null
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InvalidResultError(f"{where}.{key}: expected a number or null, found {value!r}")
+    return float(value)
+
+
+def _numbers(data: Mapping, key: str, where: str, *, null: float) -> tuple[float, ...]:
+    values = _get(data, key, where)
+    if not isinstance(values, list):
+        raise InvalidResultError(f"{where}.{key}: expected a list, found {type(values).__name__}")
+    return tuple(_number({key: v}, key, f"{where}.{key}[{i}]", null=null)
+                 for i, v in enumerate(values))
+
+
+def _flag(data: Mapping, key: str, where: str) -> bool:
+    value = _get(data, key, where)
+    if not isinstance(value, bool):
+        raise InvalidResultError(f"{where}.{key}: expected true or false, found {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Conventions:
+    """The modelling choices of errata E3 (flap inertia) and E4 (network coupling)."""
+
+    inertia: str = "paper"
+    coupling: str = "paper"
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str = "conventions") -> Conventions:
+        return cls(inertia=str(_get(data, "inertia", where)),
+                   coupling=str(_get(data, "coupling", where)))
+
+
+@dataclass(frozen=True)
+class SpeedNorm:
+    """||S||_inf at one wind speed: ``norm`` inf (null) if the loop is unstable there, and
+    ``peak_frequency`` [rad/s] nan (null) then."""
+
+    wind_speed: float
+    norm: float
+    peak_frequency: float
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> SpeedNorm:
+        return cls(wind_speed=_number(data, "wind_speed", where),
+                   norm=_number(data, "norm", where, null=math.inf),
+                   peak_frequency=_number(data, "peak_frequency", where, null=math.nan))
+
+
+@dataclass(frozen=True)
+class Reverse:
+    """The same design with the wind from the other side: ``index`` (inf/null if unstable)
+    and ``critical_speed`` [m/s] (null: none up to 120 m/s)."""
+
+    index: float
+    critical_speed: float | None
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> Reverse:
+        return cls(index=_number(data, "index", where, null=math.inf),
+                   critical_speed=_number(data, "critical_speed", where))
+
+
+@dataclass(frozen=True)
+class ExactTheodorsen:
+    """The design with the exact C(k).
+
+    ``index``: inf (null) when unstable at some U_i; ``index_stable_speeds``: the index over
+    the U_i below the exact-C critical speed (null if none); ``critical_speed`` [m/s] and
+    ``critical_frequency`` [rad/s]: null when the quartic loop has no crossing up to
+    120 m/s, nan (null) when no exact-C neutral point lies near the quartic one;
+    ``per_speed_norm``: the exact-C peak per U_i (empty when the loop is already unstable
+    at the lowest speed).
+    """
+
+    index: float
+    stable: bool
+    critical_speed: float | None
+    critical_frequency: float | None
+    per_speed_norm: tuple[float, ...]
+    index_stable_speeds: float | None = None
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> ExactTheodorsen:
+        return cls(index=_number(data, "index", where, null=math.inf),
+                   stable=_flag(data, "stable", where),
+                   critical_speed=_number(data, "critical_speed", where),
+                   critical_frequency=_number(data, "critical_frequency", where),
+                   per_speed_norm=_numbers(data, "per_speed_norm", where, null=math.inf),
+                   index_stable_speeds=(_number(data, "index_stable_speeds", where)
+                                        if "index_stable_speeds" in data else None))
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """A design evaluated like the paper's (studies.designs.evaluate).
+
+    index: the paper's index (11) over U_i by exact norms; inf (null) if a loop is unstable.
+    per_speed_index: ||S||_inf per U_i.
+    stable: every loop stable at the U_i (the index is finite).
+    critical_speed: first unstable wind speed of the closed loop on 4..120 m/s [m/s]
+        (null: none); critical_frequency [rad/s] there (nan/null: unstable already at 4 m/s).
+    reverse: the same for wind from the other side.
+    exact_theodorsen: the same with the exact C(k) (null if not asked).
+    """
+
+    index: float
+    per_speed_index: tuple[SpeedNorm, ...]
+    stable: bool
+    critical_speed: float | None
+    critical_frequency: float | None
+    reverse: Reverse
+    exact_theodorsen: ExactTheodorsen | None
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable(dataclasses.asdict(self))
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str = "evaluation") -> Evaluation:
+        rows = _get(data, "per_speed_index", where)
+        exact = _get(data, "exact_theodorsen", where)
+        return cls(index=_number(data, "index", where, null=math.inf),
+                   per_speed_index=tuple(SpeedNorm.from_json_dict(r, f"{where}.per_speed_index[{i}]")
+                                         for i, r in enumerate(rows)),
+                   stable=_flag(data, "stable", where),
+                   critical_speed=_number(data, "critical_speed", where),
+                   critical_frequency=_number(data, "critical_frequency", where, null=math.nan),
+                   reverse=Reverse.from_json_dict(_get(data, "reverse", where), f"{where}.reverse"),
+                   exact_theodorsen=(None if exact is None else ExactTheodorsen.from_json_dict(
+                       exact, f"{where}.exact_theodorsen")))
+
+
+@dataclass(frozen=True)
+class CertificateSummary:
+    """The positive-real certificates of a design's channels and their worst margins."""
+
+    passed: bool
+    kyp_margin: float
+    p_margin: float
+    scattering_norm: float
+    channels: tuple[Certificate, ...]
+
+    @classmethod
+    def of(cls, certificates) -> CertificateSummary:
+        certificates = tuple(certificates)
+        return cls(passed=all(c.passed for c in certificates),
+                   kyp_margin=min(c.kyp_margin for c in certificates),
+                   p_margin=min(c.p_margin for c in certificates),
+                   scattering_norm=max(c.scattering_norm for c in certificates),
+                   channels=certificates)
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable({"passed": self.passed, "kyp_margin": self.kyp_margin,
+                            "p_margin": self.p_margin, "scattering_norm": self.scattering_norm,
+                            "channels": [c.to_json_dict() for c in self.channels]})
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> CertificateSummary:
+        return cls(passed=_flag(data, "passed", where),
+                   kyp_margin=_number(data, "kyp_margin", where, null=math.nan),
+                   p_margin=_number(data, "p_margin", where, null=math.nan),
+                   scattering_norm=_number(data, "scattering_norm", where, null=math.inf),
+                   channels=tuple(Certificate.from_json_dict(c)
+                                  for c in _get(data, "channels", where)))
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """How a bound's design was refined: the best grid point and what the search found."""
+
+    grid_params: dict
+    grid_index: float
+    active_bounds: dict
+    solves: int
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable({"grid_best": {"params": self.grid_params, "index": self.grid_index},
+                            "active_bounds": self.active_bounds, "solves": self.solves})
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> Refinement:
+        grid = _get(data, "grid_best", where)
+        return cls(grid_params={str(k): float(v) for k, v in _get(grid, "params", where).items()},
+                   grid_index=_number(grid, "index", f"{where}.grid_best", null=math.inf),
+                   active_bounds={str(k): str(v)
+                                  for k, v in _get(data, "active_bounds", where).items()},
+                   solves=int(_get(data, "solves", where)))
+
+
+@dataclass(frozen=True)
+class DesignEntry:
+    """One verified design with its geometry and evaluation (studies.passive_design).
+
+    index: the design's index (11) [-]; compensator: its admittances (N s/m per metre of span);
+    pinion_radius, flap_chord [m]; pinion_radius_bound [m]: the bound it was designed under;
+    evaluation: see Evaluation; stability_margin [m/s]: the closed-loop critical speed minus
+    max U_i (null: no critical speed up to 120 m/s); certificate; gamma_history, iterations,
+    converged: the loop's record; network: the realised network (synth.network JSON, or
+    {"description": null, "reason": ...} where none of the implemented forms exists);
+    wall_time [s]; baseline_index: the paper's design's index on the same plants (null for
+    variants); refinement: null for designs that were not refined; warnings: what the
+    synthesis warned.
+    """
+
+    index: float
+    compensator: PassiveCompensator
+    pinion_radius: float
+    pinion_radius_bound: float
+    flap_chord: float
+    conventions: Conventions
+    evaluation: Evaluation
+    stability_margin: float | None
+    certificate: CertificateSummary
+    gamma_history: tuple[float, ...]
+    iterations: int
+    converged: bool
+    network: dict
+    wall_time: float
+    baseline_index: float | None = None
+    refinement: Refinement | None = None
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def symmetric(self) -> bool:
+        return self.compensator.is_symmetric()
+
+    def to_json_dict(self) -> dict:
+        """The flat JSON object: the evaluation's fields sit beside the design's."""
+        return to_jsonable({
+            "index": self.index, "compensator": self.compensator.to_json_dict(),
+            "symmetric": self.symmetric, "pinion_radius": self.pinion_radius,
+            "pinion_radius_bound": self.pinion_radius_bound, "flap_chord": self.flap_chord,
+            "conventions": dataclasses.asdict(self.conventions),
+            **{k: v for k, v in self.evaluation.to_json_dict().items() if k != "index"},
+            "stability_margin": self.stability_margin,
+            "certificate": self.certificate.to_json_dict(),
+            "gamma_history": list(self.gamma_history), "iterations": self.iterations,
+            "converged": self.converged, "network": self.network, "wall_time": self.wall_time,
+            "baseline_index": self.baseline_index,
+            "refinement": None if self.refinement is None else self.refinement.to_json_dict(),
+            "warnings": list(self.warnings)})
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str = "design") -> DesignEntry:
+        refinement = _get(data, "refinement", where)
+        return cls(
+            index=_number(data, "index", where, null=math.inf),
+            compensator=PassiveCompensator.from_json_dict(_get(data, "compensator", where)),
+            pinion_radius=_number(data, "pinion_radius", where),
+            pinion_radius_bound=_number(data, "pinion_radius_bound", where),
+            flap_chord=_number(data, "flap_chord", where),
+            conventions=Conventions.from_json_dict(_get(data, "conventions", where),
+                                                   f"{where}.conventions"),
+            evaluation=Evaluation.from_json_dict(data, where),
+            stability_margin=_number(data, "stability_margin", where),
+            certificate=CertificateSummary.from_json_dict(_get(data, "certificate", where),
+                                                          f"{where}.certificate"),
+            gamma_history=_numbers(data, "gamma_history", where, null=math.inf),
+            iterations=int(_get(data, "iterations", where)),
+            converged=_flag(data, "converged", where),
+            network=dict(_get(data, "network", where)),
+            wall_time=_number(data, "wall_time", where),
+            baseline_index=_number(data, "baseline_index", where),
+            refinement=(None if refinement is None
+                        else Refinement.from_json_dict(refinement, f"{where}.refinement")),
+            warnings=tuple(str(w) for w in _get(data, "warnings", where)))
+
+
+@dataclass(frozen=True)
+class SpringRow:
+    """Open-loop divergence [m/s] with a spring to ground of ``rack_stiffness`` [N/m] per rack."""
+
+    rack_stiffness: float
+    divergence_speed: float
+
+
+@dataclass(frozen=True)
+class DivergenceRow:
+    """Open-loop divergence of one chord [m]: quartic and exact C [m/s], and with springs."""
+
+    flap_chord: float
+    divergence_speed: float
+    divergence_speed_exact: float
+    divergence_with_rack_spring: tuple[SpringRow, ...]
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """Static evidence: divergence per chord against max U_i (studies.passive_design)."""
+
+    max_wind_speed: float
+    pinion_radius: float
+    conventions: Conventions
+    divergence_by_chord: tuple[DivergenceRow, ...]
+
+    @property
+    def feasible_without_spring(self) -> list[float]:
+        return [r.flap_chord for r in self.divergence_by_chord
+                if r.divergence_speed > self.max_wind_speed]
+
+    @property
+    def feasible_with_some_spring(self) -> list[float]:
+        return [r.flap_chord for r in self.divergence_by_chord
+                if max(x.divergence_speed for x in r.divergence_with_rack_spring)
+                > self.max_wind_speed]
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable({**dataclasses.asdict(self),
+                            "feasible_without_spring": self.feasible_without_spring,
+                            "feasible_with_some_spring": self.feasible_with_some_spring})
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str = "feasibility") -> Feasibility:
+        rows = []
+        for i, row in enumerate(_get(data, "divergence_by_chord", where)):
+            at = f"{where}.divergence_by_chord[{i}]"
+            springs = tuple(SpringRow(rack_stiffness=_number(s, "rack_stiffness", at),
+                                      divergence_speed=_number(s, "divergence_speed", at,
+                                                               null=math.inf))
+                            for s in _get(row, "divergence_with_rack_spring", at))
+            rows.append(DivergenceRow(
+                flap_chord=_number(row, "flap_chord", at),
+                divergence_speed=_number(row, "divergence_speed", at, null=math.inf),
+                divergence_speed_exact=_number(row, "divergence_speed_exact", at, null=math.inf),
+                divergence_with_rack_spring=springs))
+        return cls(max_wind_speed=_number(data, "max_wind_speed", where),
+                   pinion_radius=_number(data, "pinion_radius", where),
+                   conventions=Conventions.from_json_dict(_get(data, "conventions", where)),
+                   divergence_by_chord=tuple(rows))
+
+
+@dataclass(frozen=True)
+class VariantFailure:
+    """A variant without a design: the error, and for a convention the static evidence."""
+
+    error: str
+    conventions: Conventions | None = None
+    feasibility: Feasibility | None = None
+
+    def to_json_dict(self) -> dict:
+        data = {"error": self.error}
+        if self.conventions is not None:
+            data["conventions"] = dataclasses.asdict(self.conventions)
+        if self.feasibility is not None:
+            data["feasibility"] = self.feasibility.to_json_dict()
+        return data
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> VariantFailure:
+        return cls(error=str(_get(data, "error", where)),
+                   conventions=(Conventions.from_json_dict(data["conventions"])
+                                if "conventions" in data else None),
+                   feasibility=(Feasibility.from_json_dict(data["feasibility"])
+                                if "feasibility" in data else None))
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One solve of a geometry search: its parameters, index (inf/null: no design), stage
+    and the error of a failed point."""
+
+    params: dict
+    index: float
+    stage: str
+    error: str
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> TableRow:
+        return cls(params={str(k): float(v) for k, v in _get(data, "params", where).items()},
+                   index=_number(data, "index", where, null=math.inf),
+                   stage=str(_get(data, "stage", where)), error=str(_get(data, "error", where)))
+
+
+@dataclass(frozen=True)
+class Curves:
+    """sigma_max(S(j omega)) per U_i (rows) on ``omega`` [rad/s]."""
+
+    omega: tuple[float, ...]
+    sigma: tuple[tuple[float, ...], ...]
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> Curves:
+        return cls(omega=_numbers(data, "omega", where, null=math.nan),
+                   sigma=tuple(_numbers({"row": row}, "row", f"{where}.sigma", null=math.inf)
+                               for row in _get(data, "sigma", where)))
+
+
+@dataclass(frozen=True)
+class Locus:
+    """Tracked closed-loop eigenvalues (speed, mode) [1/s] at ``speeds`` [m/s]."""
+
+    speeds: tuple[float, ...]
+    real: tuple[tuple[float, ...], ...]
+    imag: tuple[tuple[float, ...], ...]
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> Locus:
+        def rows(key):
+            return tuple(tuple(float(v) for v in row) for row in _get(data, key, where))
+        return cls(speeds=_numbers(data, "speeds", where, null=math.nan), real=rows("real"),
+                   imag=rows("imag"))
+
+
+def _variant_from_json(data: Mapping, where: str) -> DesignEntry | VariantFailure:
+    return (VariantFailure.from_json_dict(data, where) if "error" in data
+            else DesignEntry.from_json_dict(data, where))
+
+
+@dataclass(frozen=True)
+class DesignStudyResult:
+    """A design study (studies.first_order / second_order): per bound, headline, variants.
+
+    headline: the design of the headline bound (its fields are the top level of the JSON);
+    by_radius_bound: one refined design per bound on r, by increasing bound;
+    geometry_tables: per bound (key: the bound as text), every solve of grid and refinement;
+    feasibility: the static evidence at the headline's r; variants: independent channels
+    and the other conventions of errata E3/E4 at the headline geometry; sensitivity: the
+    headline's sigma_max(S) curves; locus: its closed-loop root locus (set by the main job,
+    null otherwise); wall_time_total [s] (null until the CLI measured it).
+    """
+
+    order: int
+    headline: DesignEntry
+    by_radius_bound: tuple[DesignEntry, ...]
+    geometry_tables: dict
+    feasibility: Feasibility
+    variants: dict
+    sensitivity: Curves
+    locus: Locus | None = None
+    wall_time_total: float | None = None
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable({
+            "order": self.order, **self.headline.to_json_dict(),
+            "by_radius_bound": [e.to_json_dict() for e in self.by_radius_bound],
+            "geometry_tables": {bound: [dataclasses.asdict(r) for r in rows]
+                                for bound, rows in self.geometry_tables.items()},
+            "feasibility": self.feasibility.to_json_dict(),
+            "variants": {name: v.to_json_dict() for name, v in self.variants.items()},
+            "sensitivity": dataclasses.asdict(self.sensitivity),
+            "locus": None if self.locus is None else dataclasses.asdict(self.locus),
+            "wall_time_total": self.wall_time_total})
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping) -> DesignStudyResult:
+        where = "result"
+        locus = _get(data, "locus", where)
+        tables = _get(data, "geometry_tables", where)
+        return cls(
+            order=int(_get(data, "order", where)),
+            headline=DesignEntry.from_json_dict(data, where),
+            by_radius_bound=tuple(DesignEntry.from_json_dict(e, f"{where}.by_radius_bound[{i}]")
+                                  for i, e in enumerate(_get(data, "by_radius_bound", where))),
+            geometry_tables={str(bound): tuple(TableRow.from_json_dict(
+                r, f"{where}.geometry_tables[{bound}]") for r in rows)
+                for bound, rows in tables.items()},
+            feasibility=Feasibility.from_json_dict(_get(data, "feasibility", where)),
+            variants={str(name): _variant_from_json(v, f"{where}.variants[{name}]")
+                      for name, v in _get(data, "variants", where).items()},
+            sensitivity=Curves.from_json_dict(_get(data, "sensitivity", where),
+                                              f"{where}.sensitivity"),
+            locus=None if locus is None else Locus.from_json_dict(locus, f"{where}.locus"),
+            wall_time_total=_number(data, "wall_time_total", where))
+
+
+@dataclass(frozen=True)
+class BaselineResult:
+    """The paper's lag design evaluated on our model (studies.baseline).
+
+    evaluation: as for our designs; index_relative_to_paper: index / 1.4937 - 1; network:
+    its Fig. 7 values D1 [N s/m], K1 [N/m], D2 [N s/m]; network_realisation: the same as a
+    synth.network; variants: the evaluation under the other conventions of errata E3/E4.
+    """
+
+    compensator: PassiveCompensator
+    pinion_radius: float
+    flap_chord: float
+    conventions: Conventions
+    evaluation: Evaluation
+    index_relative_to_paper: float
+    network: dict
+    network_realisation: dict
+    sensitivity: Curves
+    locus: Locus
+    variants: tuple[tuple[Conventions, Evaluation], ...] = field(default_factory=tuple)
+
+    @property
+    def index(self) -> float:
+        return self.evaluation.index
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable({
+            "paper": {"index": 1.4937, "critical_speed": 70.0},
+            "conventions": dataclasses.asdict(self.conventions),
+            "compensator": self.compensator.to_json_dict(),
+            "pinion_radius": self.pinion_radius, "flap_chord": self.flap_chord,
+            **self.evaluation.to_json_dict(),
+            "index_relative_to_paper": self.index_relative_to_paper,
+            "network": self.network, "network_realisation": self.network_realisation,
+            "sensitivity": dataclasses.asdict(self.sensitivity),
+            "locus": dataclasses.asdict(self.locus),
+            "variants": [{"conventions": dataclasses.asdict(c), **e.to_json_dict()}
+                         for c, e in self.variants]})
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping) -> BaselineResult:
+        where = "result"
+        return cls(
+            compensator=PassiveCompensator.from_json_dict(_get(data, "compensator", where)),
+            pinion_radius=_number(data, "pinion_radius", where),
+            flap_chord=_number(data, "flap_chord", where),
+            conventions=Conventions.from_json_dict(_get(data, "conventions", where)),
+            evaluation=Evaluation.from_json_dict(data, where),
+            index_relative_to_paper=_number(data, "index_relative_to_paper", where,
+                                            null=math.inf),
+            network=dict(_get(data, "network", where)),
+            network_realisation=dict(_get(data, "network_realisation", where)),
+            sensitivity=Curves.from_json_dict(_get(data, "sensitivity", where),
+                                              f"{where}.sensitivity"),
+            locus=Locus.from_json_dict(_get(data, "locus", where), f"{where}.locus"),
+            variants=tuple((Conventions.from_json_dict(_get(v, "conventions", f"{where}.variants")),
+                            Evaluation.from_json_dict(v, f"{where}.variants[{i}]"))
+                           for i, v in enumerate(_get(data, "variants", where))))
