@@ -24,6 +24,7 @@ import numpy as np
 
 from models.exceptions import InvalidParameterError
 from models.thin_aerofoil import t_functions, y_functions
+from models.validation import check_interval, check_positive, check_real
 
 __all__ = ["AeroCoefficients", "aero_coefficients", "aero_matrix"]
 
@@ -88,35 +89,15 @@ class AeroCoefficients:
                 )
 
 
-def _positive(value, name: str, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InvalidParameterError(f"{name} must be a real number [{unit}]; found {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise InvalidParameterError(f"{name} must be finite and > 0 [{unit}]; found {value!r}")
-    return value
-
-
 def _hinges(le_hinge, te_hinge) -> tuple[float, float]:
-    values = []
-    for name, value in (("le_hinge", le_hinge), ("te_hinge", te_hinge)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-            raise InvalidParameterError(
-                f"{name} must be a real number (hinge position / half chord); found {value!r}"
-            )
-        value = float(value)
-        if not math.isfinite(value) or not -1.0 <= value <= 1.0:
-            raise InvalidParameterError(
-                f"{name} must be finite and in [-1, 1] (hinge position / half chord); "
-                f"found {value!r}"
-            )
-        values.append(value)
-    if not values[0] < values[1]:
+    cl, ct = (check_interval(value, name, -1.0, 1.0, unit="half chords")
+              for name, value in (("le_hinge", le_hinge), ("te_hinge", te_hinge)))
+    if not cl < ct:
         raise InvalidParameterError(
-            f"le_hinge must be < te_hinge (-1 <= c_l < c_t <= 1); found le_hinge={values[0]!r}, "
-            f"te_hinge={values[1]!r}"
+            f"le_hinge must be < te_hinge (-1 <= c_l < c_t <= 1); found le_hinge={cl!r}, "
+            f"te_hinge={ct!r}"
         )
-    return values[0], values[1]
+    return cl, ct
 
 
 def aero_coefficients(half_chord: float, air_density: float, le_hinge: float,
@@ -154,8 +135,8 @@ def aero_coefficients(half_chord: float, air_density: float, le_hinge: float,
     those inside +rho b^2 {...} of (8) with a minus sign.  tests/models/test_aero.py checks
     the whole result against a direct quadrature of the mode shapes that uses no T or Y.
     """
-    b = _positive(half_chord, "half_chord", "m")
-    rho = _positive(air_density, "air_density", "kg/m^3")
+    b = check_positive(half_chord, "half_chord", unit="m")
+    rho = check_positive(air_density, "air_density", unit="kg/m^3")
     cl, ct = _hinges(le_hinge, te_hinge)
     tl = t_functions(cl)  # LE flap: beta terms and all of M^beta (E2)
     tt = t_functions(ct)  # TE flap: gamma terms outside M^beta (E2)
@@ -257,10 +238,8 @@ def aero_matrix(coeffs: AeroCoefficients, wind_speed: float, omega: float,
         raise InvalidParameterError(
             f"coeffs must be AeroCoefficients; found {type(coeffs).__name__}"
         )
-    U = _positive(wind_speed, "wind_speed", "m/s")
-    if isinstance(omega, bool) or not isinstance(omega, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(float(omega)):
-        raise InvalidParameterError(f"omega must be a finite real number [rad/s]; found {omega!r}")
+    U = check_positive(wind_speed, "wind_speed", unit="m/s")
+    omega = check_real(omega, "omega", unit="rad/s")
     try:
         C = complex(theodorsen_value)
     except (TypeError, ValueError):
@@ -269,7 +248,7 @@ def aero_matrix(coeffs: AeroCoefficients, wind_speed: float, omega: float,
         ) from None
     if not (math.isfinite(C.real) and math.isfinite(C.imag)):
         raise InvalidParameterError(f"theodorsen_value must be finite; found {theodorsen_value!r}")
-    s = 1j * float(omega)
+    s = 1j * omega
     downwash = s * coeffs.downwash_rate + U * coeffs.downwash_displacement
     return (-(s**2 * coeffs.mass + s * U * coeffs.damping + U**2 * coeffs.stiffness)
             + U * C * np.outer(coeffs.circulation, downwash))

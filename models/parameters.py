@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 from .exceptions import InvalidParameterError
+from .validation import check_nonnegative, check_positive
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -41,25 +41,10 @@ __all__ = [
 INERTIA_CONVENTIONS = ("paper", "physical")
 
 
-def _check_positive(owner: str, name: str, value: float) -> None:
-    _check_finite(owner, name, value)
-    if value <= 0.0:
-        raise InvalidParameterError(f"{owner}.{name} must be > 0, got {value!r}")
-
-
-def _check_finite(owner: str, name: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidParameterError(
-            f"{owner}.{name} must be a real number, got {type(value).__name__} {value!r}"
-        )
-    if not math.isfinite(value):
-        raise InvalidParameterError(f"{owner}.{name} must be finite, got {value!r}")
-
-
-def _check_damping_ratio(owner: str, name: str, value: float) -> None:
-    _check_finite(owner, name, value)
-    if value < 0.0:
-        raise InvalidParameterError(f"{owner}.{name} must be >= 0, got {value!r}")
+def _set_checked(instance, owner: str, names, check) -> None:
+    """Validate fields with one of the rules of `models.validation`; store them as float."""
+    for name in names:
+        object.__setattr__(instance, name, check(getattr(instance, name), f"{owner}.{name}"))
 
 
 @dataclass(frozen=True)
@@ -84,6 +69,12 @@ class DeckParameters:
         rho [kg/m^3].
     heave_damping_ratio, pitch_damping_ratio : float
         Structural damping ratios [-] (the paper uses none).
+
+    Raises
+    ------
+    InvalidParameterError
+        A field that is not a finite real number > 0 (>= 0 for the damping ratios); the
+        fields are stored as float.
     """
 
     half_chord: float = 15.0
@@ -96,11 +87,10 @@ class DeckParameters:
     pitch_damping_ratio: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("half_chord", "mass", "inertia", "heave_frequency", "pitch_frequency",
-                     "air_density"):
-            _check_positive("deck", name, getattr(self, name))
-        for name in ("heave_damping_ratio", "pitch_damping_ratio"):
-            _check_damping_ratio("deck", name, getattr(self, name))
+        _set_checked(self, "deck", ("half_chord", "mass", "inertia", "heave_frequency",
+                                    "pitch_frequency", "air_density"), check_positive)
+        _set_checked(self, "deck", ("heave_damping_ratio", "pitch_damping_ratio"),
+                     check_nonnegative)
 
 
 @dataclass(frozen=True)
@@ -122,6 +112,13 @@ class FlapParameters:
         "paper" or "physical" (errata E3, see `INERTIA_CONVENTIONS`).
     damping_ratio : float
         Structural damping ratio of the flap hinges [-].
+
+    Raises
+    ------
+    InvalidParameterError
+        A number field that is not a finite real number > 0 (>= 0 for the chords and the
+        damping ratio; the number fields are stored as float), or an unknown
+        `inertia_convention`.
     """
 
     leading_edge_chord: float = 1.5579
@@ -133,16 +130,10 @@ class FlapParameters:
     damping_ratio: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("leading_edge_chord", "trailing_edge_chord"):
-            value = getattr(self, name)
-            _check_finite("flaps", name, value)
-            if value < 0.0:
-                raise InvalidParameterError(
-                    f"flaps.{name} must be >= 0 (0 = no flap), got {value!r}"
-                )
-        for name in ("frequency", "density", "thickness"):
-            _check_positive("flaps", name, getattr(self, name))
-        _check_damping_ratio("flaps", "damping_ratio", self.damping_ratio)
+        # a chord of 0 means that flap is absent
+        _set_checked(self, "flaps", ("leading_edge_chord", "trailing_edge_chord", "damping_ratio"),
+                     check_nonnegative)
+        _set_checked(self, "flaps", ("frequency", "density", "thickness"), check_positive)
         if self.inertia_convention not in INERTIA_CONVENTIONS:
             raise InvalidParameterError(
                 f"flaps.inertia_convention must be one of {INERTIA_CONVENTIONS}, "

@@ -30,7 +30,6 @@ Coupling options:
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 import control
@@ -42,6 +41,7 @@ from .parameters import BridgeSection
 from .structure import (ALL_DOFS, damping_matrix, degrees_of_freedom, mass_matrix,
                         stiffness_matrix)
 from .theodorsen import quartic_realization, theodorsen, theodorsen_quartic
+from .validation import check_frequencies, check_positive
 
 __all__ = ["COUPLINGS", "DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
            "linearize", "state_matrix", "frequency_response_exact", "dynamic_stiffness"]
@@ -61,25 +61,11 @@ _MIRROR = {"h": ("h", 1.0), "alpha": ("alpha", -1.0), "beta": ("gamma", 1.0),
 
 
 def _check_wind_speed(wind_speed: float) -> float:
-    if isinstance(wind_speed, bool) or not isinstance(wind_speed, (int, float, np.floating)):
-        raise InvalidParameterError(
-            f"wind_speed must be a real number in m/s, got {type(wind_speed).__name__}"
-        )
-    if not math.isfinite(wind_speed) or wind_speed <= 0.0:
-        raise InvalidParameterError(f"wind_speed must be finite and > 0 m/s, got {wind_speed!r}")
-    return float(wind_speed)
+    return check_positive(wind_speed, "wind_speed", unit="m/s")
 
 
 def _check_options(pinion_radius: float, coupling: str) -> None:
-    if isinstance(pinion_radius, bool) or not isinstance(pinion_radius,
-                                                         (int, float, np.floating)):
-        raise InvalidParameterError(
-            f"pinion_radius must be a real number in m, got {type(pinion_radius).__name__}"
-        )
-    if not math.isfinite(pinion_radius) or pinion_radius <= 0.0:
-        raise InvalidParameterError(
-            f"pinion_radius must be finite and > 0 m, got {pinion_radius!r}"
-        )
+    check_positive(pinion_radius, "pinion_radius", unit="m")
     if coupling not in COUPLINGS:
         raise InvalidParameterError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
 
@@ -321,7 +307,7 @@ def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *
     Parameters
     ----------
     omega : array_like
-        Frequencies [rad/s], > 0.
+        Frequencies [rad/s], > 0: a non-empty 1-D array, or a scalar for one.
     approximation : {"exact", "quartic"}
         "quartic" evaluates the Table 1 approximation in the same formula, which must equal
         `linearize`'s frequency response (a consistency check of the two constructions).
@@ -331,9 +317,7 @@ def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *
     ndarray, shape (len(omega), p, p), complex
     """
     wind_speed = _check_wind_speed(wind_speed)
-    omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
-        raise InvalidParameterError("omega must be a 1-D array of finite frequencies > 0 rad/s")
+    omega = check_frequencies(omega)
     if approximation not in ("exact", "quartic"):
         raise InvalidParameterError(
             f"approximation must be 'exact' or 'quartic', got {approximation!r}"

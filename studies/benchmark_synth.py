@@ -16,7 +16,7 @@ Three parts, each its own run (not timed tests: the numbers depend on the machin
   initial search, the convex steps (their data, Clarabel's time and interior-point
   iterations), the checks of the candidates (positive-real screen, eigenvalues, exact
   norms) and the final verification, from ``PassiveDesign.timings``.
-* ``--compare``: the loop against :func:`synth.local_baseline` (multi-start SLSQP, 8
+* ``--compare``: the loop against :func:`synth.local_search` (multi-start SLSQP, 8
   starts) on the 14 bridge plants at three geometries, orders 1 and 2: each method's best
   index and the wall time it needs to come within 0.1 % of the best index either finds
   (first-order symmetric designs, as the paper's).
@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from studies.common import base_parser, configure_logging, run_metadata, write_json_atomic
-from synth.baseline import local_baseline
+from synth.local_search import local_search
 from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.examples import family_mimo, family_siso
 from synth.step import CLARABEL_SETTINGS
@@ -201,7 +201,7 @@ def run_compare(cfg: Config) -> Result:
         for order in cfg.orders:
             loop = _traced(synthesize, plants, order=order, gamma_rtol=cfg.gamma_rtol,
                            max_iter=cfg.max_iter)
-            slsqp = _traced(local_baseline, plants, order=order, n_starts=cfg.slsqp_starts)
+            slsqp = _traced(local_search, plants, order=order, n_starts=cfg.slsqp_starts)
             target = min(loop[0], slsqp[0]) * (1 + TARGET_RTOL)
             rows.append(Comparison(flap_chord=chord, pinion_radius=radius, order=order,
                                    loop_index=loop[0], loop_time=loop[1],

@@ -8,7 +8,6 @@ max_i ||S_i||_inf. Every design leaving this package is re-verified without the 
 made it: positive-realness certificates, closed-loop eigenvalues, two exact norm methods.
 """
 
-from .baseline import local_baseline
 from .compensator import PassiveCompensator
 from .convex_concave import synthesize
 from .design import PassiveDesign, verify_design
@@ -18,6 +17,7 @@ from .exceptions import (InfeasibleError, InvalidInputError, NoStabilizingCompen
 from .geometry import (GeometryPoint, GeometryRefinement, GeometrySearchResult, refine_geometry,
                        search_geometry)
 from .initial import initial_compensator
+from .local_search import local_search
 from .network import Element, Network, realize_admittance
 from .norms import (closed_loop_poles, frequency_response_matrices, hinf_norm,
                     hinf_norm_hamiltonian, sensitivity_norms, sensitivity_response,
@@ -25,7 +25,7 @@ from .norms import (closed_loop_poles, frequency_response_matrices, hinf_norm,
 from .positive_real import Certificate, certify_compensator, certify_positive_real
 
 __all__ = [
-    "local_baseline", "PassiveCompensator", "synthesize", "PassiveDesign", "verify_design",
+    "local_search", "PassiveCompensator", "synthesize", "PassiveDesign", "verify_design",
     "InfeasibleError", "InvalidInputError", "NoStabilizingCompensatorError",
     "NotPositiveRealError", "NotRealizableError", "NotStabilizingError", "SolverFailedError",
     "SynthError", "GeometryPoint", "GeometryRefinement", "GeometrySearchResult",

@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from synth.exceptions import InvalidInputError
+from synth.validation import check_frequencies, check_integer
 
 __all__ = ["PassiveCompensator", "balance_realization", "normalize_coefficients", "scalar_realization"]
 
@@ -225,9 +226,8 @@ class PassiveCompensator:
     @classmethod
     def symmetric(cls, num, den, n_channels: int) -> "PassiveCompensator":
         """The same Y(s) = num/den on every one of ``n_channels`` channels."""
-        if isinstance(n_channels, bool) or not isinstance(n_channels, (int, np.integer)) or n_channels < 1:
-            raise InvalidInputError(f"n_channels: expected an integer >= 1, found {n_channels!r}")
-        return cls(num=(tuple(num),) * int(n_channels), den=(tuple(den),) * int(n_channels))
+        n_channels = check_integer(n_channels, "n_channels", minimum=1)
+        return cls(num=(tuple(num),) * n_channels, den=(tuple(den),) * n_channels)
 
     def is_symmetric(self) -> bool:
         """True if every channel has exactly the same coefficients."""
@@ -244,11 +244,14 @@ class PassiveCompensator:
         Returns
         -------
         ndarray, complex, shape (k, m)
+
+        Raises
+        ------
+        InvalidInputError
+            ``omega`` is not a non-empty finite 1-D array
+            (:func:`synth.validation.check_frequencies`).
         """
-        w = np.atleast_1d(np.asarray(omega, dtype=float))
-        if w.ndim != 1 or not np.all(np.isfinite(w)):
-            raise InvalidInputError(f"omega: expected a finite 1-D array of rad/s, found shape {w.shape}")
-        s = 1j * w
+        s = 1j * check_frequencies(omega)
         return np.stack([np.polyval(n, s) / np.polyval(d, s) for n, d in zip(self.num, self.den)], axis=1)
 
     def realization(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -31,19 +31,21 @@ import numpy as np
 from synth.compensator import PassiveCompensator
 from synth.design import (
     BASE_GRID,
+    MIN_DECAY,
     PassiveDesign,
     require_passive_stabilizing,
     Scaling,
-    check_order,
-    check_plants,
     problem_scaling,
     verify_design,
 )
 from synth.exceptions import InvalidInputError, NotStabilizingError, SynthError
 from synth.family import PlantFamily
 from synth.initial import initial_compensator
+from synth.norms import STABILITY_BOUNDARY
 from synth.positive_real import certify_compensator
 from synth.step import Parametrisation, capacity_for, clarabel_settings, filled, step_problem
+from synth.validation import (check_frequencies, check_integer, check_nonnegative, check_plants,
+                              check_positive)
 
 logger = logging.getLogger(__name__)
 
@@ -108,17 +110,6 @@ def _base_grid(poles: np.ndarray, scaling: Scaling, omega) -> np.ndarray:
     return points[np.isfinite(points) & (points > 0)]
 
 
-def _check_omega(omega):
-    if omega is None:
-        return None
-    arr = np.asarray(omega, dtype=float).ravel()
-    if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise InvalidInputError(
-            f"omega: expected a non-empty array of finite positive frequencies (rad/s), "
-            f"got {omega!r}")
-    return arr
-
-
 def _candidate_index(family: PlantFamily, comp, min_decay, timings: dict):
     """Exact norms and peaks of a candidate, or (None, extra) if it must be rejected.
 
@@ -130,6 +121,7 @@ def _candidate_index(family: PlantFamily, comp, min_decay, timings: dict):
     re-check is :func:`synth.design.verify_design`'s, on the returned design). The time
     of each check is added to ``timings`` ("pr_screen", "eigenvalues", "norms").
     """
+    bound = STABILITY_BOUNDARY - min_decay
     start = time.perf_counter()
     passive = all(c.passed for c in certify_compensator(comp, lmi=False))
     timings["pr_screen"] += time.perf_counter() - start
@@ -138,8 +130,8 @@ def _candidate_index(family: PlantFamily, comp, min_decay, timings: dict):
     start = time.perf_counter()
     loops = family.loops(comp)
     timings["eigenvalues"] += time.perf_counter() - start
-    if not all(loop.abscissa < -min_decay for loop in loops):
-        return None, [np.abs(loop.poles[loop.poles.real >= -min_decay].imag) for loop in loops]
+    if not all(loop.abscissa < bound for loop in loops):
+        return None, [np.abs(loop.poles[loop.poles.real >= bound].imag) for loop in loops]
     start = time.perf_counter()
     norms, peaks = np.array([loop.norm() for loop in loops]).T
     timings["norms"] += time.perf_counter() - start
@@ -223,7 +215,7 @@ def synthesize(
     initial: PassiveCompensator | None = None,
     gamma_rtol: float = GAMMA_RTOL,
     max_iter: int = MAX_ITER,
-    min_decay: float = 0.0,
+    min_decay: float = MIN_DECAY,
     omega: np.ndarray | None = None,
     progress: Callable[[int, float], None] | None = None,
     solver_options: Mapping | None = None,
@@ -310,21 +302,18 @@ def synthesize(
     Y'(s / omega0) / sigma.
     """
     plants, m = check_plants(plants)
-    order = check_order(order)
-    if not (np.isfinite(gamma_rtol) and gamma_rtol > 0):
-        raise InvalidInputError(f"gamma_rtol: expected a positive number, got {gamma_rtol!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise InvalidInputError(f"max_iter: expected an integer >= 1, got {max_iter!r}")
-    if not (np.isfinite(min_decay) and min_decay >= 0):
-        raise InvalidInputError(f"min_decay: expected a number >= 0 (1/s), got {min_decay!r}")
-    omega = _check_omega(omega)
+    order = check_integer(order, "order", minimum=1)
+    gamma_rtol = check_positive(gamma_rtol, "gamma_rtol")
+    max_iter = check_integer(max_iter, "max_iter", minimum=1)
+    min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
+    if omega is not None:
+        omega = check_frequencies(omega, positive=True)
     settings = clarabel_settings(solver_options or {})
     timings = dict.fromkeys(("initial", "step_data", "step_solve", "candidates", "pr_screen",
                              "eigenvalues", "norms"), 0.0)
     start = time.perf_counter()
     if initial is None:
-        initial = initial_compensator(plants, order=order, symmetric=symmetric,
-                                      min_decay=min_decay)
+        initial = initial_compensator(plants, order=order, min_decay=min_decay)
     else:
         initial = check_initial(plants, initial, symmetric=symmetric, min_decay=min_decay)
 

@@ -1,7 +1,7 @@
 """The verified result of a passive design (:class:`PassiveDesign`) and its verification.
 
 Both design methods (the convex-concave loop, :func:`synth.convex_concave.synthesize`,
-and the SLSQP baseline, :func:`synth.baseline.local_baseline`) return this type, built
+and the local SLSQP search, :func:`synth.local_search.local_search`) return this type, built
 only through :func:`verify_design`, so a design in hand has always been re-checked:
 
 * every channel of the compensator carries a passed positive-real certificate
@@ -27,12 +27,12 @@ import numpy as np
 
 from synth.compensator import PassiveCompensator
 from synth.exceptions import (
-    InvalidInputError,
     NotPositiveRealError,
     NotStabilizingError,
     SolverFailedError,
 )
 from synth.norms import (
+    STABILITY_BOUNDARY,
     frequency_response_matrices,
     hinf_norm,
     hinf_norm_hamiltonian,
@@ -44,8 +44,16 @@ from synth.positive_real import Certificate, certify_compensator
 logger = logging.getLogger(__name__)
 
 #: Agreement demanded between the two exact H-infinity norm methods. Both are
-#: accurate to ~1e-9 relative on the families we solve; 1e-6 is the issue's figure.
+#: accurate to ~1e-9 relative on the families we solve, so 1e-6 leaves a thousandfold
+#: margin for rounding while still catching any disagreement that could change a
+#: reported index at the finest stopping tolerance the studies use (gamma_rtol 1e-6).
 NORM_RTOL = 1e-6
+
+#: Default required decay rate (1/s): every closed-loop pole at Re s < -min_decay. Zero
+#: asks for stability alone (spectral abscissa below synth.norms.STABILITY_BOUNDARY),
+#: the problem as posed: minimise the index over stabilising passive K. A decay margin
+#: is an extra requirement that the caller states.
+MIN_DECAY = 0.0
 
 
 @dataclass(frozen=True)
@@ -65,7 +73,7 @@ class PassiveDesign:
     certificates : tuple of Certificate
         One passed positive-real certificate per channel.
     spectral_abscissae : tuple of float
-        max Re of the closed-loop poles per plant (1/s), all < 0.
+        max Re of the closed-loop poles per plant (1/s), all < -min_decay.
     gamma_history : tuple of float
         Index of every accepted iterate, starting with the initial compensator's.
     solver_statuses : tuple of str
@@ -164,7 +172,7 @@ def require_passive_stabilizing(plants, compensator, *, min_decay: float, name: 
         raise NotPositiveRealError(f"{name}: expected a positive-real compensator, but it is "
                                    f"not certified positive real ({reasons})")
     abscissae = np.array([spectral_abscissa(p, compensator) for p in plants])
-    unstable = np.flatnonzero(~(abscissae < -min_decay))
+    unstable = np.flatnonzero(~(abscissae < STABILITY_BOUNDARY - min_decay))
     if unstable.size:
         raise NotStabilizingError(
             f"{name}: expected every closed loop stable with decay rate > {min_decay}, but "
@@ -183,7 +191,7 @@ def verify_design(
     iterations: int,
     converged: bool,
     method: str,
-    min_decay: float = 0.0,
+    min_decay: float = MIN_DECAY,
     norm_rtol: float = NORM_RTOL,
     solver_iterations: Sequence[int] = (),
     timings: Mapping[str, float] | None = None,
@@ -275,44 +283,6 @@ BASE_GRID = np.logspace(-2.0, 2.0, 41)
 #: Poles below this fraction of the largest pole modulus count as zero (free masses,
 #: integrators) when choosing omega0.
 _POLE_FLOOR = 1e-9
-
-
-def check_plants(plants) -> tuple[list[control.StateSpace], int]:
-    """Validate a plant family at a public entry point; returns (list, m).
-
-    Raises
-    ------
-    InvalidInputError
-        Empty family, a member that is not a continuous-time control.StateSpace, a
-        non-square member, or members of different sizes (names the index).
-    """
-    plants = list(plants) if not isinstance(plants, control.StateSpace) else [plants]
-    if not plants:
-        raise InvalidInputError("plants: expected a non-empty sequence of StateSpace, got none")
-    m = None
-    for i, p in enumerate(plants):
-        if not isinstance(p, control.StateSpace):
-            raise InvalidInputError(
-                f"plants[{i}]: expected a control.StateSpace, got {type(p).__name__}")
-        if not control.isctime(p, strict=False) or (p.dt not in (0, None)):
-            raise InvalidInputError(f"plants[{i}]: expected continuous time, got dt={p.dt}")
-        if p.ninputs != p.noutputs:
-            raise InvalidInputError(
-                f"plants[{i}]: expected a square plant, got {p.noutputs} outputs x "
-                f"{p.ninputs} inputs")
-        if m is None:
-            m = p.ninputs
-        elif p.ninputs != m:
-            raise InvalidInputError(
-                f"plants[{i}]: expected {m} x {m} like plants[0], got {p.ninputs} x {p.ninputs}")
-    return plants, int(m)
-
-
-def check_order(order) -> int:
-    """Validate the compensator order (>= 1 integer)."""
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-        raise InvalidInputError(f"order: expected an integer >= 1, got {order!r}")
-    return int(order)
 
 
 def problem_scaling(plants: Sequence[control.StateSpace]) -> Scaling:

@@ -58,7 +58,7 @@ class PlantFamily:
     Parameters
     ----------
     plants : sequence of control.StateSpace
-        Already validated m x m continuous-time plants (:func:`synth.design.check_plants`).
+        Already validated m x m continuous-time plants (:func:`synth.validation.check_plants`).
     """
 
     def __init__(self, plants: Sequence[control.StateSpace]):

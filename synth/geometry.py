@@ -28,8 +28,9 @@ from joblib import Parallel, delayed
 
 from synth.compensator import PassiveCompensator
 from synth.convex_concave import check_initial, synthesize
-from synth.design import PassiveDesign, check_order
+from synth.design import MIN_DECAY, PassiveDesign
 from synth.exceptions import InvalidInputError, SynthError
+from synth.validation import check_integer, check_positive
 
 logger = logging.getLogger(__name__)
 
@@ -125,7 +126,7 @@ def _solve_point(make_plants, params, stage, initial, options) -> GeometryPoint:
         if initial is not None:
             try:
                 initial = check_initial(plants, initial, symmetric=options["symmetric"],
-                                        min_decay=options.get("min_decay", 0.0))
+                                        min_decay=options.get("min_decay", MIN_DECAY))
             except SynthError as exc:
                 if stage != "refine":
                     return GeometryPoint(key, math.inf, None, stage,
@@ -218,7 +219,8 @@ def search_geometry(
         The Cartesian grid (values are sorted and de-duplicated).
     order, symmetric : as in :func:`synth.convex_concave.synthesize`.
     n_jobs : int
-        joblib processes (2 on this project's machines).
+        joblib processes, nonzero (negative: counted back from the number of cores, as in
+        joblib; 2 on this project's machines).
     progress : callable(done, total), optional
         Called in the calling process after each solve of a stage.
     seeds : sequence of (params, compensator)
@@ -249,9 +251,8 @@ def search_geometry(
         No grid point gave a design (the message quotes the first error).
     """
     values = _check_grid(grid)
-    order = check_order(order)
-    if isinstance(n_jobs, bool) or not isinstance(n_jobs, (int, np.integer)) or n_jobs == 0:
-        raise InvalidInputError(f"n_jobs: expected a nonzero integer (joblib), got {n_jobs!r}")
+    order = check_integer(order, "order", minimum=1)
+    n_jobs = check_integer(n_jobs, "n_jobs", nonzero=True)
     if "initial" in synthesize_options:
         raise InvalidInputError("initial: not accepted by search_geometry (points are started "
                                 "from the initial search or from their neighbours)")
@@ -407,10 +408,11 @@ def refine_geometry(
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise InvalidInputError(f"bounds[{name!r}]: expected finite lower < upper, "
                                     f"got {bounds[name]!r}")
-        if tol is None or not (np.isfinite(tol) and 0 < tol < hi - lo):
+        if not check_positive(tol, f"xatol[{name!r}]") < hi - lo:
             raise InvalidInputError(f"xatol[{name!r}]: expected a positive number below the "
-                                    f"bound width {hi - lo:g}, got {tol!r}")
-    options = {"order": check_order(order), "symmetric": symmetric, **synthesize_options}
+                                    f"bound width {hi - lo:g}, found {tol!r}")
+    options = {"order": check_integer(order, "order", minimum=1), "symmetric": symmetric,
+               **synthesize_options}
     solver = _TaskRunner(make_plants, options, checkpoint, Parallel(n_jobs=1))
     best, table, active = start, [], {}
 

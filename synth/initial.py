@@ -22,9 +22,11 @@ import control
 import numpy as np
 
 from synth.compensator import PassiveCompensator
-from synth.design import check_order, check_plants, problem_scaling
+from synth.design import MIN_DECAY, problem_scaling
 from synth.exceptions import NoStabilizingCompensatorError
 from synth.family import PlantFamily
+from synth.norms import STABILITY_BOUNDARY
+from synth.validation import check_integer, check_nonnegative, check_plants
 
 logger = logging.getLogger(__name__)
 
@@ -55,8 +57,7 @@ def initial_compensator(
     plants: Sequence[control.StateSpace],
     *,
     order: int,
-    symmetric: bool = True,
-    min_decay: float = 0.0,
+    min_decay: float = MIN_DECAY,
 ) -> PassiveCompensator:
     """Find a passive compensator that stabilises every plant.
 
@@ -66,10 +67,8 @@ def initial_compensator(
         m x m continuous-time plants; the loop is u = -K(s) y.
     order : int
         Order of every channel of the returned compensator (the first-order shape is
-        padded by a cancelling factor (s + omega0)/(s + omega0)).
-    symmetric : bool
-        Accepted for a uniform API: the candidates have equal channels, which is a valid
-        starting point for both symmetric and independent designs.
+        padded by a cancelling factor (s + omega0)/(s + omega0)). Its channels are equal,
+        a valid start for both symmetric and independent designs.
     min_decay : float
         Required decay rate (1/s): every closed-loop pole at Re s < -min_decay.
 
@@ -81,13 +80,15 @@ def initial_compensator(
     Raises
     ------
     InvalidInputError
-        Bad plants or order.
+        Bad plants, order or min_decay.
     NoStabilizingCompensatorError
         No candidate stabilises every plant; the message names the plants that stayed
         unstable (those no candidate stabilised, or else those unstable at the best one).
     """
     plants, m = check_plants(plants)
-    order = check_order(order)
+    order = check_integer(order, "order", minimum=1)
+    min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
+    bound = STABILITY_BOUNDARY - min_decay
     scaling = problem_scaling(plants)
     candidates = [_candidate(gain, ratio, order, scaling.omega0, scaling.sigma, m)
                   for ratio in ZERO_POLE_RATIOS for gain in GAINS]
@@ -95,9 +96,9 @@ def initial_compensator(
     worst = abscissae.max(axis=1)
     k = int(np.argmin(worst))           # the first of equal ones, as a sequential search
     best, best_worst = candidates[k], float(worst[k])
-    if not best_worst < -min_decay:
-        never = np.flatnonzero(~(abscissae.min(axis=0) < -min_decay))
-        named = never if never.size else np.flatnonzero(~(abscissae[k] < -min_decay))
+    if not best_worst < bound:
+        never = np.flatnonzero(~(abscissae.min(axis=0) < bound))
+        named = never if never.size else np.flatnonzero(~(abscissae[k] < bound))
         raise NoStabilizingCompensatorError(
             f"no damper or lead/lag network (gains {GAINS[0]:.0e}..{GAINS[-1]:.0e} x "
             f"1/sigma, z/p in {ZERO_POLE_RATIOS}) gives every closed loop a decay rate > "

@@ -12,13 +12,12 @@ independent Hamiltonian level-set iteration) for verification.
 
 An unstable closed loop has an infinite H-infinity sensitivity norm: both
 ``sensitivity_norms`` methods report ``inf`` (peak frequency ``nan``) for a
-plant whose closed-loop spectral abscissa is >= 0.
+plant whose closed-loop spectral abscissa is not below ``STABILITY_BOUNDARY`` (0).
 """
 
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
 
 import control
 import numpy as np
@@ -26,6 +25,7 @@ import slycot
 
 from synth.compensator import PassiveCompensator, balance_realization
 from synth.exceptions import InvalidInputError
+from synth.validation import check_frequencies, check_plants, check_statespace
 
 __all__ = [
     "FrequencyResponse",
@@ -40,6 +40,7 @@ __all__ = [
     "sensitivity_response",
     "sensitivity_statespace",
     "spectral_abscissa",
+    "STABILITY_BOUNDARY",
 ]
 
 logger = logging.getLogger(__name__)
@@ -67,44 +68,32 @@ EIGVEC_COND_MAX = 1e6
 #: Points per decade of the default frequency grid of the "grid" norm method.
 GRID_POINTS_PER_DECADE = 200
 
-
-def _check_statespace(sys, name: str, *, square: bool = True) -> control.StateSpace:
-    if not isinstance(sys, control.StateSpace):
-        raise InvalidInputError(f"{name}: expected a control.StateSpace, found {type(sys).__name__}")
-    if sys.dt not in (0, None):  # None: a static gain, valid in either time domain
-        raise InvalidInputError(f"{name}: expected a continuous-time system (dt = 0), found dt = {sys.dt}")
-    if square and sys.noutputs != sys.ninputs:
-        raise InvalidInputError(f"{name}: expected a square plant, found {sys.noutputs} outputs "
-                                f"x {sys.ninputs} inputs")
-    for label, X in zip("ABCD", (sys.A, sys.B, sys.C, sys.D)):
-        if not np.all(np.isfinite(X)):
-            raise InvalidInputError(f"{name}: expected finite matrices, found non-finite entries in {label}")
-    return sys
+#: A system is stable iff its spectral abscissa (the largest real part of its poles, 1/s)
+#: is below this. Exactly 0, no tolerance: synth certifies internal stability, so a pole
+#: on the imaginary axis counts as unstable even when the input-output map hides it (a
+#: conserved mode), and a tolerance would only let rounding decide such poles. A decay
+#: margin is asked for explicitly (``min_decay``, :data:`synth.design.MIN_DECAY`).
+STABILITY_BOUNDARY = 0.0
 
 
-def _check_pair(plant, comp, name: str = "plant") -> None:
-    _check_statespace(plant, name)
+def _check_comp(comp, n_channels: int, name: str) -> None:
+    """``comp`` is a PassiveCompensator with one channel per input of the plant(s) ``name``."""
     if not isinstance(comp, PassiveCompensator):
         raise InvalidInputError(f"comp: expected a PassiveCompensator, found {type(comp).__name__}")
-    if plant.ninputs != comp.n_channels:
-        raise InvalidInputError(f"{name} is {plant.noutputs}x{plant.ninputs} but comp has "
+    if comp.n_channels != n_channels:
+        raise InvalidInputError(f"{name} is {n_channels}x{n_channels} but comp has "
                                 f"{comp.n_channels} channels; expected them to match")
 
 
+def _check_pair(plant, comp) -> None:
+    check_statespace(plant, "plant")
+    _check_comp(comp, plant.ninputs, "plant")
+
+
 def _check_plants(plants, comp) -> list[control.StateSpace]:
-    if isinstance(plants, control.StateSpace) or not isinstance(plants, Sequence) or len(plants) == 0:
-        raise InvalidInputError(f"plants: expected a non-empty sequence of control.StateSpace, "
-                                f"found {type(plants).__name__}")
-    for i, p in enumerate(plants):
-        _check_pair(p, comp, name=f"plants[{i}]")
-    return list(plants)
-
-
-def _check_omega(omega) -> np.ndarray:
-    w = np.asarray(omega, dtype=float)
-    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)):
-        raise InvalidInputError(f"omega: expected a non-empty finite 1-D array (rad/s), found shape {w.shape}")
-    return w
+    plants, m = check_plants(plants)
+    _check_comp(comp, m, "plants[0]")
+    return plants
 
 
 class FrequencyResponse:
@@ -161,8 +150,8 @@ def frequency_response_matrices(plant, omega) -> np.ndarray:
     -------
     ndarray, complex, shape (k, p, q)
     """
-    _check_statespace(plant, "plant", square=False)
-    w = _check_omega(omega)
+    check_statespace(plant, "plant", square=False)
+    w = check_frequencies(omega)
     return FrequencyResponse(plant.A, plant.B, plant.C, plant.D)(w)
 
 
@@ -227,7 +216,7 @@ def closed_loop_poles(plant, comp) -> np.ndarray:
 
 
 def spectral_abscissa(plant, comp) -> float:
-    """Largest real part of the closed-loop poles (1/s); < 0 means stable.
+    """Largest real part of the closed-loop poles (1/s); stable below STABILITY_BOUNDARY.
 
     A loop without states (static plant and compensator) returns -inf.
     """
@@ -254,7 +243,7 @@ def sensitivity_response(plants, comp, omega) -> np.ndarray:
         Stability is not checked (see ``sensitivity_norms``).
     """
     plants = _check_plants(plants, comp)
-    w = _check_omega(omega)
+    w = check_frequencies(omega)
     Kd = comp.frequency_response(w)  # (k, m) diagonal entries
     return np.stack([sensitivity_gains(frequency_response_matrices(p, w), Kd) for p in plants])
 
@@ -312,13 +301,13 @@ def sensitivity_norms(plants, comp, *, method: str = "exact", omega=None) -> tup
         raise InvalidInputError(f"method: expected 'exact' or 'grid', found {method!r}")
     norms = np.full(len(plants), np.inf)
     peaks = np.full(len(plants), np.nan)
-    stable = np.array([spectral_abscissa(p, comp) < 0 for p in plants])
+    stable = np.array([spectral_abscissa(p, comp) < STABILITY_BOUNDARY for p in plants])
     if method == "exact":
         for i, p in enumerate(plants):
             if stable[i]:
                 norms[i], peaks[i] = hinf_norm(sensitivity_statespace(p, comp))
         return norms, peaks
-    w = _default_grid(plants, comp) if omega is None else _check_omega(omega)
+    w = _default_grid(plants, comp) if omega is None else check_frequencies(omega)
     sig = sensitivity_response(plants, comp, w)
     idx = np.argmax(sig, axis=1)
     norms[stable] = sig[stable, idx[stable]]
@@ -327,7 +316,7 @@ def sensitivity_norms(plants, comp, *, method: str = "exact", omega=None) -> tup
 
 
 def _is_stable(A: np.ndarray) -> bool:
-    return A.shape[0] == 0 or bool(np.max(np.linalg.eigvals(A).real) < 0)
+    return A.shape[0] == 0 or bool(np.max(np.linalg.eigvals(A).real) < STABILITY_BOUNDARY)
 
 
 def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float]:
@@ -357,7 +346,7 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     return |D| and miss a peak above it (seen with slycot 0.6 on a 2-state
     example, tests/synth/test_norms.py).
     """
-    _check_statespace(sys, "sys", square=False)
+    check_statespace(sys, "sys", square=False)
     A, B, C = balance_realization(sys.A, sys.B, sys.C)
     D = np.asarray(sys.D, dtype=float)
     if not _is_stable(A):
@@ -447,7 +436,7 @@ def hinf_norm_hamiltonian(sys, *, rtol: float = 1e-9, max_iter: int = 100) -> tu
     quadratically, where plain bisection on gamma would converge linearly with
     the same certificate).
     """
-    _check_statespace(sys, "sys", square=False)
+    check_statespace(sys, "sys", square=False)
     A, B, C = balance_realization(sys.A, sys.B, sys.C)
     D = np.asarray(sys.D, dtype=float)
     if not _is_stable(A):

@@ -41,7 +41,8 @@ import scipy.optimize
 
 from synth.compensator import PassiveCompensator, normalize_coefficients, scalar_realization
 from synth.exceptions import InvalidInputError
-from synth.norms import hinf_norm
+from synth.norms import STABILITY_BOUNDARY, hinf_norm
+from synth.validation import check_nonnegative
 
 __all__ = ["Certificate", "certify_positive_real", "certify_compensator", "PR_TOL", "FEAS_TOL"]
 
@@ -207,7 +208,7 @@ def _scattering_norm(A, B, C, D) -> tuple[float, float, bool]:
         return np.inf, np.inf, False
     # S = -1 + 2 (1 + Y)^-1 and (1 + Y)^-1 = (A - B C/(1+d), B/(1+d), -C/(1+d), 1/(1+d)).
     AS = A - B @ C / (1.0 + d)
-    if AS.shape[0] and np.max(np.linalg.eigvals(AS).real) >= 0:
+    if AS.shape[0] and np.max(np.linalg.eigvals(AS).real) >= STABILITY_BOUNDARY:
         return np.inf, np.nan, False
     value, peak = hinf_norm(control.ss(AS, B / (1.0 + d), -2.0 * C / (1.0 + d),
                                        np.array([[(1.0 - d) / (1.0 + d)]])))
@@ -272,7 +273,7 @@ def _lmi_realization(A, B, C, D):
     keep the diagonally balanced realisation (no Gramians exist).
     """
     n = A.shape[0]
-    if n == 0 or np.max(np.linalg.eigvals(A).real) >= 0:
+    if n == 0 or np.max(np.linalg.eigvals(A).real) >= STABILITY_BOUNDARY:
         return A, B, C, D
     bal = control.balred(control.ss(A, B, C, D), n, method="truncate")
     if bal.nstates != n:
@@ -333,9 +334,8 @@ def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float
     (1973), sec. 5.2 (positive real lemma) and sec. 2.8 (scattering matrix).
     """
     num, den = normalize_coefficients(num, den, name="Y")
-    for label, tol in (("feas_tol", feas_tol), ("pr_tol", pr_tol)):
-        if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol >= 0):
-            raise InvalidInputError(f"{label}: expected a finite number >= 0, found {tol!r}")
+    feas_tol = check_nonnegative(feas_tol, "feas_tol")
+    pr_tol = check_nonnegative(pr_tol, "pr_tol")
     g = _grid_facts(num, den)
     realizations = [scalar_realization(c * g.num_w, g.den_w) for c in g.gains]
     scat, scat_ok, scat_reason = _scattering_verdict(realizations, g, pr_tol)

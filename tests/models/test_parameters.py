@@ -63,16 +63,16 @@ inertia_convention = "physical"
 
 
 @pytest.mark.parametrize("kind, field, value, match", [
-    (DeckParameters, "half_chord", 0.0, r"deck\.half_chord must be > 0, got 0\.0"),
-    (DeckParameters, "mass", -1.0, r"deck\.mass must be > 0, got -1\.0"),
-    (DeckParameters, "inertia", math.inf, r"deck\.inertia must be finite, got inf"),
+    (DeckParameters, "half_chord", 0.0, r"deck\.half_chord must be finite and > 0, got 0\.0"),
+    (DeckParameters, "mass", -1.0, r"deck\.mass must be finite and > 0, got -1\.0"),
+    (DeckParameters, "inertia", math.inf, r"deck\.inertia must be finite and > 0, got inf"),
     (DeckParameters, "pitch_frequency", math.nan, r"deck\.pitch_frequency must be finite"),
-    (DeckParameters, "heave_frequency", -0.4, r"deck\.heave_frequency must be > 0"),
+    (DeckParameters, "heave_frequency", -0.4, r"deck\.heave_frequency must be finite and > 0"),
     (DeckParameters, "air_density", "1.23", r"deck\.air_density must be a real number, got str"),
-    (DeckParameters, "pitch_damping_ratio", -0.01, r"deck\.pitch_damping_ratio must be >= 0"),
-    (FlapParameters, "trailing_edge_chord", -0.5, r"flaps\.trailing_edge_chord must be >= 0"),
-    (FlapParameters, "frequency", 0.0, r"flaps\.frequency must be > 0"),
-    (FlapParameters, "thickness", -0.01, r"flaps\.thickness must be > 0"),
+    (DeckParameters, "pitch_damping_ratio", -0.01, r"deck\.pitch_damping_ratio must be finite and >= 0"),
+    (FlapParameters, "trailing_edge_chord", -0.5, r"flaps\.trailing_edge_chord must be finite and >= 0"),
+    (FlapParameters, "frequency", 0.0, r"flaps\.frequency must be finite and > 0"),
+    (FlapParameters, "thickness", -0.01, r"flaps\.thickness must be finite and > 0"),
     (FlapParameters, "density", math.inf, r"flaps\.density must be finite"),
     (FlapParameters, "inertia_convention", "Paper",
      r"flaps\.inertia_convention must be one of \('paper', 'physical'\), got 'Paper'"),
@@ -98,7 +98,7 @@ def test_invalid_parameter_error_is_a_value_error():
     ("[deck]\nhalf_cord = 15.0\n", r"unknown key 'half_cord' \(did you mean 'half_chord'\?\)"),
     ("[flap]\nfrequency = 30.0\n", r"unknown key 'flap' \(did you mean 'flaps'\?\)"),
     ("[flaps]\ninertia_convention = 'exact'\n", r"inertia_convention must be one of"),
-    ("[deck]\nmass = -3\n", r"deck\.mass must be > 0, got -3"),
+    ("[deck]\nmass = -3\n", r"deck\.mass must be finite and > 0, got -3"),
     ("[deck]\nmass = \n", r"is not valid TOML"),
     ("deck = 3\n", r"\[deck\] must be a table, got int"),
 ])

@@ -84,7 +84,7 @@ def test_invalid_symmetric_and_json_and_omega():
         PassiveCompensator.symmetric((1.0,), (1.0,), 0)
     with pytest.raises(InvalidInputError, match="keys 'num' and 'den', found \\['num'\\]"):
         PassiveCompensator.from_json_dict({"num": [[1.0]]})
-    with pytest.raises(InvalidInputError, match="omega: expected a finite 1-D"):
+    with pytest.raises(InvalidInputError, match="omega: expected a non-empty finite 1-D"):
         PassiveCompensator.symmetric((1.0,), (1.0,), 1).frequency_response([np.nan])
     assert issubclass(InvalidInputError, ValueError)
 

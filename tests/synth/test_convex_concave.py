@@ -244,8 +244,8 @@ def test_unknown_solver_option_is_named():
 @pytest.mark.parametrize("kwargs, match", [
     ({"gamma_rtol": 0.0}, "gamma_rtol: expected a positive number"),
     ({"max_iter": 0}, "max_iter: expected an integer >= 1"),
-    ({"min_decay": -1.0}, r"min_decay: expected a number >= 0"),
-    ({"omega": [1.0, -2.0]}, "omega: expected a non-empty array"),
+    ({"min_decay": -1.0}, r"min_decay: expected a finite number >= 0"),
+    ({"omega": [1.0, -2.0]}, "omega: expected a non-empty finite 1-D array"),
 ])
 def test_bad_options_rejected(kwargs, match):
     with pytest.raises(InvalidInputError, match=match):

@@ -1,4 +1,4 @@
-"""A local baseline in the spirit of fmincon: multi-start SLSQP on the same index.
+"""A local SLSQP search in the spirit of fmincon: multi-start SLSQP on the same index.
 
 The reference paper tunes a first-order lag with MATLAB's fmincon. This module does the
 same with scipy's SLSQP so that every study can compare it with the convex-concave loop
@@ -36,17 +36,12 @@ import numpy as np
 import scipy.optimize
 
 from synth.compensator import PassiveCompensator
-from synth.design import (
-    PassiveDesign,
-    Scaling,
-    check_order,
-    check_plants,
-    problem_scaling,
-    verify_design,
-)
+from synth.design import MIN_DECAY, PassiveDesign, Scaling, problem_scaling, verify_design
 from synth.exceptions import InvalidInputError, NoStabilizingCompensatorError
-from synth.initial import initial_compensator
 from synth.family import PlantFamily
+from synth.initial import initial_compensator
+from synth.norms import STABILITY_BOUNDARY
+from synth.validation import check_integer, check_nonnegative, check_plants, check_positive
 
 logger = logging.getLogger(__name__)
 
@@ -119,7 +114,7 @@ def _from_compensator(comp: PassiveCompensator, order: int, scaling: Scaling) ->
     raise InvalidInputError(f"initial: expected order {order}, got order {n}")
 
 
-def local_baseline(
+def local_search(
     plants: Sequence[control.StateSpace],
     *,
     order: int,
@@ -127,7 +122,7 @@ def local_baseline(
     n_starts: int = 8,
     seed: int = 0,
     time_budget: float | None = None,
-    min_decay: float = 0.0,
+    min_decay: float = MIN_DECAY,
     progress: Callable[[int, float], None] | None = None,
 ) -> PassiveDesign:
     """Multi-start SLSQP on max_i ||(I + P_i K)^-1||_inf over PR coefficients.
@@ -165,23 +160,24 @@ def local_baseline(
     Raises
     ------
     InvalidInputError
-        Bad plants, order not 1 or 2, bad n_starts or time_budget.
+        Bad plants, order not 1 or 2, bad n_starts, time_budget or min_decay.
     NoStabilizingCompensatorError
         No evaluated point was stable and PR.
     """
     plants, m = check_plants(plants)
-    order = check_order(order)
+    order = check_integer(order, "order", minimum=1)
     if order > 2:
         raise InvalidInputError(
-            f"order: the SLSQP baseline needs a closed-form PR condition, available for "
+            f"order: the local SLSQP search needs a closed-form PR condition, available for "
             f"orders 1 and 2; got {order}")
-    if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or n_starts < 1:
-        raise InvalidInputError(f"n_starts: expected an integer >= 1, got {n_starts!r}")
-    if time_budget is not None and not (np.isfinite(time_budget) and time_budget > 0):
-        raise InvalidInputError(f"time_budget: expected a positive number of seconds, "
-                                f"got {time_budget!r}")
+    n_starts = check_integer(n_starts, "n_starts", minimum=1)
+    if time_budget is not None:
+        time_budget = check_positive(time_budget, "time_budget", unit="s")
+    min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
     start_time = time.perf_counter()
     scaling = problem_scaling(plants)
+    # every closed-loop pole at Re s' < decay_bound, s' = s / omega0 (internal units)
+    decay_bound = (STABILITY_BOUNDARY - min_decay) / scaling.omega0
     n_groups = 1 if symmetric else m
     size = _parameter_count(order)
     rng = np.random.default_rng(seed)
@@ -203,7 +199,7 @@ def local_baseline(
         comp = _to_compensator(theta, order, m, symmetric, scaling)
         loops = family.loops(comp)
         abscissae = np.array([loop.abscissa for loop in loops]) / scaling.omega0
-        if np.all(abscissae < -min_decay / scaling.omega0):
+        if np.all(abscissae < decay_bound):
             norms = np.array([loop.norm()[0] for loop in loops])
             pr_ok = order == 1 or all(
                 _pr_margin(theta[g * size:(g + 1) * size]) >= 0 for g in range(n_groups))
@@ -219,7 +215,7 @@ def local_baseline(
 
     constraints = [
         {"type": "ineq", "fun": lambda x: x[-1] - evaluate(x)[0]},
-        {"type": "ineq", "fun": lambda x: -evaluate(x)[1] - min_decay / scaling.omega0},
+        {"type": "ineq", "fun": lambda x: decay_bound - evaluate(x)[1]},
     ]
     if order == 2:
         constraints.append({"type": "ineq", "fun": lambda x: np.array(
@@ -227,7 +223,7 @@ def local_baseline(
     bounds = [(POLE_FLOOR, None)] * (size * n_groups) + [(0.0, None)]
 
     starts = [np.tile(_from_compensator(
-        initial_compensator(plants, order=order, symmetric=symmetric, min_decay=min_decay),
+        initial_compensator(plants, order=order, min_decay=min_decay),
         order, scaling), n_groups)]
     for _ in range(n_starts - 1):
         starts.append(10.0 ** rng.uniform(-START_DECADES, START_DECADES, size * n_groups))
@@ -254,7 +250,7 @@ def local_baseline(
             break
     if best["theta"] is None:
         raise NoStabilizingCompensatorError(
-            f"local_baseline: no evaluated point in {len(history)} start(s) was stable and "
+            f"local_search: no evaluated point in {len(history)} start(s) was stable and "
             f"positive real for plants {list(range(len(plants)))}")
     compensator = _to_compensator(best["theta"], order, m, symmetric, scaling)
     finite = [h for h in history if np.isfinite(h)]

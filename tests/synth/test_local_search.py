@@ -1,4 +1,4 @@
-"""Tests of synth/baseline.py (multi-start SLSQP) and the comparison it exists for."""
+"""Tests of synth/local_search.py (multi-start SLSQP) and the comparison it exists for."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from synth.examples import family_mimo, family_siso
-from synth.baseline import _pr_margin, local_baseline
 from synth.convex_concave import synthesize
 from synth.exceptions import InvalidInputError
+from synth.local_search import _pr_margin, local_search
 from synth.norms import hinf_norm_hamiltonian
 
 DENSE = np.logspace(-4, 4, 20001)
@@ -39,27 +39,27 @@ def _check_verified(plants, design):
 
 
 @pytest.mark.parametrize("order, n_starts, budget", [(1, 2, None), (2, 1, 3.0)])
-def test_baseline_design_is_verified(order, n_starts, budget):
+def test_local_search_design_is_verified(order, n_starts, budget):
     # order 2 SLSQP runs into its iteration cap (~20 s): a budget keeps the test short
     plants = family_siso(3)
-    design = local_baseline(plants, order=order, n_starts=n_starts, seed=1, time_budget=budget)
+    design = local_search(plants, order=order, n_starts=n_starts, seed=1, time_budget=budget)
     _check_verified(plants, design)
     assert design.method == "slsqp"
     assert design.iterations == n_starts
     assert design.compensator.order <= order
 
 
-def test_baseline_is_reproducible_with_a_seed():
+def test_local_search_is_reproducible_with_a_seed():
     plants = family_siso(2)
-    a = local_baseline(plants, order=1, n_starts=2, seed=3)
-    b = local_baseline(plants, order=1, n_starts=2, seed=3)
+    a = local_search(plants, order=1, n_starts=2, seed=3)
+    b = local_search(plants, order=1, n_starts=2, seed=3)
     assert a.compensator == b.compensator
 
 
 def test_time_budget_stops_and_reports():
     plants = family_siso(3)
     start = time.perf_counter()
-    design = local_baseline(plants, order=2, n_starts=50, time_budget=1.0)
+    design = local_search(plants, order=2, n_starts=50, time_budget=1.0)
     assert time.perf_counter() - start < 10
     assert not design.converged
     assert design.solver_statuses[-1] == "time budget spent"
@@ -67,13 +67,13 @@ def test_time_budget_stops_and_reports():
 
 
 @pytest.mark.parametrize("family, order", [(family_siso, 1), (family_siso, 2), (family_mimo, 1)])
-def test_convex_concave_no_worse_than_baseline_given_the_same_time(family, order):
+def test_convex_concave_no_worse_than_local_search_given_the_same_time(family, order):
     plants = family(3)
     start = time.perf_counter()
     cc = synthesize(plants, order=order)
     elapsed = time.perf_counter() - start
-    baseline = local_baseline(plants, order=order, n_starts=20, seed=0, time_budget=elapsed)
-    assert cc.index <= baseline.index
+    slsqp = local_search(plants, order=order, n_starts=20, seed=0, time_budget=elapsed)
+    assert cc.index <= slsqp.index
 
 
 def test_biquadratic_condition_matches_its_closed_form():
@@ -90,4 +90,4 @@ def test_biquadratic_condition_matches_its_closed_form():
 ])
 def test_bad_input_rejected(kwargs, match):
     with pytest.raises(InvalidInputError, match=match):
-        local_baseline(family_siso(2), **kwargs)
+        local_search(family_siso(2), **kwargs)
