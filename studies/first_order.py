@@ -1,4 +1,4 @@
-"""Our symmetric first-order passive design, geometry searched (issue #4 item 2).
+"""Our symmetric first-order passive design, geometry searched and refined.
 
     python -m studies.first_order --out DIR [--quick] [--deck FILE.toml] [-v]
 

@@ -1,4 +1,4 @@
-"""Our symmetric second-order (biquadratic) passive design, geometry searched (issue #4 item 3).
+"""Our symmetric second-order (biquadratic) passive design, geometry searched and refined.
 
     python -m studies.second_order --out DIR [--quick] [--deck FILE.toml]
         [--seed-from FIRST_ORDER_DIR/result.json] [-v]

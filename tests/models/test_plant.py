@@ -44,13 +44,17 @@ def test_state_space_equals_frequency_domain_construction(coupling, speed):
                     atol=1e-12 * np.abs(direct).max())
 
 
-def test_exact_and_quartic_responses_are_close():
-    """The quartic is a 0.5%-accurate fit of C(k): the plant responses differ accordingly."""
+@pytest.mark.parametrize("speed, measured", [(10.0, 0.0037), (40.0, 0.0058), (60.0, 0.0055)])
+def test_exact_and_quartic_responses_are_close(speed, measured):
+    """The quartic is within 0.0022 of C(k) (Table 1's fit, about 0.3% of |C|); near the
+    aeroelastic modes the plant amplifies that to 0.4-0.6% of max |P| (measured, the
+    second parameter). The bound 1% fails for a fit twice as poor; the lower bound, for a
+    plant that ignores the approximation asked for."""
     section = BridgeSection()
-    exact = frequency_response_exact(section, 40.0, OMEGA)
-    quartic = frequency_response_exact(section, 40.0, OMEGA, approximation="quartic")
-    assert np.max(np.abs(exact - quartic)) < 0.05 * np.max(np.abs(exact))
-    assert np.max(np.abs(exact - quartic)) > 0.0
+    exact = frequency_response_exact(section, speed, OMEGA)
+    quartic = frequency_response_exact(section, speed, OMEGA, approximation="quartic")
+    relative = np.max(np.abs(exact - quartic)) / np.max(np.abs(exact))
+    assert 0.5 * measured < relative < 0.01
 
 
 def test_grounded_coupling_without_air_is_positive_real():
