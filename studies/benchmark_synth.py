@@ -32,7 +32,8 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from studies.common import base_parser, configure_logging, run_metadata, write_json_atomic
+from studies.common import (base_parser, configure_logging, run_metadata, to_jsonable,
+                            write_json_atomic)
 from synth.local_search import local_search
 from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.examples import family_mimo, family_siso
@@ -134,9 +135,28 @@ class Result:
     comparisons: tuple[Comparison, ...] = ()
 
     def to_json_dict(self) -> dict:
-        return {"config": asdict(self.config), "cases": [asdict(c) for c in self.cases],
-                "profiles": [asdict(p) for p in self.profiles],
-                "comparisons": [{**asdict(c), "speed_up": c.speed_up} for c in self.comparisons]}
+        return to_jsonable({"config": asdict(self.config),
+                            "cases": [asdict(c) for c in self.cases],
+                            "profiles": [asdict(p) for p in self.profiles],
+                            "comparisons": [{**asdict(c), "speed_up": c.speed_up}
+                                            for c in self.comparisons]})
+
+    @classmethod
+    def from_json_dict(cls, data: dict) -> Result:
+        """Inverse of :meth:`to_json_dict` (a time to the target that is null was never)."""
+        config = dict(data["config"])
+        config["geometries"] = tuple(tuple(g) for g in config["geometries"])
+        for key in ("n_plants", "orders"):
+            config[key] = tuple(config[key])
+        tuples = {"iteration_times", "gamma_history", "solver_iterations"}
+        def typed(kind, row, drop=()):
+            return kind(**{k: tuple(v) if k in tuples else v for k, v in row.items()
+                           if k not in drop})
+        return cls(config=Config(**config),
+                   cases=tuple(typed(Case, c) for c in data["cases"]),
+                   profiles=tuple(typed(Profile, p) for p in data["profiles"]),
+                   comparisons=tuple(typed(Comparison, c, drop=("speed_up",))
+                                     for c in data["comparisons"]))
 
 
 def run(cfg: Config) -> Result:

@@ -31,9 +31,21 @@ def test_profile_parts_add_up_to_no_more_than_the_design_time():
     assert top_level <= profile.total_time
     assert len(profile.solver_iterations) >= 1 and min(profile.solver_iterations) > 0
     assert "convex steps" in benchmark_synth.report(result)
+    back = benchmark_synth.Result.from_json_dict(json.loads(json.dumps(result.to_json_dict())))
+    assert back == result
 
 
 def test_time_to_target_reads_the_trace():
     trace = [(0.5, 1.6), (1.0, 1.51), (2.0, 1.5)]
     assert benchmark_synth._time_to(trace, 1.51) == 1.0
     assert benchmark_synth._time_to(trace, 1.4) is None
+
+
+def test_comparison_round_trip_keeps_a_target_never_reached():
+    row = benchmark_synth.Comparison(flap_chord=1.5, pinion_radius=1.0, order=1,
+                                     loop_index=1.5, loop_time=1.0, loop_time_to_target=0.5,
+                                     slsqp_index=1.49, slsqp_time=9.0, slsqp_time_to_target=None)
+    result = benchmark_synth.Result(config=benchmark_synth.Config(), comparisons=(row,))
+    data = json.loads(json.dumps(result.to_json_dict(), allow_nan=False))
+    assert data["comparisons"][0]["speed_up"] is None
+    assert benchmark_synth.Result.from_json_dict(data) == result
