@@ -104,7 +104,7 @@ def test_higher_order_no_worse_than_first_when_warm_started():
     first = synthesize(plants, order=1)
     second = synthesize(plants, order=2, initial=first.compensator)
     assert second.index <= first.index
-    assert second.compensator.order <= 2
+    assert second.compensator.order == 2
 
 
 def _rescaled_design(plants, **kwargs):
@@ -147,6 +147,33 @@ def test_max_iter_warns_and_reports_not_converged():
         design = synthesize(plants, order=1, max_iter=1)
     assert not design.converged
     assert design.iterations == 1
+
+
+def test_a_stalled_loop_warns_and_returns_its_verified_start(monkeypatch):
+    """When no step along the convex direction is accepted and the grids do not change,
+    the loop stops at once with a warning and converged=False, returning the initial
+    compensator, verified. (Forced here by a candidate check that rejects every candidate
+    after the initial one without adding grid points.)"""
+    import synth.convex_concave as loop
+
+    original, calls = loop._candidate_index, []
+
+    def reject_after_the_first(family, comp, min_decay, timings):
+        calls.append(comp)
+        if len(calls) == 1:
+            return original(family, comp, min_decay, timings)
+        return None, [np.zeros(0) for _ in range(len(family))]
+
+    monkeypatch.setattr(loop, "_candidate_index", reject_after_the_first)
+    plants = family_siso(3)
+    initial = initial_compensator(plants, order=1)
+    with pytest.warns(RuntimeWarning, match="stalled at iteration 1"):
+        design = synthesize(plants, order=1, initial=initial)
+    assert not design.converged and design.iterations == 1
+    assert len(calls) == 1 + 1 + loop.MAX_HALVINGS     # the initial, the full step, halvings
+    assert design.gamma_history == (design.index,)
+    start = sensitivity_norms(plants, initial)[0].max()
+    assert design.index == pytest.approx(start, rel=1e-9)
 
 
 def test_progress_callback_sees_every_iteration():

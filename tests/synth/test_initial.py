@@ -26,7 +26,7 @@ def test_stabilises_every_member_and_is_passive(family, order):
     assert max(np.linalg.eigvals(p.A).real.max() for p in plants) > 0
     comp = initial_compensator(plants, order=order)
     assert comp.n_channels == plants[0].ninputs
-    assert comp.order <= order
+    assert comp.order == order
     assert comp.is_symmetric()
     assert comp.frequency_response(DENSE).real.min() >= 0
     for plant in plants:

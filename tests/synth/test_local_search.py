@@ -46,7 +46,7 @@ def test_local_search_design_is_verified(order, n_starts, budget):
     _check_verified(plants, design)
     assert design.method == "slsqp"
     assert design.iterations == n_starts
-    assert design.compensator.order <= order
+    assert design.compensator.order == order
 
 
 def test_local_search_is_reproducible_with_a_seed():
@@ -67,13 +67,17 @@ def test_time_budget_stops_and_reports():
 
 
 @pytest.mark.parametrize("family, order", [(family_siso, 1), (family_siso, 2), (family_mimo, 1)])
-def test_convex_concave_no_worse_than_local_search_given_the_same_time(family, order):
+def test_two_algorithms_reach_the_same_optimum(family, order):
+    """The loop and SLSQP (8 starts) are independent algorithms on the same index: they end
+    at the same optimum to 0.5% on these small families (the bridge benchmark finds 0.01%),
+    and the loop is no worse than SLSQP's start from the same initial compensator.
+    (Replaces a wall-clock comparison, which tested the machine.)"""
     plants = family(3)
-    start = time.perf_counter()
-    cc = synthesize(plants, order=order)
-    elapsed = time.perf_counter() - start
-    slsqp = local_search(plants, order=order, n_starts=20, seed=0, time_budget=elapsed)
-    assert cc.index <= slsqp.index
+    loop = synthesize(plants, order=order)
+    slsqp = local_search(plants, order=order, n_starts=8, seed=0)
+    first = local_search(plants, order=order, n_starts=1, seed=0)
+    assert loop.index == pytest.approx(slsqp.index, rel=5e-3)
+    assert loop.index <= first.index * (1 + 1e-3)
 
 
 def test_biquadratic_condition_matches_its_closed_form():

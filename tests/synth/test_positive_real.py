@@ -156,13 +156,29 @@ def test_full_lmi_run_matches_closed_form(tagged):
 
 
 def test_dead_band_is_a_minority():
-    # Runs after the property tests above (file order); re-draw if run alone.
-    if BIQUAD_TALLY.compared + BIQUAD_TALLY.dead == 0:
-        pytest.skip("run together with the property tests")
-    # Measured with the seeds of derandomize=True: biquad 516 compared / 84 dead,
-    # bilinear 395 / 5 (the dead bilinear draws are near-cancellations z ~ p < 0).
-    assert BIQUAD_TALLY.compared > 4 * BIQUAD_TALLY.dead
-    assert BILINEAR_TALLY.compared > 20 * BILINEAR_TALLY.dead
+    """The property tests above compare verdicts outside the dead band only: on draws made
+    here like theirs (numpy, seeded, so the test stands alone of the file order), the dead
+    band must stay a minority. Measured: 212 of 600 biquadratic draws (3 in 4 of which sit
+    within 1e-3 of the PR boundary) and none of 400 bilinear ones; a dead band grown tenfold
+    takes 342 of 600, and fails."""
+    rng = np.random.default_rng(0)
+    magnitude = lambda size=None: 10.0 ** rng.uniform(-3.0, 3.0, size)  # noqa: E731
+    signed = lambda: rng.choice([-1.0, 1.0])  # noqa: E731
+    biquad_dead = 0
+    for _ in range(600):
+        a2, a0, d2, d1, d0 = magnitude(5)
+        boundary = (np.sqrt(a0 * d2) - np.sqrt(a2 * d0)) ** 2 / d1
+        a1 = boundary * (1 + signed() * 1e-3) if rng.integers(0, 4) > 0 else magnitude()
+        truth, margin = biquad_truth(a2, a1, a0, d2, d1, d0)
+        biquad_dead += margin < DEAD_BAND and not (truth and margin == 0.0)
+    bilinear_dead = 0
+    for _ in range(400):
+        k, p = signed() * magnitude(), signed() * magnitude()
+        z = signed() * (1e-3 * abs(p) if rng.integers(0, 2) else magnitude())
+        truth, margin = bilinear_truth(k, z, p)
+        bilinear_dead += margin < DEAD_BAND
+    assert biquad_dead < 0.5 * 600
+    assert bilinear_dead < 0.05 * 400
 
 
 # ----------------------------------------------------------------------------- certificates
