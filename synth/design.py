@@ -18,6 +18,7 @@ only through :func:`verify_design`, so a design in hand has always been re-check
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -40,6 +41,7 @@ from synth.norms import (
     spectral_abscissa,
 )
 from synth.positive_real import Certificate, certify_compensator
+from synth.serialization import finite_or_none, number_or
 
 logger = logging.getLogger(__name__)
 
@@ -112,12 +114,13 @@ class PassiveDesign:
     timings: Mapping[str, float] = field(default_factory=dict)
 
     def to_json_dict(self) -> dict:
-        """Plain-JSON form (arrays as nested lists, inf as the string "inf")."""
+        """Strict-JSON form (arrays as nested lists); a peak frequency that is null is the
+        norm attained as w -> infinity (synth.serialization)."""
         return {
             "compensator": self.compensator.to_json_dict(),
             "index": self.index,
             "norms": list(self.norms),
-            "peak_frequencies": [_json_float(w) for w in self.peak_frequencies],
+            "peak_frequencies": [finite_or_none(w) for w in self.peak_frequencies],
             "certificates": [c.to_json_dict() for c in self.certificates],
             "spectral_abscissae": list(self.spectral_abscissae),
             "gamma_history": list(self.gamma_history),
@@ -137,7 +140,7 @@ class PassiveDesign:
             compensator=PassiveCompensator.from_json_dict(d["compensator"]),
             index=float(d["index"]),
             norms=tuple(float(v) for v in d["norms"]),
-            peak_frequencies=tuple(float(v) for v in d["peak_frequencies"]),
+            peak_frequencies=tuple(number_or(v, math.inf) for v in d["peak_frequencies"]),
             certificates=tuple(Certificate.from_json_dict(c) for c in d["certificates"]),
             spectral_abscissae=tuple(float(v) for v in d["spectral_abscissae"]),
             gamma_history=tuple(float(v) for v in d["gamma_history"]),
@@ -149,10 +152,6 @@ class PassiveDesign:
             solver_iterations=tuple(int(v) for v in d["solver_iterations"]),
             timings={str(k): float(v) for k, v in d["timings"].items()},
         )
-
-
-def _json_float(v: float):
-    return v if np.isfinite(v) else str(v)
 
 
 def require_passive_stabilizing(plants, compensator, *, min_decay: float, name: str):

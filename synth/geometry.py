@@ -30,6 +30,7 @@ from synth.compensator import PassiveCompensator
 from synth.convex_concave import check_initial, synthesize
 from synth.design import MIN_DECAY, PassiveDesign
 from synth.exceptions import InvalidInputError, SynthError
+from synth.serialization import finite_or_none, number_or
 from synth.validation import check_integer, check_positive
 
 logger = logging.getLogger(__name__)
@@ -66,7 +67,7 @@ class GeometryPoint:
     def to_json_dict(self) -> dict:
         return {
             "params": dict(self.params),
-            "index": self.index if math.isfinite(self.index) else "inf",
+            "index": finite_or_none(self.index),     # null: no design (index inf)
             "design": None if self.design is None else self.design.to_json_dict(),
             "stage": self.stage,
             "error": self.error,
@@ -75,7 +76,7 @@ class GeometryPoint:
     @classmethod
     def from_json_dict(cls, d: dict) -> GeometryPoint:
         return cls(params=tuple((k, float(v)) for k, v in d["params"].items()),
-                   index=float(d["index"]),
+                   index=number_or(d["index"], math.inf),
                    design=None if d["design"] is None else PassiveDesign.from_json_dict(d["design"]),
                    stage=str(d["stage"]), error=str(d["error"]))
 

@@ -31,6 +31,7 @@ tolerance is a scale-free bound on how far the phase may exceed 90 degrees.
 from __future__ import annotations
 
 import logging
+import math
 import warnings
 from dataclasses import dataclass, field
 
@@ -41,6 +42,7 @@ import scipy.optimize
 
 from synth.compensator import PassiveCompensator, normalize_coefficients, scalar_realization
 from synth.exceptions import InvalidInputError
+from synth.serialization import finite_or_none, number_or
 from synth.norms import STABILITY_BOUNDARY, hinf_norm
 from synth.validation import check_nonnegative
 
@@ -130,9 +132,10 @@ class Certificate:
     lmi_margin: float = float("nan")
 
     def to_json_dict(self) -> dict:
-        """Plain-JSON form (arrays as nested lists; non-finite floats as strings)."""
-        def num(x):
-            return float(x) if np.isfinite(x) else str(float(x))
+        """Strict-JSON form (arrays as nested lists). A non-finite number is null: for
+        ``scattering_norm`` an infinite norm (unstable scattering function), for the
+        margins and ``min_real_part`` a value that is not defined or was not computed."""
+        num = finite_or_none
         return {
             "passed": bool(self.passed), "reason": self.reason,
             "P": None if self.P is None else np.asarray(self.P).tolist(),
@@ -157,11 +160,13 @@ class Certificate:
         real = tuple(np.asarray(X, dtype=float).reshape(shp) for X, shp in zip(d["realization"], shapes))
         return cls(passed=bool(d["passed"]), reason=str(d["reason"]),
                    P=None if d["P"] is None else np.asarray(d["P"], dtype=float),
-                   kyp_margin=float(d["kyp_margin"]), p_margin=float(d["p_margin"]),
-                   scattering_norm=float(d["scattering_norm"]), min_real_part=float(d["min_real_part"]),
+                   kyp_margin=number_or(d["kyp_margin"], math.nan),
+                   p_margin=number_or(d["p_margin"], math.nan),
+                   scattering_norm=number_or(d["scattering_norm"], math.inf),
+                   min_real_part=number_or(d["min_real_part"], math.nan),
                    solver_status=str(d["solver_status"]), realization=real,
                    gain_scale=float(d["gain_scale"]), frequency_scale=float(d["frequency_scale"]),
-                   lmi_margin=float(d["lmi_margin"]))
+                   lmi_margin=number_or(d["lmi_margin"], math.nan))
 
 
 def _strip(c: tuple[float, ...]) -> np.ndarray:

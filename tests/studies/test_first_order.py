@@ -112,7 +112,7 @@ def test_figures_redraw_from_the_reloaded_result(quick, tmp_path):
 
 def test_result_files_are_strict_json(quick):
     """No Infinity/NaN tokens in result.json or the saved points (non-finite numbers are
-    null), and no "inf" strings in the study's own fields."""
+    null), and no "inf"/"nan" strings anywhere in them (synth's saved designs included)."""
     out, _ = quick
     def refuse(token):
         raise AssertionError(f"non-strict JSON token {token}")
@@ -120,8 +120,15 @@ def test_result_files_are_strict_json(quick):
     assert len(files) > 1
     for path in files:
         json.loads(path.read_text(), parse_constant=refuse)
-    text = (out / "result.json").read_text()
-    assert '"index": "inf"' not in text and '"critical_speed": "inf"' not in text
+    def strings(value):
+        if isinstance(value, dict):
+            return [s for v in value.values() for s in strings(v)]
+        if isinstance(value, list):
+            return [s for v in value for s in strings(v)]
+        return [value] if isinstance(value, str) else []
+    for path in files:
+        found = set(strings(json.loads(path.read_text()))) & {"inf", "-inf", "nan"}
+        assert not found, (path, found)
 
 
 def test_points_of_another_schema_version_are_not_reused(quick, tmp_path):

@@ -8,6 +8,7 @@ import numpy as np
 
 from models import BridgeSection, state_matrix
 from studies import open_loop
+from studies.common import to_jsonable
 
 
 @pytest.fixture(scope="module")
@@ -25,8 +26,9 @@ def test_writes_result_meta_and_figure(output):
     keys = {"flutter_speed", "flutter_frequency", "divergence_speed", "flutter_speed_exact",
             "divergence_speed_exact"}
     assert keys <= set(result["bare_deck"]) and keys <= set(result["free_flaps"])
-    assert open_loop.Result.from_json_dict(result).bare_deck.flutter_speed == \
-        result["bare_deck"]["flutter_speed"]
+    typed = open_loop.Result.from_json_dict(result)
+    assert typed.bare_deck.flutter_speed == result["bare_deck"]["flutter_speed"]
+    assert json.loads(json.dumps(to_jsonable(typed.to_json_dict()), allow_nan=False)) == result
 
 
 def test_numbers_match_the_paper_and_the_models(output):

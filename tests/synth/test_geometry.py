@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import control
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 from synth.examples import mass_spring_chain
 from synth.exceptions import InvalidInputError, SynthError
 from synth.norms import hinf_norm_hamiltonian, sensitivity_norms
-from synth.positive_real import certify_compensator
+from synth.positive_real import Certificate, certify_compensator, certify_positive_real
 from synth.geometry import GeometryPoint, GeometrySearchResult, refine_geometry, search_geometry
 
 
@@ -217,3 +218,17 @@ def test_seed_from_a_lower_order_design_is_no_worse(result):
     assert seeded[0].design.compensator.order == 2
     assert seeded[0].index <= first.index * (1 + 1e-9)
     assert second.best.index <= first.index * (1 + 1e-9)
+
+
+def test_non_finite_numbers_round_trip_through_strict_json():
+    """A failed point's index inf, a certificate's uncomputed LMI margin nan: null in JSON
+    (which strict json.dumps accepts) and the same values read back."""
+    point = GeometryPoint((("p", 0.5),), math.inf, None, "grid", "no design")
+    data = json.loads(json.dumps(point.to_json_dict(), allow_nan=False))
+    assert data["index"] is None
+    assert GeometryPoint.from_json_dict(data).index == math.inf
+    certificate = certify_positive_real((1.0, 2.0), (1.0, 1.0), lmi=False)
+    assert math.isnan(certificate.lmi_margin)
+    data = json.loads(json.dumps(certificate.to_json_dict(), allow_nan=False))
+    assert data["lmi_margin"] is None
+    assert math.isnan(Certificate.from_json_dict(data).lmi_margin)
