@@ -23,7 +23,7 @@ from synth.compensator import PassiveCompensator
 from synth.network import realize_admittance
 from synth.norms import sensitivity_response
 
-from .common import base_parser, configure_logging, write_study
+from .common import base_parser, cli, configure_logging, write_study
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_locus, design_section, evaluate, first_order_network,
                       lag_compensator, plant_family)
@@ -110,6 +110,7 @@ def plot(result: BaselineResult, out: Path) -> list[Path]:
     return paths
 
 
+@cli
 def main(argv=None) -> int:
     args = base_parser(__doc__.splitlines()[0]).parse_args(argv)
     configure_logging(args.verbose)

@@ -32,7 +32,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from studies.common import (base_parser, configure_logging, run_metadata, to_jsonable,
+from studies.common import (base_parser, cli, configure_logging, run_metadata, to_jsonable,
                             write_json_atomic)
 from synth.local_search import local_search
 from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
@@ -266,6 +266,7 @@ def report(result: Result) -> str:
     return "\n".join(lines)
 
 
+@cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
     parser.add_argument("--family", choices=sorted(FAMILIES), default="siso",

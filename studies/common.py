@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import functools
 import hashlib
 import json
 import logging
@@ -18,7 +19,7 @@ from importlib import metadata
 from pathlib import Path
 
 __all__ = ["write_json_atomic", "read_json", "PointStore", "run_metadata", "write_study", "base_parser", "progress_bar",
-           "configure_logging", "to_jsonable"]
+           "configure_logging", "to_jsonable", "cli"]
 
 _PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "control", "slycot", "matplotlib",
              "joblib", "bridgeflap")
@@ -145,15 +146,53 @@ def run_metadata(config: dict, **extra) -> dict:
             "command": sys.argv, "config": config, **extra}
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, ``error: <message>``, exit status 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {message}\n")
+
+
 def base_parser(description: str) -> argparse.ArgumentParser:
-    """The options every study takes: --out DIR, --quick, -v."""
-    parser = argparse.ArgumentParser(description=description)
+    """The options every study takes: --out DIR, --quick, -v, --debug."""
+    parser = _Parser(description=description)
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--quick", action="store_true",
                         help="a reduced run (coarser sweeps) for CI and tests")
     parser.add_argument("-v", "--verbose", action="count", default=0,
-                        help="log progress (-v info, -vv debug)")
+                        help="log progress (-v info, -vv debug); errors show their traceback")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an error instead of one line")
     return parser
+
+
+def _reported_errors() -> tuple:
+    """What a CLI reports in one line: the packages' typed errors, a result file that does
+    not match its type, and files that cannot be read or written (bugs keep their traceback)."""
+    from models.exceptions import ModelError
+    from synth.exceptions import SynthError
+
+    from .results import InvalidResultError
+
+    return (ModelError, SynthError, InvalidResultError, OSError, json.JSONDecodeError)
+
+
+def cli(main):
+    """Decorator of a study's ``main(argv)``: a reported error (see ``_reported_errors``)
+    becomes one line ``error: <message>`` on stderr and exit status 2; with ``-v`` or
+    ``--debug`` it is raised with its traceback instead."""
+    @functools.wraps(main)
+    def wrapper(argv=None, **kwargs):
+        words = sys.argv[1:] if argv is None else [str(a) for a in argv]
+        try:
+            return main(argv, **kwargs)
+        except _reported_errors() as error:
+            if "--debug" in words or "--verbose" in words or any(
+                    w.startswith("-v") and set(w[1:]) == {"v"} for w in words):
+                raise
+            print(f"error: {error}", file=sys.stderr)
+            return 2
+    return wrapper
 
 
 @contextlib.contextmanager

@@ -8,9 +8,11 @@ studies.passive_design for what is searched, evaluated and written.
 
 import sys
 
+from .common import cli
 from .passive_design import main as _main
 
 
+@cli
 def main(argv=None) -> int:
     return _main(argv, order=1)
 

@@ -23,7 +23,7 @@ import numpy as np
 from models import (BridgeSection, divergence_speed, eigenvalues_vs_wind, flutter_point,
                     flutter_point_exact, theodorsen, theodorsen_quartic)
 
-from .common import base_parser, configure_logging, write_study
+from .common import base_parser, cli, configure_logging, write_study
 from .designs import base_section
 
 logger = logging.getLogger(__name__)
@@ -143,6 +143,7 @@ def plot(result: Result, out: Path) -> list[Path]:
     return [path]
 
 
+@cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
     parser.add_argument("--deck", type=str, default=None, help="TOML deck file")

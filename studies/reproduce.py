@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from . import baseline, benchmark_synth, open_loop, passive_design
-from .common import (base_parser, configure_logging, progress_bar, run_metadata,
+from .common import (base_parser, cli, configure_logging, progress_bar, run_metadata,
                      write_json_atomic, write_study)
 from .designs import Conventions, base_section, closed_loop_locus, design_section
 from .figures import plot_root_locus
@@ -347,6 +347,7 @@ def _peak_memory_mb() -> float:
     return (sum(hwm_kib(pid) for pid in tree) + reaped) / 1024.0
 
 
+@cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
     parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
@@ -366,7 +367,8 @@ def main(argv=None) -> int:
                                               points_solved=solved, points_reused=reused))
     write_json_atomic(args.out / "meta.json", run_metadata(
         dataclasses.asdict(cfg), wall_time=wall_time, peak_memory_mb=memory))
-    print(f"report: {args.out / 'report.md'} ({wall_time:.0f} s, {memory:.0f} MB)")
+    print(f"report: {args.out / 'report.md'} ({wall_time:.0f} s, at most {memory:.0f} MB; "
+          f"design points: {solved} solved, {reused} reused)")
     return 0
 
 

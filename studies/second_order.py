@@ -10,9 +10,11 @@ first-order designs (embedded in second order) seed the search, so it ends no wo
 
 import sys
 
+from .common import cli
 from .passive_design import main as _main
 
 
+@cli
 def main(argv=None) -> int:
     return _main(argv, order=2)
 

@@ -370,8 +370,11 @@ def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float
         else:
             kyp_margin, p_margin, lmi_ok = _kyp_check(A, B, C, D, P, feas_tol)
         if status == cp.OPTIMAL_INACCURATE:
-            warnings.warn(f"PR-lemma LMI solved only to status {status!r}; the verdict rests on the "
-                          f"scattering test (KYP re-check {'passed' if lmi_ok else 'failed'})", stacklevel=2)
+            # an internal event, not news: the certificate records the status and the
+            # scattering test decides
+            logger.debug("PR-lemma LMI solved only to status %r; the verdict rests on the "
+                         "scattering test (KYP re-check %s)", status,
+                         "passed" if lmi_ok else "failed")
             lmi_ok = None
 
     if lmi_ok is None or lmi_ok == scat_ok:

@@ -8,8 +8,14 @@ from studies import reproduce
 
 
 @pytest.mark.slow
-def test_quick_reproduction_writes_the_report(tmp_path):
+def test_quick_reproduction_writes_the_report(tmp_path, capfd):
     assert reproduce.main(["--out", str(tmp_path), "--quick"]) == 0
+    out, err = capfd.readouterr()
+    # the console: progress bars on stderr (nothing else: no warning), one summary line
+    bars = [line for line in err.replace("\r", "\n").splitlines() if line.strip()]
+    assert all(line.startswith("design points") for line in bars), bars
+    assert out.strip().splitlines() == [out.strip()]
+    assert out.startswith(f"report: {tmp_path / 'report.md'}") and "solved" in out
     text = (tmp_path / "report.md").read_text()
     for heading in ("Paper versus ours", "first versus second order",
                     "Symmetric versus independent", "Conventions of errata", "Figures",

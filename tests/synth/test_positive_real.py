@@ -13,7 +13,9 @@ not compared (they are counted, and must stay a minority of the near-boundary
 draws).
 """
 
+import logging
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -266,7 +268,9 @@ def test_tightness_flips_the_verdict():
     assert not certify_positive_real((1.0, 1.0 - 1e-3, 1.0), (1.0, 1.0, 4.0)).passed
 
 
-def test_optimal_inaccurate_warns_and_scattering_decides(monkeypatch):
+def test_optimal_inaccurate_is_recorded_and_scattering_decides(monkeypatch, caplog):
+    """An inaccurate LMI status is a diagnostic (the certificate's solver_status and a DEBUG
+    log line), not a console warning; the scattering test decides the verdict."""
     real = pr._solve_kyp
 
     def inaccurate(A, B, C, D):
@@ -274,9 +278,12 @@ def test_optimal_inaccurate_warns_and_scattering_decides(monkeypatch):
         return "optimal_inaccurate", P, t
 
     monkeypatch.setattr(pr, "_solve_kyp", inaccurate)
-    with pytest.warns(UserWarning, match="optimal_inaccurate"):
+    caplog.set_level(logging.DEBUG, logger="synth.positive_real")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         cert = certify_positive_real((1.0, 2.0), (1.0, 1.0))
     assert cert.passed and cert.solver_status == "optimal_inaccurate"
+    assert "optimal_inaccurate" in caplog.text
 
 
 def test_lmi_and_scattering_disagreement_fails(monkeypatch):

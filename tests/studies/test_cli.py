@@ -1,0 +1,92 @@
+"""Every study's CLI: bad input gives one line, ``error: <message>`` naming the field and
+the value, exit status 2 and no traceback; -v or --debug shows the traceback instead."""
+
+import json
+import re
+import subprocess
+import sys
+
+import pytest
+
+from studies import baseline, benchmark_synth, first_order, open_loop, reproduce, second_order
+
+DECKS = {
+    "toml_syntax": ("[deck\nmass = 1\n", r"is not valid TOML"),
+    "unknown_key": ("[deck]\nthickness = 1.0\n", r"unknown key 'thickness'"),
+    "wrong_type": ("[flaps]\nthickness = \"thin\"\n", r"thickness"),
+    "non_finite": ("[deck]\nmass = inf\n", r"mass"),
+    "negative": ("[deck]\ninertia = -4.97e6\n", r"inertia"),
+    "overlap": ("[flaps]\nleading_edge_chord = 16.0\ntrailing_edge_chord = 16.0\n",
+                r"chord"),
+    "convention": ("[flaps]\ninertia_convention = \"both\"\n", r"inertia_convention"),
+}
+
+
+def _one_error_line(capsys, match):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: "), err
+    assert "Traceback" not in err[0]
+    assert re.search(match, err[0]), err[0]
+
+
+@pytest.mark.parametrize("name", sorted(DECKS))
+@pytest.mark.parametrize("study", [open_loop, first_order])
+def test_bad_deck_files_are_one_line(tmp_path, capsys, name, study):
+    text, match = DECKS[name]
+    deck = tmp_path / "deck.toml"
+    deck.write_text(text)
+    assert study.main(["--deck", str(deck), "--out", str(tmp_path / "out"), "--quick"]) == 2
+    _one_error_line(capsys, match)
+
+
+def test_missing_deck_file(tmp_path, capsys):
+    missing = tmp_path / "missing.toml"
+    assert reproduce.main(["--deck", str(missing), "--out", str(tmp_path / "o"), "--quick"]) == 2
+    _one_error_line(capsys, r"missing\.toml.*cannot be read")
+
+
+def test_missing_and_mismatched_seed_files(tmp_path, capsys):
+    out = str(tmp_path / "out")
+    assert second_order.main(["--seed-from", str(tmp_path / "none.json"), "--out", out]) == 2
+    _one_error_line(capsys, r"none\.json")
+    wrong = tmp_path / "open_loop.json"
+    wrong.write_text(json.dumps({"order": 1}))
+    assert second_order.main(["--seed-from", str(wrong), "--out", out, "--quick"]) == 2
+    _one_error_line(capsys, r"result\.\w+: missing")
+
+
+def test_unwritable_out(tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    assert baseline.main(["--out", str(blocker / "sub"), "--quick"]) == 2
+    _one_error_line(capsys, r"a_file")
+
+
+@pytest.mark.parametrize("study, argv, match", [
+    (benchmark_synth, ["--out", "x", "--family", "bridges"], r"--family: invalid choice"),
+    (open_loop, ["--out", "x", "--bogus"], r"unrecognized arguments: --bogus"),
+    (reproduce, ["--quick"], r"the following arguments are required: --out"),
+])
+def test_bad_arguments_are_one_line(capsys, study, argv, match):
+    with pytest.raises(SystemExit) as exit_:
+        study.main(argv)
+    assert exit_.value.code == 2
+    _one_error_line(capsys, match)
+
+
+@pytest.mark.parametrize("flag", ["-v", "--debug"])
+def test_verbose_or_debug_show_the_traceback(tmp_path, flag):
+    deck = tmp_path / "deck.toml"
+    deck.write_text(DECKS["negative"][0])
+    with pytest.raises(ValueError, match="inertia"):
+        open_loop.main(["--deck", str(deck), "--out", str(tmp_path / "o"), flag])
+
+
+def test_the_module_entry_point_prints_no_traceback(tmp_path):
+    deck = tmp_path / "deck.toml"
+    deck.write_text(DECKS["unknown_key"][0])
+    run = subprocess.run([sys.executable, "-m", "studies.open_loop", "--deck", str(deck),
+                          "--out", str(tmp_path / "o")], capture_output=True, text=True)
+    assert run.returncode == 2
+    assert run.stderr.startswith("error: ") and "Traceback" not in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
