@@ -16,7 +16,8 @@ import numpy as np
 
 from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, NetworkAdmittance,
                     UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
-                    closed_loop_sensitivity_peak, first_unstable_speed, linearize, load_section,
+                    closed_loop_sensitivity_peak, divergence_speed, first_unstable_speed,
+                    linearize, load_section,
                     track_eigenvalues)
 from synth.compensator import PassiveCompensator
 from synth.norms import closed_loop_poles, sensitivity_norms
@@ -25,7 +26,8 @@ from .results import Conventions, Evaluation, ExactTheodorsen, Reverse, SpeedNor
 
 __all__ = ["PAPER_SPEEDS", "PAPER_DESIGN", "lag_compensator", "base_section", "Conventions", "design_section", "plant_family",
            "Evaluation", "evaluate", "closed_loop_critical_speed", "closed_loop_locus",
-           "first_order_network", "network_admittance"]
+           "first_order_network", "network_admittance", "design_speeds", "quick_speeds",
+           "is_paper_deck"]
 
 #: The wind speeds U_i of the paper's index (11): 4 to 69 m/s in steps of 5 (Section 4).
 PAPER_SPEEDS = tuple(float(u) for u in range(4, 70, 5))
@@ -48,6 +50,37 @@ def lag_compensator(k: float = PAPER_DESIGN["k"], z0: float = PAPER_DESIGN["z0"]
 def base_section(deck_file: str | None) -> BridgeSection:
     """The deck of a TOML file, or the Akashi-Kaikyo default when none is given."""
     return load_section(deck_file) if deck_file else BridgeSection()
+
+
+def is_paper_deck(section: BridgeSection) -> bool:
+    """True for the paper's Akashi-Kaikyo section (parameters equal to the defaults): the
+    only deck whose numbers are compared with the paper's."""
+    return section == BridgeSection()
+
+
+#: The first design speed and the spacing of the default design speeds [m/s]: the paper's
+#: U_i = 4, 9, ..., 69 (Section 4).
+SPEED_START, SPEED_STEP = 4.0, 5.0
+
+
+def design_speeds(section: BridgeSection) -> tuple[float, ...]:
+    """The default U_i of a deck [m/s]: 4, 9, 14, ... up to the largest value strictly below
+    the static divergence speed of the bare deck (no flaps, quartic C).
+
+    The rule depends on neither the flap chord nor the inertia convention, and gives the
+    paper's 4..69 m/s for the paper's deck (bare-deck divergence 69.47 m/s): beyond the
+    divergence of the bare deck no network with finite Y(0) can keep the loop stable.
+    """
+    top = divergence_speed(section.without_flaps())
+    count = int(math.ceil((top - SPEED_START) / SPEED_STEP))
+    return tuple(SPEED_START + SPEED_STEP * k for k in range(max(count, 1)))
+
+
+def quick_speeds(speeds) -> tuple[float, ...]:
+    """Four of ``speeds`` for a quick run: the first, the last and two evenly between."""
+    speeds = tuple(float(u) for u in speeds)
+    picks = np.unique(np.round(np.linspace(0, len(speeds) - 1, 4)).astype(int))
+    return tuple(speeds[i] for i in picks)
 
 
 

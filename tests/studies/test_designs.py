@@ -1,0 +1,40 @@
+"""studies/designs.py: the default design speeds of any deck, and which deck is the paper's."""
+
+from pathlib import Path
+
+import pytest
+
+from models import BridgeSection, divergence_speed, load_section
+from studies.designs import design_speeds, is_paper_deck, quick_speeds
+
+DECKS = Path(__file__).resolve().parents[2] / "decks"
+
+
+def test_the_paper_deck_gets_the_papers_speeds():
+    # Section 4: U_i = 4, 9, ..., 69 m/s (bare-deck divergence 69.47 m/s)
+    assert design_speeds(BridgeSection()) == tuple(float(u) for u in range(4, 70, 5))
+
+
+@pytest.mark.parametrize("deck", ["akashi.toml", "greatbelt.toml"])
+def test_speeds_stop_just_below_the_bare_deck_divergence(deck):
+    section = load_section(str(DECKS / deck))
+    speeds = design_speeds(section)
+    top = divergence_speed(section.without_flaps())
+    assert speeds[0] == 4.0 and all(b - a == 5.0 for a, b in zip(speeds, speeds[1:]))
+    assert speeds[-1] < top <= speeds[-1] + 5.0
+    # neither the flap chord nor the inertia convention moves them
+    other = section.with_flaps(leading_edge_chord=0.8, trailing_edge_chord=2.0,
+                               inertia_convention="physical")
+    assert design_speeds(other) == speeds
+
+
+def test_quick_speeds_keep_both_ends():
+    assert quick_speeds(range(4, 90, 5)) == (4.0, 34.0, 59.0, 89.0)
+    assert quick_speeds((10.0, 20.0)) == (10.0, 20.0)
+
+
+def test_only_the_papers_parameters_are_the_paper_deck():
+    assert is_paper_deck(BridgeSection())
+    assert is_paper_deck(load_section(str(DECKS / "akashi.toml")))
+    assert not is_paper_deck(load_section(str(DECKS / "greatbelt.toml")))
+    assert not is_paper_deck(BridgeSection().with_flaps(leading_edge_chord=1.0))
