@@ -234,3 +234,110 @@ def configure_logging(verbosity: int) -> None:
     level = logging.WARNING if verbosity <= 0 else (logging.INFO if verbosity == 1
                                                     else logging.DEBUG)
     logging.basicConfig(level=level, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+
+
+# Sweeps on a dask.distributed cluster: the studies' joblib sweeps run there instead of in
+# local processes when a scheduler address is given (joblib's dask backend).
+
+__all__ += ["add_sweep_arguments", "sweep_backend"]
+
+#: Seconds to wait for a dask scheduler to answer: enough for one across a network, short
+#: enough that a wrong address fails at once (dask's own default is 30 s).
+SCHEDULER_CONNECT_TIMEOUT = 10.0
+
+#: Seconds to wait for the first worker of a scheduler that has none yet: workers started
+#: by a batch system may come up a little after the scheduler.
+SCHEDULER_WORKER_TIMEOUT = 60.0
+
+#: Environment variable read for the default of --scheduler.
+SCHEDULER_VARIABLE = "BRIDGEFLAP_SCHEDULER"
+
+
+def _jobs(text: str) -> int:
+    """--jobs: an integer >= 1, or -1 for one process per core (as in joblib)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1 and value != -1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1 or -1 (one per core), "
+                                         f"got {text!r}")
+    return value
+
+
+def add_sweep_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The options of a study that sweeps design points: --jobs N, --scheduler ADDRESS.
+
+    The default of --scheduler is the environment variable BRIDGEFLAP_SCHEDULER; without
+    either the sweeps run locally in --jobs processes.
+    """
+    parser.add_argument("--jobs", type=_jobs, default=2, metavar="N",
+                        help="local processes of the sweeps (default 2; -1: one per core); "
+                             "with --scheduler every worker thread of the cluster is used")
+    parser.add_argument("--scheduler", default=os.environ.get(SCHEDULER_VARIABLE) or None,
+                        metavar="ADDRESS",
+                        help="address of a dask.distributed scheduler (e.g. "
+                             "tcp://HOST:8786) on whose workers the sweeps run (default: "
+                             f"${SCHEDULER_VARIABLE}, else local processes)")
+    return parser
+
+
+@contextlib.contextmanager
+def sweep_backend(scheduler: str | None, *, connect_timeout: float | None = None,
+                  worker_timeout: float | None = None):
+    """Run the joblib sweeps of the body on the dask.distributed cluster of ``scheduler``.
+
+    With an address, a ``distributed.Client`` is connected to it, at least one worker is
+    waited for, and ``joblib.parallel_config(backend="dask")`` holds for the body (every
+    ``joblib.Parallel`` of the sweeps submits its tasks to the cluster, whatever its
+    n_jobs); the client is closed after. With None, nothing changes (local processes).
+
+    Parameters
+    ----------
+    scheduler : str or None
+        A scheduler address such as "tcp://HOST:8786", or None.
+    connect_timeout, worker_timeout : float, optional
+        Seconds to wait for the scheduler and for its first worker (default
+        SCHEDULER_CONNECT_TIMEOUT and SCHEDULER_WORKER_TIMEOUT).
+
+    Yields
+    ------
+    distributed.Client or None
+
+    Raises
+    ------
+    ConnectionError
+        (an OSError, so the CLIs report it in one line) the address is malformed, no
+        scheduler answers there in time, or it has no worker in time; the message names
+        the address.
+
+    Notes
+    -----
+    The workers import bridgeflap themselves: they need the same version installed.
+    """
+    if scheduler is None:
+        yield None
+        return
+    import distributed
+    import joblib
+
+    connect = SCHEDULER_CONNECT_TIMEOUT if connect_timeout is None else connect_timeout
+    wait = SCHEDULER_WORKER_TIMEOUT if worker_timeout is None else worker_timeout
+    try:
+        client = distributed.Client(scheduler, timeout=connect, set_as_default=False)
+    except (OSError, ValueError) as error:   # unreachable (OSError) or malformed (ValueError)
+        raise ConnectionError(f"cannot connect to the dask scheduler {scheduler!r} within "
+                              f"{connect:g} s: {error}") from error
+    try:
+        try:
+            client.wait_for_workers(1, timeout=wait)
+        except TimeoutError as error:
+            raise ConnectionError(f"the dask scheduler {scheduler!r} has no worker after "
+                                  f"{wait:g} s (start one with: dask worker {scheduler})"
+                                  ) from error
+        logging.getLogger(__name__).info("sweeps on the dask scheduler %s (%d worker threads)",
+                                         scheduler, sum(client.nthreads().values()))
+        with joblib.parallel_config(backend="dask", client=client):
+            yield client
+    finally:
+        client.close()

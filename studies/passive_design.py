@@ -427,25 +427,27 @@ def plot(result: DesignStudyResult, out: Path) -> list[Path]:
 
 def main(argv, *, order: int) -> int:
     """CLI shared by studies.first_order and studies.second_order."""
-    from .common import base_parser, configure_logging, progress_bar, read_json, write_study
+    from .common import (add_sweep_arguments, base_parser, configure_logging, progress_bar,
+                         read_json, sweep_backend, write_study)
 
     parser = base_parser(f"Symmetric order-{order} passive design with the geometry searched")
     parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
     parser.add_argument("--seed-from", type=Path, default=None,
                         help="result.json of a lower-order study whose designs seed this one")
+    add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     cfg = quick_config(order) if args.quick else Config(order=order)
     seeds = (seeds_from(DesignStudyResult.from_json_dict(read_json(args.seed_from)))
              if args.seed_from else None)
-    cfg = dataclasses.replace(cfg, deck_file=args.deck)
+    cfg = dataclasses.replace(cfg, deck_file=args.deck, n_jobs=args.jobs)
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    with progress_bar(f"order {order} design points") as progress:
+    with sweep_backend(args.scheduler), progress_bar(f"order {order} design points") as progress:
         result = run(cfg, store_dir=args.out / "points", progress=progress, seeds=seeds)
     result = dataclasses.replace(result, wall_time_total=time.perf_counter() - start)
     write_study(args.out, result, lambda d: plot(result, d), cfg,
-                wall_time=result.wall_time_total)
+                wall_time=result.wall_time_total, scheduler=args.scheduler)
     for entry in result.by_radius_bound:
         print(f"order {order}, r <= {entry.pinion_radius_bound:g} m: index "
               f"{entry.index:.4f} (paper's design {entry.baseline_index:.4f}) at chord "

@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from . import baseline, benchmark_synth, open_loop, passive_design
-from .common import (base_parser, cli, configure_logging, progress_bar, run_metadata,
-                     write_json_atomic, write_study)
+from .common import (add_sweep_arguments, base_parser, cli, configure_logging, progress_bar,
+                     run_metadata, sweep_backend, write_json_atomic, write_study)
 from .designs import Conventions, base_section, closed_loop_locus, design_section
 from .figures import plot_root_locus
 from .results import (BaselineResult, DesignEntry, DesignStudyResult, DivergenceRow, Feasibility,
@@ -37,8 +37,11 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Config:
+    """quick: the reduced studies; n_jobs: local processes of the design sweeps."""
+
     quick: bool = False
     deck_file: str | None = None
+    n_jobs: int = 2
 
 
 @dataclass(frozen=True)
@@ -54,7 +57,7 @@ class Result:
 
 def _design_config(cfg: Config, order: int) -> passive_design.Config:
     chosen = passive_design.quick_config(order) if cfg.quick else passive_design.Config(order=order)
-    return dataclasses.replace(chosen, deck_file=cfg.deck_file)
+    return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs)
 
 
 def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
@@ -351,12 +354,13 @@ def _peak_memory_mb() -> float:
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
     parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
-    cfg = Config(quick=args.quick, deck_file=args.deck)
+    cfg = Config(quick=args.quick, deck_file=args.deck, n_jobs=args.jobs)
     reused = _saved_points(args.out)
     start = time.perf_counter()
-    with progress_bar("design points") as progress:
+    with sweep_backend(args.scheduler), progress_bar("design points") as progress:
         results = run(cfg, store_dir=args.out, progress=progress)
     write(results, cfg, args.out)
     wall_time = time.perf_counter() - start
@@ -366,7 +370,8 @@ def main(argv=None) -> int:
                                               peak_memory_mb=memory, quick=cfg.quick,
                                               points_solved=solved, points_reused=reused))
     write_json_atomic(args.out / "meta.json", run_metadata(
-        dataclasses.asdict(cfg), wall_time=wall_time, peak_memory_mb=memory))
+        dataclasses.asdict(cfg), wall_time=wall_time, peak_memory_mb=memory,
+        scheduler=args.scheduler))
     print(f"report: {args.out / 'report.md'} ({wall_time:.0f} s, at most {memory:.0f} MB; "
           f"design points: {solved} solved, {reused} reused)")
     return 0
