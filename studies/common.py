@@ -9,6 +9,7 @@ import functools
 import hashlib
 import json
 import logging
+import math
 import os
 import platform
 import subprocess
@@ -22,7 +23,7 @@ __all__ = ["write_json_atomic", "read_json", "PointStore", "run_metadata", "writ
            "configure_logging", "to_jsonable", "cli"]
 
 _PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "control", "slycot", "matplotlib",
-             "joblib", "bridgeflap")
+             "joblib", "dask", "distributed", "bridgeflap")
 
 
 def to_jsonable(value):
@@ -164,6 +165,41 @@ def base_parser(description: str) -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an error instead of one line")
     return parser
+
+
+def parse_speeds(text: str) -> tuple[float, ...]:
+    """``--speeds``: a comma list ("4,9,14") or START:STEP:STOP with STOP included ("4:5:69").
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        Not numbers, not positive and finite, not strictly increasing, or an empty range
+        (the parser turns it into its one-line error).
+    """
+    rule = "expected a comma list or START:STEP:STOP of increasing positive speeds (m/s)"
+    try:
+        if ":" in text:
+            start, step, stop = (float(v) for v in text.split(":"))
+            if not step > 0:
+                raise ValueError
+            count = int(math.floor((stop - start) / step + 1e-9)) + 1
+            speeds = tuple(start + step * k for k in range(max(count, 0)))
+        else:
+            speeds = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{rule}, got {text!r}") from None
+    if (not speeds or not all(math.isfinite(u) and u > 0 for u in speeds)
+            or any(b <= a for a, b in zip(speeds, speeds[1:]))):
+        raise argparse.ArgumentTypeError(f"{rule}, got {text!r}")
+    return speeds
+
+
+def add_speeds_argument(parser: argparse.ArgumentParser) -> None:
+    """``--speeds``: the design speeds U_i; default: the deck's (studies.designs.design_speeds)."""
+    parser.add_argument("--speeds", type=parse_speeds, default=None,
+                        help="design wind speeds U_i [m/s]: a comma list or START:STEP:STOP "
+                             "(STOP included); default 4, 9, ... below the bare deck's "
+                             "static divergence speed")
 
 
 def _reported_errors() -> tuple:

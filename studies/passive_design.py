@@ -42,7 +42,7 @@ from synth.norms import sensitivity_response
 
 from .common import PointStore
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section,
-                      evaluate, lag_compensator, plant_family)
+                      design_speeds, evaluate, lag_compensator, plant_family, quick_speeds)
 from .results import (CertificateSummary, Curves, DesignEntry, DesignStudyResult,
                       DivergenceRow, Feasibility, Refinement, SpringRow, TableRow,
                       VariantFailure)
@@ -95,12 +95,12 @@ class Config:
     n_jobs: int = 2
 
 
-def quick_config(order: int) -> Config:
-    """A reduced study for CI and tests: one chord, two radii, four wind speeds."""
+def quick_config(order: int, speeds=PAPER_SPEEDS) -> Config:
+    """A reduced study for CI and tests: one chord, two radii, four of the wind speeds."""
     return Config(order=order, flap_chords=(1.5579,), feasibility_chords=(1.0, 1.5579, 2.0),
                   pinion_radii=(0.5, 1.0),
                   radius_bounds=(0.5, 1.0), headline_bound=1.0,
-                  speeds=(4.0, 29.0, 49.0, 69.0), refine_xatol=2e-2, grid_gamma_rtol=1e-2,
+                  speeds=quick_speeds(speeds), refine_xatol=2e-2, grid_gamma_rtol=1e-2,
                   grid_max_iter=10, gamma_rtol=1e-3, max_iter=20, variants=False, exact=False)
 
 
@@ -427,17 +427,19 @@ def plot(result: DesignStudyResult, out: Path) -> list[Path]:
 
 def main(argv, *, order: int) -> int:
     """CLI shared by studies.first_order and studies.second_order."""
-    from .common import (add_sweep_arguments, base_parser, configure_logging, progress_bar,
-                         read_json, sweep_backend, write_study)
+    from .common import (add_speeds_argument, add_sweep_arguments, base_parser,
+                         configure_logging, progress_bar, read_json, sweep_backend, write_study)
 
     parser = base_parser(f"Symmetric order-{order} passive design with the geometry searched")
     parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
     parser.add_argument("--seed-from", type=Path, default=None,
                         help="result.json of a lower-order study whose designs seed this one")
+    add_speeds_argument(parser)
     add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
-    cfg = quick_config(order) if args.quick else Config(order=order)
+    speeds = args.speeds or design_speeds(base_section(args.deck))
+    cfg = quick_config(order, speeds) if args.quick else Config(order=order, speeds=speeds)
     seeds = (seeds_from(DesignStudyResult.from_json_dict(read_json(args.seed_from)))
              if args.seed_from else None)
     cfg = dataclasses.replace(cfg, deck_file=args.deck, n_jobs=args.jobs)

@@ -25,9 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from . import baseline, benchmark_synth, open_loop, passive_design
-from .common import (add_sweep_arguments, base_parser, cli, configure_logging, progress_bar,
+from .common import (add_speeds_argument, add_sweep_arguments, base_parser, cli, configure_logging,
+                     progress_bar,
                      run_metadata, sweep_backend, write_json_atomic, write_study)
-from .designs import Conventions, base_section, closed_loop_locus, design_section
+from .designs import (Conventions, base_section, closed_loop_locus, design_section,
+                      design_speeds, is_paper_deck)
 from .figures import plot_root_locus
 from .results import (BaselineResult, DesignEntry, DesignStudyResult, DivergenceRow, Feasibility,
                       Locus, VariantFailure)
@@ -37,11 +39,18 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Config:
-    """quick: the reduced studies; n_jobs: local processes of the design sweeps."""
+    """quick: the reduced studies; deck_file: a TOML deck (None: the paper's Akashi-Kaikyo
+    deck); speeds: the design speeds U_i [m/s] (None: the deck's, studies.designs.
+    design_speeds); n_jobs: local processes of the design sweeps."""
 
     quick: bool = False
     deck_file: str | None = None
+    speeds: tuple | None = None
     n_jobs: int = 2
+
+    def design_speeds(self) -> tuple[float, ...]:
+        return (tuple(self.speeds) if self.speeds is not None
+                else design_speeds(base_section(self.deck_file)))
 
 
 @dataclass(frozen=True)
@@ -56,16 +65,27 @@ class Result:
 
 
 def _design_config(cfg: Config, order: int) -> passive_design.Config:
-    chosen = passive_design.quick_config(order) if cfg.quick else passive_design.Config(order=order)
+    speeds = cfg.design_speeds()
+    chosen = (passive_design.quick_config(order, speeds) if cfg.quick
+              else passive_design.Config(order=order, speeds=speeds))
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs)
+
+
+def _baseline_config(cfg: Config) -> baseline.Config:
+    """The paper's design evaluated at this run's design speeds (the paper's, on its deck)."""
+    chosen = baseline.quick_config(cfg.deck_file) if cfg.quick else baseline.Config(
+        deck_file=cfg.deck_file)
+    speeds = cfg.design_speeds()
+    step = 5.0 if cfg.quick else 0.5
+    return dataclasses.replace(chosen, speeds=speeds, locus_speeds=tuple(
+        np.arange(5.0, max(speeds) + 1.0 + step / 2, step)))
 
 
 def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
     """Run every study; ``store_dir`` keeps the design studies' solved points (resume)."""
     ol_cfg = (open_loop.quick_config(cfg.deck_file) if cfg.quick
               else open_loop.Config(deck_file=cfg.deck_file))
-    bl_cfg = (baseline.quick_config(cfg.deck_file) if cfg.quick
-              else baseline.Config(deck_file=cfg.deck_file))
+    bl_cfg = _baseline_config(cfg)
     designs = {}
     for name, order in (("first_order", 1), ("second_order", 2)):
         start = time.perf_counter()
@@ -91,8 +111,7 @@ def write(result: Result, cfg: Config, out: Path) -> None:
                 open_loop.quick_config(cfg.deck_file) if cfg.quick
                 else open_loop.Config(deck_file=cfg.deck_file))
     write_study(out / "baseline", result.baseline, lambda d: baseline.plot(result.baseline, d),
-                baseline.quick_config(cfg.deck_file) if cfg.quick
-                else baseline.Config(deck_file=cfg.deck_file))
+                _baseline_config(cfg))
     for name, order in (("first_order", 1), ("second_order", 2)):
         study = getattr(result, name)
         write_study(out / name, study, _design_figures(study), _design_config(cfg, order))
@@ -101,10 +120,11 @@ def write(result: Result, cfg: Config, out: Path) -> None:
 
 
 def _design_locus(result: DesignStudyResult, cfg: Config) -> Locus:
-    """Closed-loop root locus (5 -> 70 m/s) of a design study's headline design."""
+    """Closed-loop root locus (5 m/s to 1 m/s past the top U_i) of a study's headline design."""
     headline = result.headline
     section = design_section(base_section(cfg.deck_file), headline.flap_chord, Conventions())
-    speeds = np.arange(5.0, 70.01, 5.0 if cfg.quick else 0.5)
+    step = 5.0 if cfg.quick else 0.5
+    speeds = np.arange(5.0, max(cfg.design_speeds()) + 1.0 + step / 2, step)
     locus = closed_loop_locus(section, headline.compensator, headline.pinion_radius, "paper",
                               speeds)
     return Locus(speeds=tuple(speeds.tolist()), real=tuple(map(tuple, locus.real.tolist())),
@@ -157,34 +177,60 @@ def _entry_row(label: str, entry: DesignEntry) -> str:
                        entry.evaluation, entry.certificate.passed)
 
 
-def report(results: Result, *, wall_time: float, peak_memory_mb: float, quick: bool,
+def report(results: Result, cfg: Config, *, wall_time: float, peak_memory_mb: float,
            points_solved: int, points_reused: int) -> str:
-    """report.md from the results alone."""
+    """report.md from the results alone (and the run's configuration: deck and speeds).
+
+    The numbers are compared with the paper's only on the paper's deck
+    (studies.designs.is_paper_deck); another deck gets its own numbers and its parameters.
+    """
     ol, bl = results.open_loop, results.baseline
     first, second = results.first_order, results.second_order
     studies = (("first order", first), ("second order", second))
-    lines = ["# bridgeflap reproduction report", ""]
-    if quick:
+    section = base_section(cfg.deck_file)
+    paper = is_paper_deck(section)
+    speeds = cfg.design_speeds()
+    name = "Akashi-Kaikyo (the paper's deck)" if paper else f"deck {cfg.deck_file}"
+    lines = [f"# bridgeflap report: {name}", ""]
+    if cfg.quick:
         lines += ["**Quick mode**: coarse grids, few wind speeds and iterations; the numbers "
                   "check the pipeline, not the paper.", ""]
+    rule = ("given with --speeds" if cfg.speeds is not None else
+            f"4, 9, ... below the bare deck's static divergence speed "
+            f"{ol.bare_deck.divergence_speed:.2f} m/s")
+    used = first.headline.evaluation.per_speed_index
+    lines += [f"Deck file: {cfg.deck_file or 'none (the built-in defaults)'}; parameters: "
+              + ", ".join(f"{group} {values}" for group, values in section.to_json_dict().items())
+              + ".", "",
+              f"Design speeds U_i: {', '.join(f'{u:g}' for u in speeds)} m/s ({rule})"
+              + (f"; the quick designs use {', '.join(f'{r.wind_speed:g}' for r in used)} m/s"
+                 if cfg.quick else "") + ".", ""]
+    rows = [  # (quantity, the paper's value, ours)
+        ("open-loop flutter speed [m/s]", "~52 (Fig. 6)",
+         f"{_fmt(ol.bare_deck.flutter_speed, 3)} (exact C: "
+         f"{_fmt(ol.bare_deck.flutter_speed_exact, 3)})"),
+        ("open-loop divergence speed [m/s]", "~70 (Fig. 6)",
+         f"{_fmt(ol.bare_deck.divergence_speed, 3)} (exact C: "
+         f"{_fmt(ol.bare_deck.divergence_speed_exact, 3)})"),
+        ("with free flaps: flutter / divergence [m/s]", "-",
+         f"{_fmt(ol.free_flaps.flutter_speed, 3)} / {_fmt(ol.free_flaps.divergence_speed, 3)}"),
+        ("paper's design: index (11)", "1.4937", _fmt(bl.index)
+         + (f" ({100 * bl.index_relative_to_paper:+.2f}%)" if paper else "")),
+        ("paper's design: closed-loop critical speed [m/s]", "~70 (Fig. 8)",
+         _fmt(bl.evaluation.critical_speed, 3)),
+        ("paper's design: network (Fig. 7) D1, K1, D2", "-",
+         f"{bl.network['D1']:.1f} N s/m, {bl.network['K1']:.1f} N/m, "
+         f"{bl.network['D2']:.1f} N s/m")]
+    if paper:
+        lines += ["## Paper versus ours (Akashi-Kaikyo, paper conventions)", "",
+                  "| quantity | paper | ours |", "|---|---|---|",
+                  *[f"| {q} | {p} | {o} |" for q, p, o in rows]]
+    else:   # the paper's values describe another deck: no comparison
+        lines += ["## Open loop and the paper's lag design on this deck (paper conventions)",
+                  "", "| quantity | this deck |", "|---|---|",
+                  *[f"| {q} | {o} |" for q, _, o in rows]]
     lines += [
-        "## Paper versus ours (Akashi-Kaikyo, paper conventions)", "",
-        "| quantity | paper | ours |", "|---|---|---|",
-        f"| open-loop flutter speed [m/s] | ~52 (Fig. 6) | {_fmt(ol.bare_deck.flutter_speed, 3)} "
-        f"(exact C: {_fmt(ol.bare_deck.flutter_speed_exact, 3)}) |",
-        f"| open-loop divergence speed [m/s] | ~70 (Fig. 6) | "
-        f"{_fmt(ol.bare_deck.divergence_speed, 3)} (exact C: "
-        f"{_fmt(ol.bare_deck.divergence_speed_exact, 3)}) |",
-        f"| with free flaps: flutter / divergence [m/s] | - | "
-        f"{_fmt(ol.free_flaps.flutter_speed, 3)} / {_fmt(ol.free_flaps.divergence_speed, 3)} |",
-        f"| paper's design: index (11) | 1.4937 | {_fmt(bl.index)} "
-        f"({100 * bl.index_relative_to_paper:+.2f}%) |",
-        f"| paper's design: closed-loop critical speed [m/s] | ~70 (Fig. 8) | "
-        f"{_fmt(bl.evaluation.critical_speed, 3)} |",
-        f"| paper's design: network (Fig. 7) D1, K1, D2 | - | "
-        f"{bl.network['D1']:.1f} N s/m, {bl.network['K1']:.1f} N/m, "
-        f"{bl.network['D2']:.1f} N s/m |", "",
-        _divergence_sentence(bl, ol), "",
+        "", _divergence_sentence(bl, ol), "",
         "## Designs: first versus second order, per bound on the pinion radius", "",
         "| design | index | chord [m] | r [m] | critical [m/s] | index, reversed wind | "
         "critical, reversed | index, exact C | critical, exact C | certificate |",
@@ -354,10 +400,12 @@ def _peak_memory_mb() -> float:
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
     parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_speeds_argument(parser)
     add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
-    cfg = Config(quick=args.quick, deck_file=args.deck, n_jobs=args.jobs)
+    cfg = Config(quick=args.quick, deck_file=args.deck, speeds=args.speeds, n_jobs=args.jobs)
+    base_section(cfg.deck_file)            # a bad deck file is reported before any work
     reused = _saved_points(args.out)
     start = time.perf_counter()
     with sweep_backend(args.scheduler), progress_bar("design points") as progress:
@@ -366,8 +414,8 @@ def main(argv=None) -> int:
     wall_time = time.perf_counter() - start
     memory = _peak_memory_mb()
     solved = _saved_points(args.out) - reused
-    (args.out / "report.md").write_text(report(results, wall_time=wall_time,
-                                              peak_memory_mb=memory, quick=cfg.quick,
+    (args.out / "report.md").write_text(report(results, cfg, wall_time=wall_time,
+                                              peak_memory_mb=memory,
                                               points_solved=solved, points_reused=reused))
     write_json_atomic(args.out / "meta.json", run_metadata(
         dataclasses.asdict(cfg), wall_time=wall_time, peak_memory_mb=memory,

@@ -90,3 +90,18 @@ def test_the_module_entry_point_prints_no_traceback(tmp_path):
     assert run.returncode == 2
     assert run.stderr.startswith("error: ") and "Traceback" not in run.stderr
     assert len(run.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("text", ["4,9,x", "4:0:69", "9,4", "-4,9", "4:5:nan", "", "10:5:4"])
+def test_bad_speeds_are_one_line(tmp_path, capsys, text):
+    with pytest.raises(SystemExit) as exit_:
+        first_order.main(["--out", str(tmp_path), f"--speeds={text}"])
+    assert exit_.value.code == 2
+    _one_error_line(capsys, r"--speeds: expected a comma list or START:STEP:STOP")
+
+
+def test_speeds_ranges_include_their_stop():
+    from studies.common import parse_speeds
+    assert parse_speeds("4:5:69") == tuple(float(u) for u in range(4, 70, 5))
+    assert parse_speeds("10, 20,35") == (10.0, 20.0, 35.0)
+    assert parse_speeds("5:0.5:6") == (5.0, 5.5, 6.0)
