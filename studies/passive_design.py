@@ -43,7 +43,7 @@ from synth.norms import sensitivity_response
 from .common import PointStore
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section,
                       design_speeds, evaluate, lag_compensator, plant_family, quick_speeds)
-from .results import (CertificateSummary, Curves, DesignEntry, DesignStudyResult,
+from .results import (CertificateSummary, Curves, DesignEntry, DesignStudyResult, Diagnostics,
                       DivergenceRow, Feasibility, Refinement, SpringRow, TableRow,
                       VariantFailure)
 
@@ -142,15 +142,17 @@ def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
                           else evaluation.critical_speed - max(cfg.speeds)),
         certificate=CertificateSummary.of(design.certificates),
         gamma_history=tuple(design.gamma_history), iterations=design.iterations,
-        converged=design.converged, network=_network(design.compensator),
+        converged=design.converged, diagnostics=Diagnostics.of(design),
+        network=_network(design.compensator),
         wall_time=wall_time, **extra)
 
 
 #: Version of the saved design points (DIR/points): part of every store's name, so that
 #: points written by an older version are solved again, not misread. Raise it whenever the
 #: stored form or the meaning of its numbers changes. 2: strict JSON (null for non-finite
-#: numbers), the convex step of synth.step, the refinement stage.
-POINT_SCHEMA = 2
+#: numbers), the convex step of synth.step, the refinement stage. 3: PassiveDesign records
+#: its norm fall-backs.
+POINT_SCHEMA = 3
 
 
 def _store_name(cfg: Config, conventions: Conventions) -> str:

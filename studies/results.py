@@ -24,7 +24,7 @@ from synth.positive_real import Certificate
 from .common import to_jsonable
 
 __all__ = ["InvalidResultError", "Conventions", "SpeedNorm", "Reverse", "ExactTheodorsen",
-           "Evaluation", "CertificateSummary", "Refinement", "DesignEntry", "VariantFailure",
+           "Evaluation", "CertificateSummary", "Diagnostics", "Refinement", "DesignEntry", "VariantFailure",
            "SpringRow", "DivergenceRow", "Feasibility", "TableRow", "Curves", "Locus",
            "DesignStudyResult", "BaselineResult"]
 
@@ -213,6 +213,33 @@ class CertificateSummary:
 
 
 @dataclass(frozen=True)
+class Diagnostics:
+    """Internal events of a design's synthesis, counted (logged at DEBUG, not warned).
+
+    solver_statuses: how many convex steps ended with each Clarabel status ("optimal",
+    "optimal_inaccurate": a candidate that is verified independently either way);
+    norm_fallbacks: plants whose verified norm is the Hamiltonian method's because ab13dd
+    alone missed the peak.
+    """
+
+    solver_statuses: dict
+    norm_fallbacks: int
+
+    @classmethod
+    def of(cls, design) -> Diagnostics:
+        counts: dict[str, int] = {}
+        for status in design.solver_statuses:
+            counts[status] = counts.get(status, 0) + 1
+        return cls(solver_statuses=counts, norm_fallbacks=design.norm_fallbacks)
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> Diagnostics:
+        return cls(solver_statuses={str(k): int(v) for k, v in
+                                    _get(data, "solver_statuses", where).items()},
+                   norm_fallbacks=int(_get(data, "norm_fallbacks", where)))
+
+
+@dataclass(frozen=True)
 class Refinement:
     """How a bound's design was refined: the best grid point and what the search found."""
 
@@ -243,7 +270,7 @@ class DesignEntry:
     pinion_radius, flap_chord [m]; pinion_radius_bound [m]: the bound it was designed under;
     evaluation: see Evaluation; stability_margin [m/s]: the closed-loop critical speed minus
     max U_i (null: no critical speed up to 120 m/s); certificate; gamma_history, iterations,
-    converged: the loop's record; network: the realised network (synth.network JSON, or
+    converged, diagnostics: the loop's record; network: the realised network (synth.network JSON, or
     {"description": null, "reason": ...} where none of the implemented forms exists);
     wall_time [s]; baseline_index: the paper's design's index on the same plants (null for
     variants); refinement: null for designs that were not refined; warnings: what the
@@ -264,6 +291,7 @@ class DesignEntry:
     converged: bool
     network: dict
     wall_time: float
+    diagnostics: Diagnostics = field(default_factory=lambda: Diagnostics({}, 0))
     baseline_index: float | None = None
     refinement: Refinement | None = None
     warnings: tuple[str, ...] = ()
@@ -283,7 +311,8 @@ class DesignEntry:
             "stability_margin": self.stability_margin,
             "certificate": self.certificate.to_json_dict(),
             "gamma_history": list(self.gamma_history), "iterations": self.iterations,
-            "converged": self.converged, "network": self.network, "wall_time": self.wall_time,
+            "converged": self.converged, "diagnostics": dataclasses.asdict(self.diagnostics),
+            "network": self.network, "wall_time": self.wall_time,
             "baseline_index": self.baseline_index,
             "refinement": None if self.refinement is None else self.refinement.to_json_dict(),
             "warnings": list(self.warnings)})
@@ -306,6 +335,8 @@ class DesignEntry:
             gamma_history=_numbers(data, "gamma_history", where, null=math.inf),
             iterations=int(_get(data, "iterations", where)),
             converged=_flag(data, "converged", where),
+            diagnostics=Diagnostics.from_json_dict(_get(data, "diagnostics", where),
+                                                   f"{where}.diagnostics"),
             network=dict(_get(data, "network", where)),
             wall_time=_number(data, "wall_time", where),
             baseline_index=_number(data, "baseline_index", where),

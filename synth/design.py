@@ -33,7 +33,9 @@ from synth.exceptions import (
     SolverFailedError,
 )
 from synth.norms import (
+    HINF_CHECK_RTOL,
     STABILITY_BOUNDARY,
+    ab13dd_norm,
     frequency_response_matrices,
     hinf_norm,
     hinf_norm_hamiltonian,
@@ -96,6 +98,9 @@ class PassiveDesign:
         ("step_solve"), and the checks of the candidates ("candidates"); "pr_screen",
         "eigenvalues" and "norms" split the checks of every candidate, the initial one's
         included, so they add up to part of "initial" + "candidates".
+    norm_fallbacks : int
+        Plants whose verified norm is the Hamiltonian method's because ab13dd alone missed
+        the peak (synth.norms.hinf_norm's cross-check).
     """
 
     compensator: PassiveCompensator
@@ -112,6 +117,7 @@ class PassiveDesign:
     method: str
     solver_iterations: tuple[int, ...] = ()
     timings: Mapping[str, float] = field(default_factory=dict)
+    norm_fallbacks: int = 0
 
     def to_json_dict(self) -> dict:
         """Strict-JSON form (arrays as nested lists); a peak frequency that is null is the
@@ -131,6 +137,7 @@ class PassiveDesign:
             "method": self.method,
             "solver_iterations": list(self.solver_iterations),
             "timings": dict(self.timings),
+            "norm_fallbacks": self.norm_fallbacks,
         }
 
     @classmethod
@@ -151,6 +158,7 @@ class PassiveDesign:
             method=str(d["method"]),
             solver_iterations=tuple(int(v) for v in d["solver_iterations"]),
             timings={str(k): float(v) for k, v in d["timings"].items()},
+            norm_fallbacks=int(d["norm_fallbacks"]),
         )
 
 
@@ -223,10 +231,12 @@ def verify_design(
     certificates, abscissae = require_passive_stabilizing(plants, compensator,
                                                           min_decay=min_decay,
                                                           name="compensator")
-    norms, peaks = [], []
+    norms, peaks, fallbacks = [], [], 0
     for i, plant in enumerate(plants):
         sens = sensitivity_statespace(plant, compensator)
         value, peak = hinf_norm(sens)
+        raw, _ = ab13dd_norm(*(np.asarray(X, dtype=float) for X in (sens.A, sens.B, sens.C, sens.D)))
+        fallbacks += bool(np.isfinite(value) and value > raw * (1 + HINF_CHECK_RTOL))
         check, _ = hinf_norm_hamiltonian(sens)
         if not abs(value - check) <= norm_rtol * max(abs(value), abs(check)):
             raise SolverFailedError(
@@ -250,6 +260,7 @@ def verify_design(
         method=method,
         solver_iterations=tuple(int(k) for k in solver_iterations),
         timings={**dict(timings or {}), "verify": time.perf_counter() - start},
+        norm_fallbacks=fallbacks,
     )
 
 
@@ -286,7 +297,8 @@ _POLE_FLOOR = 1e-9
 
 def problem_scaling(plants: Sequence[control.StateSpace]) -> Scaling:
     """Choose the internal frequency and gain units of a plant family (see :class:`Scaling`)."""
-    moduli = np.concatenate([np.abs(np.linalg.eigvals(p.A)) for p in plants if p.nstates])
+    moduli = [np.abs(np.linalg.eigvals(p.A)) for p in plants if p.nstates]
+    moduli = np.concatenate(moduli) if moduli else np.zeros(0)     # static plants: omega0 = 1
     if moduli.size and moduli.max() > 0:
         moduli = moduli[moduli > _POLE_FLOOR * moduli.max()]
         omega0 = float(np.median(moduli))

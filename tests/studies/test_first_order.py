@@ -88,6 +88,16 @@ def test_refinement_is_no_worse_than_the_grid_and_within_the_limits(quick):
         assert refinement["solves"] >= 2
 
 
+def test_internal_events_are_counted_in_the_diagnostics(quick):
+    """One solver status per convex step, counted; norm fall-backs counted (not warned)."""
+    _, result = quick
+    for entry in result["by_radius_bound"]:
+        diagnostics = entry["diagnostics"]
+        assert sum(diagnostics["solver_statuses"].values()) == entry["iterations"]
+        assert set(diagnostics["solver_statuses"]) <= {"optimal", "optimal_inaccurate"}
+        assert 0 <= diagnostics["norm_fallbacks"] <= len(entry["per_speed_index"])
+
+
 def test_symmetric_designs_are_insensitive_to_the_wind_direction(quick):
     """On the symmetric default deck a symmetric network sees the same plants, ports swapped,
     when the wind turns round: equal index and critical speed both ways (a mirror that

@@ -341,3 +341,17 @@ def test_verify_design_refuses_unverified_compensators():
                       **kwargs)
     with pytest.raises(NotStabilizingError, match=re.escape("plant(s) [2, 3]")):
         verify_design(plants, PassiveCompensator(num=((1e-9,),), den=((1.0,),)), **kwargs)
+
+
+def test_a_static_plant_family_is_designed_not_refused_by_numpy():
+    """Plants without states (P = 1, 2) used to reach np.concatenate with nothing to join;
+    the scaling now takes omega0 = 1, and the verified index is sup_w 1 / |1 + Y(j w)| of
+    the harder member P = 1, swept here."""
+    static = [control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[g]])
+              for g in (1.0, 2.0)]
+    design = synthesize(static, order=1)
+    omega = np.concatenate([[0.0], np.logspace(-4, 4, 20001)])
+    y = design.compensator.frequency_response(omega)[:, 0]
+    swept = np.max(1.0 / np.abs(1.0 + 1.0 * y))          # P = 1 is the harder member
+    assert swept <= design.index <= swept * (1 + 1e-6)
+    assert design.index < 0.1
