@@ -44,6 +44,7 @@ from synth.norms import (
 )
 from synth.positive_real import Certificate, certify_compensator
 from synth.serialization import finite_or_none, number_or
+from synth.validation import check_nonnegative, check_positive
 
 logger = logging.getLogger(__name__)
 
@@ -228,6 +229,8 @@ def verify_design(
         The two exact norm methods disagree (status "norm_mismatch").
     """
     start = time.perf_counter()
+    min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
+    norm_rtol = check_positive(norm_rtol, "norm_rtol")
     certificates, abscissae = require_passive_stabilizing(plants, compensator,
                                                           min_decay=min_decay,
                                                           name="compensator")

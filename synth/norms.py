@@ -25,7 +25,8 @@ import slycot
 
 from synth.compensator import PassiveCompensator, balance_realization
 from synth.exceptions import InvalidInputError
-from synth.validation import check_frequencies, check_plants, check_statespace
+from synth.validation import (check_frequencies, check_integer, check_plants, check_positive,
+                              check_statespace)
 
 __all__ = [
     "FrequencyResponse",
@@ -347,6 +348,7 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     example, tests/synth/test_norms.py).
     """
     check_statespace(sys, "sys", square=False)
+    check_positive(check_rtol, "check_rtol")
     A, B, C = balance_realization(sys.A, sys.B, sys.C)
     D = np.asarray(sys.D, dtype=float)
     if not _is_stable(A):
@@ -437,6 +439,8 @@ def hinf_norm_hamiltonian(sys, *, rtol: float = 1e-9, max_iter: int = 100) -> tu
     the same certificate).
     """
     check_statespace(sys, "sys", square=False)
+    check_positive(rtol, "rtol")
+    max_iter = check_integer(max_iter, "max_iter", minimum=1)
     A, B, C = balance_realization(sys.A, sys.B, sys.C)
     D = np.asarray(sys.D, dtype=float)
     if not _is_stable(A):

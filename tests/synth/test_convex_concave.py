@@ -355,3 +355,15 @@ def test_a_static_plant_family_is_designed_not_refused_by_numpy():
     swept = np.max(1.0 / np.abs(1.0 + 1.0 * y))          # P = 1 is the harder member
     assert swept <= design.index <= swept * (1 + 1e-6)
     assert design.index < 0.1
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"min_decay": -0.1}, r"min_decay: expected a finite number >= 0"),
+    ({"norm_rtol": 0.0}, r"norm_rtol: expected a positive"),
+])
+def test_verify_design_checks_its_tolerances(kwargs, match):
+    plants = family_siso(2)
+    comp = initial_compensator(plants, order=1)
+    with pytest.raises(InvalidInputError, match=match):
+        verify_design(plants, comp, gamma_history=(), solver_statuses=(), iteration_times=(),
+                      iterations=0, converged=True, method="test", **kwargs)

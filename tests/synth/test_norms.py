@@ -242,3 +242,16 @@ def test_example_families_reject_bad_sizes():
         family_siso(1)
     with pytest.raises(InvalidInputError, match=r"n_inputs: expected 1 <= n_inputs"):
         mass_spring_chain(2, 0.1, n_inputs=3)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda S: hinf_norm(S, check_rtol=-1e-8), r"check_rtol: expected a positive"),
+    (lambda S: hinf_norm(S, check_rtol=float("nan")), r"check_rtol"),
+    (lambda S: hinf_norm_hamiltonian(S, rtol=0.0), r"rtol: expected a positive"),
+    (lambda S: hinf_norm_hamiltonian(S, max_iter=0), r"max_iter: expected an integer >= 1"),
+    (lambda S: hinf_norm_hamiltonian(S, max_iter=2.5), r"max_iter"),
+])
+def test_norm_tolerances_are_checked(call, match):
+    S = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    with pytest.raises(InvalidInputError, match=match):
+        call(S)
