@@ -141,11 +141,24 @@ def test_malformed_scheduler_address_is_one_line(tmp_path, capsys):
 
 
 def test_scheduler_without_workers_is_one_line(tmp_path, capsys, monkeypatch):
+    """A scheduler whose wait for a first worker times out: one line naming the address.
+    The client is a stand-in whose wait times out: real clients created and closed in
+    quick succession in one test process (after the malformed-address test) trip a race
+    in distributed's loop runner (an AssertionError, or a hang on close, in fresh CI runs)."""
+    class WorkerlessClient:
+        def __init__(self, address, **kwargs):
+            self.address = address
+
+        def wait_for_workers(self, n_workers, timeout=None):
+            raise TimeoutError(f"only 0/{n_workers} workers arrived after {timeout}")
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(distributed, "Client", WorkerlessClient)
     monkeypatch.setattr(common, "SCHEDULER_WORKER_TIMEOUT", 1.0)
-    with distributed.LocalCluster(n_workers=0, processes=False,
-                                  dashboard_address=":0") as empty:
-        address = empty.scheduler_address
-        assert first_order.main(["--out", str(tmp_path), "--quick", "--scheduler", address]) == 2
+    address = "tcp://127.0.0.1:8786"
+    assert first_order.main(["--out", str(tmp_path), "--quick", "--scheduler", address]) == 2
     _one_error_line(capsys, rf"dask scheduler '{re.escape(address)}' has no worker after 1 s")
 
 
