@@ -33,12 +33,10 @@ from synth.exceptions import (
     SolverFailedError,
 )
 from synth.norms import (
-    HINF_CHECK_RTOL,
     STABILITY_BOUNDARY,
-    ab13dd_norm,
     frequency_response_matrices,
-    hinf_norm,
     hinf_norm_hamiltonian,
+    hinf_norm_reporting,
     sensitivity_statespace,
     spectral_abscissa,
 )
@@ -237,9 +235,8 @@ def verify_design(
     norms, peaks, fallbacks = [], [], 0
     for i, plant in enumerate(plants):
         sens = sensitivity_statespace(plant, compensator)
-        value, peak = hinf_norm(sens)
-        raw, _ = ab13dd_norm(*(np.asarray(X, dtype=float) for X in (sens.A, sens.B, sens.C, sens.D)))
-        fallbacks += bool(np.isfinite(value) and value > raw * (1 + HINF_CHECK_RTOL))
+        value, peak, fell_back = hinf_norm_reporting(sens)
+        fallbacks += fell_back
         check, _ = hinf_norm_hamiltonian(sens)
         if not abs(value - check) <= norm_rtol * max(abs(value), abs(check)):
             raise SolverFailedError(

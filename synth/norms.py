@@ -35,6 +35,7 @@ __all__ = [
     "frequency_response_matrices",
     "hinf_norm",
     "hinf_norm_hamiltonian",
+    "hinf_norm_reporting",
     "sensitivity_norms",
     "sensitivity_gains",
     "sensitivity_matrices",
@@ -323,6 +324,16 @@ def _is_stable(A: np.ndarray) -> bool:
 def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float]:
     """Exact H-infinity norm by slycot ``ab13dd`` (:func:`ab13dd_norm`), cross-checked.
 
+    ``(value, peak)`` of :func:`hinf_norm_reporting`, which also says whether the
+    Hamiltonian fall-back decided the value.
+    """
+    value, peak, _ = hinf_norm_reporting(sys, check_rtol=check_rtol)
+    return value, peak
+
+
+def hinf_norm_reporting(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float, bool]:
+    """:func:`hinf_norm` and whether ab13dd missed the peak (its value was replaced).
+
     Parameters
     ----------
     sys : control.StateSpace
@@ -339,6 +350,8 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     value, peak_frequency : float
         The norm and the frequency (rad/s) where it is attained; ``(inf, nan)``
         if ``sys`` is not stable (H-infinity norm infinite by definition).
+    fell_back : bool
+        True if the Hamiltonian value replaced ab13dd's.
 
     Notes
     -----
@@ -352,20 +365,20 @@ def hinf_norm(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[float, float
     A, B, C = balance_realization(sys.A, sys.B, sys.C)
     D = np.asarray(sys.D, dtype=float)
     if not _is_stable(A):
-        return np.inf, np.nan
+        return np.inf, np.nan, False
     value, peak = ab13dd_norm(A, B, C, D)
     if A.shape[0] == 0 or not np.isfinite(value):  # inf: a pole within rounding of the axis
-        return value, peak
+        return value, peak, False
     sigma_D = np.linalg.svd(D, compute_uv=False)[0] if D.size else 0.0
     level = max(value * (1.0 + check_rtol), sigma_D * (1.0 + check_rtol), np.finfo(float).tiny)
     if _imaginary_axis_crossings(A, B, C, D, level).size == 0:
-        return value, peak
+        return value, peak, False
     v2, p2 = hinf_norm_hamiltonian(control.ss(A, B, C, D))
     if v2 <= value * (1.0 + check_rtol):  # crossings from rounding only (flat peak)
-        return value, peak
+        return value, peak, False
     logger.debug("hinf_norm: ab13dd returned %.12g at %.6g rad/s but the Hamiltonian test finds "
                    "%.12g at %.6g rad/s; returning the larger", value, peak, v2, p2)
-    return (v2, p2) if v2 > value else (value, peak)
+    return (v2, p2, True) if v2 > value else (value, peak, False)
 
 
 def ab13dd_norm(A, B, C, D) -> tuple[float, float]:
