@@ -209,7 +209,7 @@ def _check_grid(grid) -> dict[str, np.ndarray]:
 
 def search_geometry(
     make_plants: Callable[[dict], Sequence],
-    grid: Mapping[str, Sequence[float]],
+    grid: Mapping[str, Sequence[float]] | None,
     *,
     order: int,
     symmetric: bool = True,
@@ -228,8 +228,9 @@ def search_geometry(
         Maps one grid point ({name: value}) to its plant family. It is sent to joblib
         worker processes, so it must be picklable: a module-level function (or a
         functools.partial of one), not a lambda or a closure.
-    grid : mapping name -> sequence of float
-        The Cartesian grid (values are sorted and de-duplicated).
+    grid : mapping name -> sequence of float, or None
+        The Cartesian grid (values are sorted and de-duplicated). None: no grid, only the
+        ``seeds`` are solved (which then must be given).
     order, symmetric : as in :func:`synth.convex_concave.synthesize`.
     n_jobs : int
         joblib processes, nonzero (negative: counted back from the number of cores, as in
@@ -263,11 +264,14 @@ def search_geometry(
     Raises
     ------
     InvalidInputError
-        Bad grid, order or n_jobs; ``initial`` in the options (each point finds its own).
+        Bad grid, order or n_jobs; no grid and no seeds; ``initial`` in the options (each
+        point finds its own).
     SynthError
         No grid point gave a design (the message quotes the first error).
     """
-    values = _check_grid(grid)
+    if grid is None and not seeds:
+        raise InvalidInputError("grid: None (no grid) needs seeds to solve, got none")
+    values = {} if grid is None else _check_grid(grid)
     order = check_integer(order, "order", minimum=1)
     n_jobs = check_integer(n_jobs, "n_jobs", nonzero=True)
     if "initial" in synthesize_options:
@@ -278,12 +282,12 @@ def search_geometry(
     solver = _TaskRunner(make_plants, options, checkpoint,
                          Parallel(n_jobs=n_jobs, return_as="generator"), point_options)
     shape = tuple(values[n].size for n in names)
-    cells = list(itertools.product(*(range(s) for s in shape)))
+    cells = list(itertools.product(*(range(s) for s in shape))) if names else []
     params_of = {c: {n: float(values[n][i]) for n, i in zip(names, c)} for c in cells}
     table = solver([(params_of[c], "grid", None) for c in cells], progress)
     by_cell = dict(zip(cells, table))
-    table += solver([({n: float(p[n]) for n in names}, "seed", comp) for p, comp in seeds],
-                    progress)
+    table += solver([({n: float(p[n]) for n in (names or p)}, "seed", comp)
+                     for p, comp in seeds], progress)
 
     # warm start from the best better neighbour (grid distance 1 in one parameter)
     warm_tasks = []

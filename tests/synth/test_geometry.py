@@ -232,3 +232,19 @@ def test_non_finite_numbers_round_trip_through_strict_json():
     data = json.loads(json.dumps(certificate.to_json_dict(), allow_nan=False))
     assert data["lmi_margin"] is None
     assert math.isnan(Certificate.from_json_dict(data).lmi_margin)
+
+
+def test_no_grid_solves_only_the_seeds(result):
+    """grid=None: the seeds are the whole search (one solve each, stage "seed")."""
+    first = result.best
+    seeded = search_geometry(chain_family, None, order=2, n_jobs=1,
+                             seeds=[(dict(first.params), first.design.compensator)])
+    assert [p.stage for p in seeded.table] == ["seed"]
+    assert dict(seeded.best.params) == dict(first.params)
+    assert seeded.best.design.compensator.order == 2
+    assert seeded.best.index <= first.index * (1 + 1e-9)
+
+
+def test_no_grid_and_no_seeds_is_rejected():
+    with pytest.raises(InvalidInputError, match="grid: None .* needs seeds"):
+        search_geometry(chain_family, None, order=1)
