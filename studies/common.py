@@ -208,9 +208,11 @@ def _reported_errors() -> tuple:
     from models.exceptions import ModelError
     from synth.exceptions import SynthError
 
+    from .exceptions import StudyError
     from .results import InvalidResultError
 
-    return (ModelError, SynthError, InvalidResultError, OSError, json.JSONDecodeError)
+    return (ModelError, SynthError, StudyError, InvalidResultError, OSError,
+            json.JSONDecodeError)
 
 
 def cli(main):
@@ -254,7 +256,8 @@ def write_study(directory: Path, result, plot, config, **extra) -> list:
 
     ``result`` is a typed result (its ``to_json_dict()`` is written) or a JSON-ready dict.
     The result is written first, so the figures can always be redrawn from it; `extra`
-    (e.g. wall_time) goes into the metadata beside the configuration dataclass.
+    (e.g. wall_time) goes into the metadata beside the configuration dataclass; the
+    metadata's ``figures`` are their paths relative to DIR (networks/... included).
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -262,7 +265,9 @@ def write_study(directory: Path, result, plot, config, **extra) -> list:
     write_json_atomic(directory / "result.json", data)
     figures = list(plot(directory))
     write_json_atomic(directory / "meta.json", run_metadata(
-        dataclasses.asdict(config), figures=[Path(p).name for p in figures], **extra))
+        dataclasses.asdict(config),
+        figures=[Path(p).resolve().relative_to(directory.resolve()).as_posix()
+                 for p in figures], **extra))
     return figures
 
 
@@ -302,6 +307,20 @@ def positive_number(unit: str):
     return parse
 
 
+def nonnegative_number(unit: str):
+    """An argparse type: a finite number >= 0 (``unit`` names it in the error)."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and value >= 0):
+            raise argparse.ArgumentTypeError(
+                f"expected a finite number >= 0 ({unit}), got {text!r}")
+        return value
+    return parse
+
+
 def positive_integer(text: str) -> int:
     """An argparse type: an integer >= 1."""
     try:
@@ -320,6 +339,15 @@ def add_support_share_argument(parser: argparse.ArgumentParser) -> None:
                         default=None, metavar="F",
                         help="bound on the pitch stiffness the springs to ground may add, as "
                              "a fraction of the deck's own (default 0.1)")
+
+
+def add_speed_margin_argument(parser: argparse.ArgumentParser) -> None:
+    """--speed-margin: every design stable up to (1 + M) max U_i
+    (studies.passive_design.Config.speed_margin; default 0, as in the paper)."""
+    parser.add_argument("--speed-margin", type=nonnegative_number("a fraction of max U_i"),
+                        default=None, metavar="M",
+                        help="keep every design stable up to (1 + M) times the top design "
+                             "speed; the index stays the one over the U_i (default 0)")
 
 
 def add_device_spacing_argument(parser: argparse.ArgumentParser) -> None:

@@ -21,6 +21,11 @@ start + k resolution, so that a design exists at u_top and none at u_top + resol
   (studies.designs.max_spring_for_share): how much of the deck's own pitch stiffness the
   springs may add.
 
+Each row also records the speed margin it makes possible, U_top / max U_i - 1 with max U_i
+the deck's top default design speed: the largest ``--speed-margin`` of the design studies
+(studies.first_order, second_order) that a design of the row's kind meets at this geometry
+(their plant set with a margin, U_i and U_m, is the frontier's at U_top = U_m).
+
 For each frontier design the result records its index, its closed-loop critical speed on
 4..120 m/s (quartic C; divergence if the crossing eigenvalue is real, flutter otherwise),
 its springs and their support shares. Beside it, the same springs as a plain support, with
@@ -73,7 +78,7 @@ from .results import FrontierResult, FrontierRow, FrontierTrial, PaperCouplingFr
 logger = logging.getLogger(__name__)
 
 __all__ = ["Config", "quick_config", "run", "plot", "main", "top_design_speeds",
-           "synthesize_at", "PHYSICAL", "PAPER"]
+           "synthesize_at", "speed_margin_of", "PHYSICAL", "PAPER"]
 
 #: The physically consistent model (errata E3 flap inertia, E4 grounded reaction).
 PHYSICAL = Conventions("physical", "grounded")
@@ -352,8 +357,17 @@ def _static_divergence(section, springs, pinion_radius, coupling) -> float:
     return math.inf if speed is None else speed
 
 
-def _row(cfg: Config, spec: _RowSpec, bracket: _Bracket) -> FrontierRow:
-    """A row's frontier design evaluated, and its springs alone as a support."""
+def speed_margin_of(u_top: float | None, top_speed: float) -> float | None:
+    """The speed margin a frontier makes possible, u_top / top_speed - 1 [-] (None without a
+    design): the largest ``--speed-margin`` of a design study with top design speed
+    ``top_speed`` [m/s] that a design of the row's kind meets at this geometry, to the
+    frontier's resolution."""
+    return None if u_top is None else u_top / top_speed - 1.0
+
+
+def _row(cfg: Config, spec: _RowSpec, bracket: _Bracket, top_speed: float) -> FrontierRow:
+    """A row's frontier design evaluated, and its springs alone as a support; its speed
+    margin over ``top_speed``, the deck's top default design speed [m/s]."""
     coupling, radius = spec.conventions.coupling, cfg.pinion_radius
     section = design_section(base_section(cfg.deck_file), cfg.flap_chord, spec.conventions)
     trial, design = (None, None) if bracket.ok is None else bracket.designs[bracket.ok]
@@ -384,7 +398,9 @@ def _row(cfg: Config, spec: _RowSpec, bracket: _Bracket) -> FrontierRow:
         support_only_frequency=None if alone is None else alone.frequency,
         support_only_kind=_kind(alone),
         divergence_speed=_static_divergence(section, bound, radius, coupling),
-        trials=tuple(bracket.trials))
+        trials=tuple(bracket.trials),
+        speed_margin=speed_margin_of(None if bracket.ok is None else bracket.speed(bracket.ok),
+                                     top_speed))
 
 
 def run(cfg: Config, *, progress=None) -> FrontierResult:
@@ -400,7 +416,8 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     _check_config(cfg)
     wall = time.perf_counter()
     base = base_section(cfg.deck_file)
-    start = float(cfg.start if cfg.start is not None else design_speeds(base)[-1])
+    top_speed = float(design_speeds(base)[-1])
+    start = float(cfg.start if cfg.start is not None else top_speed)
     physical = design_section(base, cfg.flap_chord, PHYSICAL)
     shares = tuple(sorted(float(s) for s in cfg.shares))
     specs = [_RowSpec(PHYSICAL, 0.0, None, False)] + [
@@ -410,7 +427,7 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     if cfg.paper_coupling:
         specs.append(_RowSpec(PAPER, 0.0, None, False))
     brackets = _search(cfg, start, specs, progress)
-    rows = [_row(cfg, spec, bracket) for spec, bracket in zip(specs, brackets)]
+    rows = [_row(cfg, spec, bracket, top_speed) for spec, bracket in zip(specs, brackets)]
     paper = None
     if cfg.paper_coupling:
         section = design_section(base, cfg.flap_chord, PAPER)
@@ -474,6 +491,10 @@ def _format(speed) -> str:
     return "none" if speed is None else f"{speed:.2f} m/s"
 
 
+def _format_margin(row: FrontierRow) -> str:
+    return "none" if row.speed_margin is None else f"{100 * row.speed_margin:+.2f} %"
+
+
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
@@ -497,17 +518,21 @@ def main(argv=None) -> int:
         result = run(cfg, progress=progress)
     write_study(args.out, result, lambda d: plot(result, d), cfg,
                 wall_time=time.perf_counter() - start, scheduler=args.scheduler)
+    top = design_speeds(base_section(args.deck))[-1]
     print(f"free flaps diverge at {result.divergence_speed:.2f} m/s; frontier without "
-          f"springs: U_top {_format(result.no_springs.u_top)} (support alone: "
+          f"springs: U_top {_format(result.no_springs.u_top)}, speed margin "
+          f"{_format_margin(result.no_springs)} over max U_i = {top:g} m/s (support alone: "
           f"{_format(result.no_springs.support_only_u_top)})")
     for row in result.by_share:
         print(f"share {row.share:g} (K <= {row.max_spring:.1f} N/m): U_top "
-              f"{_format(row.u_top)}, index {row.index:.4f}, critical "
+              f"{_format(row.u_top)}, speed margin {_format_margin(row)}, index "
+              f"{row.index:.4f}, critical "
               f"{_format(row.critical_speed)} ({row.critical_kind}); springs alone "
               f"{_format(row.support_only_u_top)} ({row.support_only_kind})")
     if result.paper_coupling is not None:
         paper = result.paper_coupling
-        print(f"paper's coupling: U_top {_format(paper.no_springs.u_top)} without springs; "
+        print(f"paper's coupling: U_top {_format(paper.no_springs.u_top)} without springs "
+              f"(speed margin {_format_margin(paper.no_springs)}); "
               f"divergence {paper.divergence_speed:.3f} m/s, with springs "
               + ", ".join(f"{r.divergence_speed:.3f}" for r in paper.divergence_with_rack_spring)
               + " m/s")

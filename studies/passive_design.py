@@ -12,6 +12,16 @@ index by exact norms, closed-loop critical speed, wind from the other side, exac
 headline geometry the study also designs independent compensators (Y_l != Y_t) and repeats the
 design under the other conventions of errata E3/E4.
 
+With a speed margin M (``--speed-margin M``, Config.speed_margin; 0 by default, as in the
+paper) every design must also be stable up to U_m = (1 + M) max U_i: the plant at U_m joins
+every synthesis's plant set (grid, refinement, variants with springs), while the index that
+is reported stays the one over the U_i; each design's closed-loop critical speed is then
+checked against U_m (a warning in its entry when it falls short). Without springs the chord
+alone sets divergence, so a margin whose U_m no chord up to 2 m can reach is rejected before
+any design (InfeasibleSpecificationError; on the paper's deck only margins below about
+0.18 % are feasible): springs to ground raise divergence, and `python -m studies.frontier`
+shows the margins they make possible.
+
 Every solved grid point is written atomically to DIR/points (studies.common.PointStore), so an
 interrupted run resumes from what it saved and ends with the same result.
 """
@@ -24,6 +34,7 @@ import hashlib
 import json
 import logging
 import math
+import numbers
 import time
 import warnings
 from dataclasses import dataclass
@@ -31,9 +42,9 @@ from pathlib import Path
 
 import numpy as np
 from joblib import Parallel, delayed
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
-from models import divergence_speed
+from models import CriticalSpeedNotFoundError, divergence_speed
 from synth.compensator import PassiveCompensator
 from synth.convex_concave import synthesize
 from synth.exceptions import NotPositiveRealError, NotRealizableError, SynthError
@@ -44,13 +55,15 @@ from synth.norms import sensitivity_response
 from synth.serialization import number_or
 
 from .common import PointStore
-from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
-                      closed_loop_flutter_speed, design_section, design_speeds,
+from .designs import (PAPER_DESIGN, PAPER_SPEEDS, SWEEP, Conventions, base_section,
+                      closed_loop_flutter_speed, continuous_index, design_section,
+                      design_speeds,
                       divergence_or_none, evaluate, lag_compensator, max_spring_for_share,
                       plant_family, quick_speeds, support_shares)
+from .exceptions import InfeasibleSpecificationError, InvalidConfigError
 from .results import (CertificateSummary, Curves, DesignEntry, DesignStudyResult, Diagnostics,
-                      DivergenceRow, Feasibility, Refinement, SpringRow, SpringSummary, TableRow,
-                      VariantFailure)
+                      DivergenceRow, Feasibility, Refinement, SpeedRefinement, SpringRow,
+                      SpringSummary, TableRow, VariantFailure)
 
 logger = logging.getLogger(__name__)
 
@@ -73,6 +86,16 @@ class Config:
     radius_bounds : the bounds on r that are swept [m]; each gets its best design.
     headline_bound : the bound whose design is the study's headline (see README for why).
     speeds : U_i [m/s] of the index (11).
+    speed_margin : M >= 0: every design must also be stable at U_m = (1 + M) max U_i
+        (`margin_speed_of`; 0: none, as in the paper). With M > 0 the plant at U_m joins
+        every synthesis's plant set (`design_speeds_of`: grid, refinement, variants with
+        springs) and the store's name; the reported index stays the one over the U_i
+        (studies.designs.evaluate), and a design whose closed-loop critical speed is below
+        U_m says so in its ``warnings`` (`meets_speed_margin`). Without springs the chord
+        alone sets divergence, so `run` rejects an M whose U_m is at or above the highest
+        open-loop divergence speed over chords in (0, max_flap_chord]
+        (`largest_divergence`), and grid chords that diverge at or below U_m are left out
+        of the grid (the best chord if none is left).
     max_flap_chord : upper bound of the chord refinement [m] (the paper's 2 m).
     refine_xatol : resolution of the refinement in chord and r [m].
     grid_gamma_rtol, grid_max_iter : stopping rule of synth.synthesize on the grid, which only
@@ -82,6 +105,10 @@ class Config:
         with springs to ground (`SPRING_VARIANTS`).
     max_support_share : the bound on the pitch support share of the designs with springs
         (studies.designs.support_shares; the issue's default 0.1).
+    search_grid : search the grid of chords and radii; False: start the search only from
+        the seeds given to `run` (the main job's second order, seeded with the first-order
+        designs: in every full run so far each bound's best second-order start was its
+        first-order design, the grid's solves never better).
     spring_search : search chord and r (r <= headline bound) for the designs with springs,
         as for the headline; False: design them at the headline geometry (the main job's
         reduced form).
@@ -101,6 +128,7 @@ class Config:
     radius_bounds: tuple = (0.5, 1.0, 2.0, 5.0)
     headline_bound: float = 1.0
     speeds: tuple = PAPER_SPEEDS
+    speed_margin: float = 0.0
     max_flap_chord: float = 2.0
     refine_xatol: float = 1e-3
     grid_gamma_rtol: float = 1e-3
@@ -108,6 +136,7 @@ class Config:
     gamma_rtol: float = 1e-4
     max_iter: int = 50
     variants: bool = True
+    search_grid: bool = True
     max_support_share: float = 0.1
     spring_search: bool = True
     exact: bool = True
@@ -131,6 +160,148 @@ def make_plants(params: dict, *, deck_file, conventions: tuple, speeds: tuple,
     section = design_section(base, params["flap_chord"], Conventions(*conventions))
     return plant_family(section, speeds, params["pinion_radius"], conventions[1],
                         reverse_wind=reverse_wind)
+
+
+# --- The speed margin (Config.speed_margin) -------------------------------------------------
+
+__all__ += ["margin_speed_of", "design_speeds_of", "largest_divergence", "meets_speed_margin"]
+
+#: Chords scanned for the highest divergence speed without springs (`largest_divergence`):
+#: divergence is smooth in the chord (on the paper's deck it rises monotonically, from 5 m/s
+#: at 1 mm to 69.12 m/s at 2 m), so this many equal steps find the basin of the largest and
+#: a bounded polish to DIVERGENCE_CHORD_XATOL does the rest, in about 0.2 s.
+DIVERGENCE_SCAN = 200
+
+#: Resolution [m] of that polish: the divergence speed changes by well under 1e-6 m/s over
+#: it, far below any margin worth asking.
+DIVERGENCE_CHORD_XATOL = 1e-6
+
+
+def margin_speed_of(cfg: Config) -> float:
+    """U_m = (1 + speed_margin) max U_i [m/s]: every design must be stable up to it (max U_i
+    itself without a margin)."""
+    return (1.0 + cfg.speed_margin) * max(cfg.speeds)
+
+
+def design_speeds_of(cfg: Config) -> tuple:
+    """The speeds of every synthesis's plant set [m/s]: the U_i, then U_m with a speed margin.
+
+    Only the syntheses see U_m; the index that is reported stays the one over the U_i
+    (studies.designs.evaluate with ``cfg.speeds``). Without a margin this is ``cfg.speeds``
+    itself, so the plant sets and the store's name are those of a study without the option.
+    """
+    if cfg.speed_margin == 0:
+        return cfg.speeds
+    return tuple(cfg.speeds) + (margin_speed_of(cfg),)
+
+
+def _free_divergence(base, chord: float, conventions: Conventions) -> float:
+    """Open-loop divergence speed [m/s] with free flaps of ``chord`` [m] (quartic C; inf if
+    the static stiffness never turns singular). A network with finite Y(0) leaves it there."""
+    try:
+        return divergence_speed(design_section(base, chord, conventions))
+    except CriticalSpeedNotFoundError:
+        return math.inf
+
+
+def largest_divergence(cfg: Config, conventions: Conventions) -> tuple[float, float]:
+    """(speed [m/s], chord [m]): the highest open-loop divergence speed of the deck with free
+    flaps over chords in (0, cfg.max_flap_chord], and the chord that attains it.
+
+    No design without springs is stable at or above it. A scan of DIVERGENCE_SCAN equal
+    steps up to max_flap_chord (included), then a bounded scalar search (scipy
+    minimize_scalar) between the best scanned chord's neighbours; the better of the two.
+    """
+    base = base_section(cfg.deck_file)
+    chords = cfg.max_flap_chord * np.arange(1, DIVERGENCE_SCAN + 1) / DIVERGENCE_SCAN
+    speeds = [_free_divergence(base, float(c), conventions) for c in chords]
+    best = int(np.argmax(speeds))
+    speed, chord = speeds[best], float(chords[best])
+    if math.isinf(speed):
+        return speed, chord
+    polished = minimize_scalar(lambda c: -_free_divergence(base, c, conventions),
+                               bounds=(chords[max(best - 1, 0)],
+                                       chords[min(best + 1, DIVERGENCE_SCAN - 1)]),
+                               method="bounded", options={"xatol": DIVERGENCE_CHORD_XATOL})
+    if polished.success and -polished.fun > speed:
+        speed, chord = float(-polished.fun), float(polished.x)
+    return speed, chord
+
+
+def _check_speed_margin(cfg: Config, conventions: Conventions) -> None:
+    """Validate Config.speed_margin once, at `run`'s entry (see Config).
+
+    Raises
+    ------
+    InvalidConfigError
+        Not a finite number >= 0.
+    InfeasibleSpecificationError
+        U_m at or above `largest_divergence`: no chord up to max_flap_chord lets a network
+        with finite Y(0) (the designs of the study's bounds) be stable at U_m.
+    """
+    margin = cfg.speed_margin
+    if (isinstance(margin, bool) or not isinstance(margin, numbers.Real)
+            or not (math.isfinite(margin) and margin >= 0)):
+        raise InvalidConfigError(f"speed_margin: expected a finite number >= 0, got {margin!r}")
+    if margin == 0:
+        return
+    top, target = max(cfg.speeds), margin_speed_of(cfg)
+    limit, chord = largest_divergence(cfg, conventions)
+    if target >= limit:
+        raise InfeasibleSpecificationError(
+            f"speed_margin: {margin:g} asks stability up to U_m = (1 + {margin:g}) x "
+            f"{top:g} m/s = {target:.4f} m/s, but without springs no flap chord in "
+            f"(0, {cfg.max_flap_chord:g}] m diverges above {limit:.4f} m/s (at chord "
+            f"{chord:.4g} m), so the largest feasible margin is below {limit / top - 1:.6f} "
+            f"({100 * (limit / top - 1):.4f} %); springs to ground raise divergence: "
+            f"`python -m studies.frontier` shows the margins they make possible")
+
+
+def _grid_chords(cfg: Config, conventions: Conventions) -> tuple:
+    """The grid's chords for the designs without springs: ``cfg.flap_chords`` without a speed
+    margin; with one, those whose open-loop divergence is above U_m (no design exists at
+    the others, see `chord_lower_limit`), or, if none is, the chord of
+    `largest_divergence`. A changed grid is logged as a warning."""
+    if cfg.speed_margin == 0:
+        return cfg.flap_chords
+    base, target = base_section(cfg.deck_file), margin_speed_of(cfg)
+    kept = tuple(c for c in cfg.flap_chords if _free_divergence(base, c, conventions) > target)
+    if kept != tuple(cfg.flap_chords):
+        grid = kept or (largest_divergence(cfg, conventions)[1],)
+        logger.warning("speed margin %g: the grid chords %s m diverge at or below U_m = "
+                       "%.4f m/s and cannot give a design without springs; the grid's chords "
+                       "are %s m", cfg.speed_margin,
+                       ", ".join(f"{c:g}" for c in cfg.flap_chords if c not in kept), target,
+                       ", ".join(f"{c:.6g}" for c in grid))
+        return grid
+    return kept
+
+
+def meets_speed_margin(entry: DesignEntry, speed: float) -> bool:
+    """Whether a design is stable up to ``speed`` [m/s] (its U_m): its closed-loop critical
+    speed (the evaluation's, quartic C, swept on studies.designs.SWEEP) is at or above it,
+    or it has none up to the sweep's top and ``speed`` is not above that top."""
+    return _stable_up_to(entry.evaluation.critical_speed, speed)
+
+
+def _stable_up_to(critical: float | None, speed: float) -> bool:
+    return speed <= SWEEP["upper"] if critical is None else critical >= speed
+
+
+def _critical_text(critical: float | None) -> str:
+    return f"none up to {SWEEP['upper']:g} m/s" if critical is None else f"{critical:.4f} m/s"
+
+
+def _margin_warning(cfg: Config, evaluation) -> tuple[str, ...]:
+    """(the warning,) when a design's closed-loop critical speed is below its U_m (its
+    study's `margin_speed_of`; a fall-back design with springs has fewer U_i), else ()."""
+    target, critical = margin_speed_of(cfg), evaluation.critical_speed
+    if cfg.speed_margin == 0 or _stable_up_to(critical, target):
+        return ()
+    note = (f"speed margin {cfg.speed_margin:g} not met: closed-loop critical speed "
+            f"{_critical_text(critical)}, below U_m = {target:.4f} m/s")
+    logger.warning(note)
+    return (note,)
 
 
 #: The channels of a compensator K = diag(Y_l, Y_t), in its order: the leading- and the
@@ -191,13 +362,21 @@ def network_record(comp: PassiveCompensator) -> dict:
 def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
                   wall_time: float, **extra) -> DesignEntry:
     """One design, evaluated like the paper's (studies.designs.evaluate); ``extra`` sets the
-    optional fields of DesignEntry (baseline_index, refinement, warnings)."""
+    optional fields of DesignEntry (baseline_index, refinement, warnings, ...).
+
+    Its ``index`` is the evaluation's, over the U_i (exact norms): the design's own when its
+    plant set is the U_i (the same number), the paper's index when the set had more speeds
+    (a speed margin's U_m, a speed-refined design's added speeds). With a speed margin a
+    critical speed below U_m adds a warning (`_margin_warning`).
+    """
     base = base_section(cfg.deck_file)
     section = design_section(base, params["flap_chord"], conventions)
     evaluation = evaluate(section, design.compensator, params["pinion_radius"],
                           conventions.coupling, speeds=cfg.speeds, exact=cfg.exact)
+    extra["warnings"] = tuple(sorted(set(extra.get("warnings", ()))
+                                     | set(_margin_warning(cfg, evaluation))))
     return DesignEntry(
-        index=design.index, compensator=design.compensator,
+        index=evaluation.index, compensator=design.compensator,
         pinion_radius=params["pinion_radius"], pinion_radius_bound=bound,
         flap_chord=params["flap_chord"], conventions=conventions, evaluation=evaluation,
         stability_margin=(None if evaluation.critical_speed is None
@@ -224,18 +403,22 @@ def _store_name(cfg: Config, conventions: Conventions, springs: bool = False) ->
     The search's own keys name stage, geometry, warm start and options but not the plants,
     so the family is in the directory name, after the schema version (POINT_SCHEMA). Other
     code changes are not: after changing the model, start in a fresh output directory.
+    The speeds are those of the plant sets (`design_speeds_of`): U_m joins them with a
+    speed margin, and without one the name is that of a study without the option.
     """
     family = json.dumps({"section": base_section(cfg.deck_file).to_json_dict(),
-                         "speeds": list(cfg.speeds)}, sort_keys=True)
+                         "speeds": list(design_speeds_of(cfg))}, sort_keys=True)
     digest = hashlib.sha256(family.encode()).hexdigest()[:12]
     return (f"v{POINT_SCHEMA}_order{cfg.order}_{conventions.inertia}_{conventions.coupling}_"
             f"{conventions.anchor}_{'springs' if springs else 'symmetric'}_{digest}")
 
 
 def _plants_of(cfg: Config, conventions: Conventions):
-    """The picklable plant-family map of a study (chord and r -> plants)."""
+    """The picklable plant-family map of a study (chord and r -> plants at the U_i, and at
+    U_m with a speed margin: `design_speeds_of`)."""
     return functools.partial(make_plants, deck_file=cfg.deck_file,
-                             conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
+                             conventions=dataclasses.astuple(conventions),
+                             speeds=design_speeds_of(cfg))
 
 
 def _store(cfg: Config, conventions: Conventions, store_dir: Path | None, springs: bool = False):
@@ -247,8 +430,8 @@ def _search(cfg: Config, conventions: Conventions, bound: float, store_dir: Path
             progress, seeds=()):
     """The grid search with r <= bound (one search serves every smaller bound too)."""
     radii = tuple(r for r in cfg.pinion_radii if r <= bound + 1e-12)
-    return search_geometry(_plants_of(cfg, conventions),
-                           {"flap_chord": cfg.flap_chords, "pinion_radius": radii},
+    grid = {"flap_chord": cfg.flap_chords, "pinion_radius": radii} if cfg.search_grid else None
+    return search_geometry(_plants_of(cfg, conventions), grid,
                            order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs,
                            gamma_rtol=cfg.grid_gamma_rtol, max_iter=cfg.grid_max_iter,
                            progress=progress, checkpoint=_store(cfg, conventions, store_dir),
@@ -265,14 +448,15 @@ def _best_within(table, bound: float):
 
 
 def chord_lower_limit(cfg: Config, conventions: Conventions, chord: float) -> float:
-    """The smallest chord [m] below ``chord`` at which open-loop divergence exceeds max U_i.
+    """The smallest chord [m] below ``chord`` at which open-loop divergence exceeds max U_i
+    (U_m with a speed margin: the top of `design_speeds_of`).
 
     Divergence is static and a network with finite Y(0) exerts no static force, so below
     this chord no design can be stable at the top design speed. Found by bisection (brentq,
     to 1e-6 m) in the interval of ``feasibility_chords`` where the divergence speed crosses
     max U_i below ``chord``; the smallest tabulated chord if it never does.
     """
-    base, top = base_section(cfg.deck_file), max(cfg.speeds)
+    base, top = base_section(cfg.deck_file), max(design_speeds_of(cfg))
 
     def margin(c):
         return divergence_speed(design_section(base, c, conventions)) - top
@@ -343,7 +527,8 @@ def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float,
     ground K0 = lim s Y(s) >= 0 (none if Y(0) is finite). So the open-loop divergence speed
     per chord, and its change with K0 at the given pinion radius (quartic and exact C), bound
     what any passive design can reach: if no admissible K0 >= 0 lifts divergence above
-    max U_i, the specification "stable at every U_i" cannot be met.
+    max U_i, the specification "stable at every U_i" cannot be met. With a speed margin the
+    specification reaches U_m, the Feasibility's ``max_wind_speed``.
     """
     base = base_section(cfg.deck_file)
     rows = []
@@ -360,7 +545,7 @@ def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float,
                     for key, approximation in (("divergence_speed", "quartic"),
                                                ("divergence_speed_exact", "exact"))})
                 for k in springs)))
-    return Feasibility(max_wind_speed=max(cfg.speeds), pinion_radius=pinion_radius,
+    return Feasibility(max_wind_speed=max(design_speeds_of(cfg)), pinion_radius=pinion_radius,
                        conventions=conventions, divergence_by_chord=tuple(rows))
 
 
@@ -384,24 +569,43 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
     r <= bound, warm re-solves included); every bound's best point is then refined
     (`chord_lower_limit`, synth.refine_geometry), the bounds in parallel. ``store_dir``: where
     solved points are kept (the search's checkpoint), so that a rerun resumes.
+
+    With a speed margin (Config.speed_margin > 0) every synthesis also has the plant at U_m
+    (`design_speeds_of`); every design entry then reports the index over the U_i (the
+    evaluation's) and, if its closed-loop critical speed is below U_m, a warning saying so
+    (`meets_speed_margin`; ``stability_margin`` is still the critical speed minus max U_i).
+
+    Raises
+    ------
+    InvalidConfigError
+        A speed margin that is not a finite number >= 0.
+    InfeasibleSpecificationError
+        A speed margin whose U_m no chord up to max_flap_chord can reach without springs
+        (`largest_divergence`); raised before any design is tried.
     """
     if cfg.headline_bound not in cfg.radius_bounds:
-        raise ValueError(f"headline_bound must be one of radius_bounds {cfg.radius_bounds}, "
-                         f"got {cfg.headline_bound!r}")
+        raise InvalidConfigError(f"headline_bound: expected one of radius_bounds "
+                                 f"{cfg.radius_bounds}, got {cfg.headline_bound!r}")
+    if not cfg.search_grid and not seeds:
+        raise InvalidConfigError("search_grid: False (no grid) needs seeds to start from, "
+                                 "got none")
     conventions = Conventions()
+    _check_speed_margin(cfg, conventions)
     base = base_section(cfg.deck_file)
     baseline_index = evaluate(design_section(base, PAPER_DESIGN["flap_chord"], conventions),
                               lag_compensator(), PAPER_DESIGN["pinion_radius"],
                               conventions.coupling, speeds=cfg.speeds, exact=False).index
     bounds = sorted(cfg.radius_bounds, reverse=True)
     start = time.perf_counter()
-    search = _search(cfg, conventions, max(bounds), store_dir, progress,
+    grid_cfg = dataclasses.replace(cfg, flap_chords=_grid_chords(cfg, conventions))
+    search = _search(grid_cfg, conventions, max(bounds), store_dir, progress,
                      seeds=[seed for seed in (seeds or {}).values()])
     search_time = time.perf_counter() - start
     starts = {bound: _best_within(search.table, bound) for bound in bounds}
     start = time.perf_counter()
     refinements = Parallel(n_jobs=cfg.n_jobs)(
-        delayed(_refine)(cfg, conventions, bound, starts[bound], store_dir) for bound in bounds)
+        delayed(_refine)(grid_cfg, conventions, bound, starts[bound], store_dir)
+        for bound in bounds)
     refine_time = (time.perf_counter() - start) / len(bounds)
     by_bound, tables = [], {}
     for bound, refinement in zip(bounds, refinements):
@@ -427,7 +631,8 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
         order=cfg.order, headline=headline, by_radius_bound=tuple(by_bound),
         geometry_tables=tables,
         feasibility=_feasibility(cfg, conventions, headline.pinion_radius),
-        variants=(_variants(cfg, params, headline.compensator, conventions, store_dir)
+        variants=(_variants(cfg, params, headline.compensator, conventions, store_dir,
+                            others=[e for e in by_bound if e is not headline])
                   if cfg.variants else {}),
         sensitivity=Curves(omega=tuple(omega.tolist()),
                            sigma=tuple(tuple(row) for row in sigma.tolist())))
@@ -449,8 +654,10 @@ SPRING_VARIANTS = {
 
 
 def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
-              conventions: Conventions, store_dir: Path | None = None) -> dict:
-    """Independent compensators, the other E3/E4 conventions and the designs with springs.
+              conventions: Conventions, store_dir: Path | None = None, others=()) -> dict:
+    """Independent compensators, the other E3/E4 conventions, the designs with springs and
+    the speed-refined designs (`_speed_refined`: ``speed_refined`` of the headline and
+    ``speed_refined,bound=B`` of the design of every other bound B in ``others``, DesignEntry).
 
     The designs at the headline geometry are independent of each other and run in parallel
     (joblib); with ``cfg.spring_search`` the spring designs search their own geometry
@@ -460,14 +667,23 @@ def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
         (f"inertia={other.inertia},coupling={other.coupling}", other, True)
         for other in (Conventions("physical", "paper"), Conventions("paper", "grounded"),
                       Conventions("physical", "grounded"))]
-    jobs = [delayed(_variant)(cfg, params, comp, other, symmetric)
-            for _, other, symmetric in cases]
-    names = [name for name, _, _ in cases]
+    jobs = {name: delayed(_variant)(cfg, params, comp, other, symmetric)
+            for name, other, symmetric in cases}
+    jobs["speed_refined"] = delayed(_speed_refined)(cfg, params, comp, conventions)
+    for e in others:
+        jobs[f"speed_refined,bound={e.pinion_radius_bound:g}"] = delayed(_speed_refined)(
+            dataclasses.replace(cfg, headline_bound=e.pinion_radius_bound),
+            {"flap_chord": e.flap_chord, "pinion_radius": e.pinion_radius}, e.compensator,
+            conventions)
     if not cfg.spring_search:
-        jobs += [delayed(_spring_variant)(cfg, params, other, None)
-                 for other in SPRING_VARIANTS.values()]
-        names += list(SPRING_VARIANTS)
-    entries = dict(zip(names, Parallel(n_jobs=cfg.n_jobs)(jobs)))
+        jobs.update({name: delayed(_spring_variant)(cfg, params, other, None)
+                     for name, other in SPRING_VARIANTS.items()})
+    # the slow ones first (independent channels, the springs' searches for their top
+    # speeds), so that the two processes end together; the entries keep the order above
+    slow_first = sorted(jobs, key=lambda name: name != "independent" and name not in
+                        SPRING_VARIANTS)
+    done = dict(zip(slow_first, Parallel(n_jobs=cfg.n_jobs)(jobs[n] for n in slow_first)))
+    entries = {name: done[name] for name in jobs}
     if cfg.spring_search:
         entries.update({name: _spring_variant(cfg, params, other, store_dir)
                         for name, other in SPRING_VARIANTS.items()})
@@ -481,7 +697,8 @@ def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: C
     feasibility evidence when none is found)."""
     start = time.perf_counter()
     plants = make_plants(params, deck_file=cfg.deck_file,
-                         conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
+                         conventions=dataclasses.astuple(conventions),
+                         speeds=design_speeds_of(cfg))
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -498,6 +715,55 @@ def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: C
         return VariantFailure(error=message, conventions=conventions, feasibility=_feasibility(
             dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
             conventions, params["pinion_radius"]))
+
+
+#: Issue 11's agreement of a speed-refined design: its continuous index within 0.1 % of
+#: the index over its plant set.
+SPEED_REFINED_RTOL = 1e-3
+#: Designs a speed refinement may make; each adds one speed, and the worst speed of the
+#: designs so far has needed at most three.
+SPEED_REFINED_ROUNDS = 6
+
+
+def _speed_refined(cfg: Config, params: dict, comp: PassiveCompensator,
+                   conventions: Conventions) -> DesignEntry | VariantFailure:
+    """The headline design redone until the gaps between the U_i cannot be exploited.
+
+    The index (11) takes the U_i only. Here the worst speed between them (studies.designs.
+    continuous_index) joins the plant set and the design is repeated, warm-started from the
+    last one, until the continuous index is within SPEED_REFINED_RTOL of the index over the
+    set. The entry's ``index`` is the index over the U_i (exact norms, the evaluation's);
+    ``speed_refinement`` records the added speeds and the set's index.
+    """
+    start = time.perf_counter()
+    section = design_section(base_section(cfg.deck_file), params["flap_chord"], conventions)
+    added, design = [], None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for rounds in range(1, SPEED_REFINED_ROUNDS + 1):
+            if design is not None:      # the worst speed of the last design joins the set
+                added.append(worst.wind_speed)
+            plants = make_plants(params, deck_file=cfg.deck_file,
+                                 conventions=dataclasses.astuple(conventions),
+                                 speeds=tuple(sorted(design_speeds_of(cfg) + tuple(added))))
+            try:
+                design = synthesize(plants, order=cfg.order, symmetric=True,
+                                    initial=comp if design is None else design.compensator,
+                                    gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+            except SynthError as error:
+                return VariantFailure(error=f"{type(error).__name__}: {error}")
+            worst = continuous_index(section, design.compensator, params["pinion_radius"],
+                                     conventions.coupling, cfg.speeds)
+            agreement = worst.index / design.index - 1.0
+            if agreement <= SPEED_REFINED_RTOL:
+                break
+    return _design_entry(design, params, cfg.headline_bound, cfg, conventions,
+                         time.perf_counter() - start,
+                         warnings=tuple(sorted({str(w.message) for w in caught})),
+                         speed_refinement=SpeedRefinement(
+                             added_speeds=tuple(added), set_index=design.index,
+                             agreement=agreement, rounds=rounds,
+                             converged=agreement <= SPEED_REFINED_RTOL))
 
 
 def _spring_summary(cfg: Config, conventions: Conventions, params: dict,
@@ -525,7 +791,8 @@ def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_di
     options = _spring_options_of(cfg, conventions)
     if not cfg.spring_search:
         plants = make_plants(params, deck_file=cfg.deck_file,
-                             conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
+                             conventions=dataclasses.astuple(conventions),
+                             speeds=design_speeds_of(cfg))
         return synthesize(plants, order=cfg.order, symmetric=True, gamma_rtol=cfg.gamma_rtol,
                           max_iter=cfg.max_iter, **options(params)), params, None
     bound = cfg.headline_bound
@@ -672,12 +939,14 @@ def network_anchor(conventions: Conventions) -> str:
 def network_designs(result: DesignStudyResult) -> list[tuple[str, str, DesignEntry]]:
     """(file stem, label, entry) of every design of a study: each bound on r (stem
     "r_le_<bound>m"), then each variant that has a design (its key, "=" -> "-" and
-    "," -> "_"; a VariantFailure has no network)."""
+    "," -> "_"; a VariantFailure has no network, and a speed-refined design that added no
+    speed is its bound's design, drawn once)."""
     designs = [(f"r_le_{e.pinion_radius_bound:g}m", f"r <= {e.pinion_radius_bound:g} m", e)
                for e in result.by_radius_bound]
     return designs + [(key.replace("=", "-").replace(",", "_"), key, entry)
                       for key, entry in result.variants.items()
-                      if isinstance(entry, DesignEntry)]
+                      if isinstance(entry, DesignEntry) and (
+                          entry.speed_refinement is None or entry.speed_refinement.added_speeds)]
 
 
 def network_drawings(stem: str, network: dict) -> list[tuple[str, str | None, dict]]:
@@ -730,8 +999,9 @@ def plot_networks(designs, out: Path) -> list[Path]:
 
 def main(argv, *, order: int) -> int:
     """CLI shared by studies.first_order and studies.second_order."""
-    from .common import (add_device_spacing_argument, add_speeds_argument,
-                         add_support_share_argument, add_sweep_arguments, base_parser,
+    from .common import (add_device_spacing_argument, add_speed_margin_argument,
+                         add_speeds_argument, add_support_share_argument,
+                         add_sweep_arguments, base_parser,
                          configure_logging, progress_bar, read_json, sweep_backend,
                          write_study)
 
@@ -740,6 +1010,7 @@ def main(argv, *, order: int) -> int:
     parser.add_argument("--seed-from", type=Path, default=None,
                         help="result.json of a lower-order study whose designs seed this one")
     add_speeds_argument(parser)
+    add_speed_margin_argument(parser)
     add_support_share_argument(parser)
     add_device_spacing_argument(parser)
     add_sweep_arguments(parser)
@@ -751,6 +1022,8 @@ def main(argv, *, order: int) -> int:
         cfg = dataclasses.replace(cfg, max_support_share=args.max_support_share)
     if args.device_spacing is not None:
         cfg = dataclasses.replace(cfg, device_spacing=args.device_spacing)
+    if args.speed_margin is not None:
+        cfg = dataclasses.replace(cfg, speed_margin=args.speed_margin)
     seeds = (seeds_from(DesignStudyResult.from_json_dict(read_json(args.seed_from)))
              if args.seed_from else None)
     cfg = dataclasses.replace(cfg, deck_file=args.deck, n_jobs=args.jobs)
@@ -767,6 +1040,11 @@ def main(argv, *, order: int) -> int:
               f"{entry.flap_chord:g} m, r = {entry.pinion_radius:g} m; certificate "
               f"{'passed' if entry.certificate.passed else 'FAILED'}; network: "
               f"{_network_summary(entry.network, cfg.device_spacing)}")
+        if cfg.speed_margin > 0:
+            print(f"  speed margin {cfg.speed_margin:g}: critical speed "
+                  f"{_critical_text(entry.evaluation.critical_speed)}, "
+                  f"U_m {margin_speed_of(cfg):.4f} m/s: "
+                  f"{'met' if meets_speed_margin(entry, margin_speed_of(cfg)) else 'NOT met'}")
     return 0
 
 

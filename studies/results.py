@@ -24,9 +24,9 @@ from synth.positive_real import Certificate
 from .common import to_jsonable
 
 __all__ = ["InvalidResultError", "Conventions", "SpeedNorm", "Reverse", "ExactTheodorsen",
-           "Evaluation", "CertificateSummary", "Diagnostics", "Refinement", "DesignEntry", "VariantFailure",
-           "SpringRow", "DivergenceRow", "Feasibility", "TableRow", "Curves", "Locus",
-           "DesignStudyResult", "BaselineResult"]
+           "Evaluation", "CertificateSummary", "Diagnostics", "Refinement", "SpeedRefinement",
+           "DesignEntry", "VariantFailure", "SpringRow", "DivergenceRow", "Feasibility",
+           "TableRow", "Curves", "Locus", "DesignStudyResult", "BaselineResult"]
 
 
 class InvalidResultError(ValueError):
@@ -288,6 +288,36 @@ class Refinement:
 
 
 @dataclass(frozen=True)
+class SpeedRefinement:
+    """How a speed-refined design's plant set grew (studies.passive_design, variant
+    ``speed_refined``): the worst speed between the U_i joined the set until the continuous
+    index agreed with the set's index.
+
+    added_speeds [m/s]: the speeds added to the U_i, in the order they were added;
+    set_index: the design's index over the U_i and the added speeds; agreement: continuous
+    index / set_index - 1 at the end; rounds: designs made; converged: agreement within the
+    tolerance (passive_design.SPEED_REFINED_RTOL) within the rounds allowed.
+    """
+
+    added_speeds: tuple[float, ...]
+    set_index: float
+    agreement: float
+    rounds: int
+    converged: bool
+
+    def to_json_dict(self) -> dict:
+        return to_jsonable(dataclasses.asdict(self))
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str) -> SpeedRefinement:
+        return cls(added_speeds=_numbers(data, "added_speeds", where, null=math.nan),
+                   set_index=_number(data, "set_index", where, null=math.inf),
+                   agreement=_number(data, "agreement", where, null=math.inf),
+                   rounds=int(_get(data, "rounds", where)),
+                   converged=_flag(data, "converged", where))
+
+
+@dataclass(frozen=True)
 class DesignEntry:
     """One verified design with its geometry and evaluation (studies.passive_design).
 
@@ -305,7 +335,9 @@ class DesignEntry:
     variants); refinement: null for designs that were not refined; warnings: what the
     synthesis warned; springs: for designs with springs to ground, their SpringSummary (its
     fields sit at the top level of the JSON, beside ``exact_theodorsen``: the exact-C
-    ``index``, ``stable`` and ``critical_speed`` of the same design, from the evaluation).
+    ``index``, ``stable`` and ``critical_speed`` of the same design, from the evaluation);
+    speed_refinement: for the speed-refined design, how its plant set grew (its ``index`` is
+    then the index over the U_i, the evaluation's, not the set's).
     """
 
     index: float
@@ -327,6 +359,7 @@ class DesignEntry:
     refinement: Refinement | None = None
     warnings: tuple[str, ...] = ()
     springs: SpringSummary | None = None
+    speed_refinement: SpeedRefinement | None = None
 
     @property
     def symmetric(self) -> bool:
@@ -348,7 +381,9 @@ class DesignEntry:
             "baseline_index": self.baseline_index,
             "refinement": None if self.refinement is None else self.refinement.to_json_dict(),
             "warnings": list(self.warnings),
-            **({} if self.springs is None else self.springs.to_json_dict())})
+            **({} if self.springs is None else self.springs.to_json_dict()),
+            **({} if self.speed_refinement is None
+               else {"speed_refinement": self.speed_refinement.to_json_dict()})})
 
     @classmethod
     def from_json_dict(cls, data: Mapping, where: str = "design") -> DesignEntry:
@@ -377,7 +412,10 @@ class DesignEntry:
                         else Refinement.from_json_dict(refinement, f"{where}.refinement")),
             warnings=tuple(str(w) for w in _get(data, "warnings", where)),
             springs=(SpringSummary.from_json_dict(data, where) if "spring_stiffness" in data
-                     else None))
+                     else None),
+            speed_refinement=(SpeedRefinement.from_json_dict(
+                data["speed_refinement"], f"{where}.speed_refinement")
+                if "speed_refinement" in data else None))
 
 
 @dataclass(frozen=True)
@@ -402,7 +440,11 @@ class DivergenceRow:
 
 @dataclass(frozen=True)
 class Feasibility:
-    """Static evidence: divergence per chord against max U_i (studies.passive_design)."""
+    """Static evidence: divergence per chord against max U_i (studies.passive_design).
+
+    max_wind_speed [m/s]: the highest speed the designs must be stable at: max U_i, or U_m
+    with a speed margin (studies.passive_design.Config.speed_margin).
+    """
 
     max_wind_speed: float
     pinion_radius: float
@@ -802,7 +844,12 @@ class FrontierRow:
         each rack (none for a row without springs; models.divergence_speed, quartic C)
         [m/s]: a passive network acts statically only through its springs, so no design
         of the row is stable above it (inf/null: no divergence);
-    trials: every synthesis of the search, in the order run.
+    trials: every synthesis of the search, in the order run;
+    speed_margin: the speed margin the row's springs make possible, u_top / max U_i - 1
+        [-], max U_i the deck's top default design speed (studies.designs.design_speeds,
+        69 m/s on the paper's deck: the design studies' default); the design studies'
+        ``--speed-margin`` asks for one (negative: not even max U_i is reached; null: no
+        design, or a result written before the field existed).
     """
 
     share: float
@@ -823,6 +870,7 @@ class FrontierRow:
     support_only_kind: str
     divergence_speed: float
     trials: tuple[FrontierTrial, ...]
+    speed_margin: float | None = None
 
     def to_json_dict(self) -> dict:
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -866,7 +914,9 @@ class FrontierRow:
             support_only_kind=kind,
             divergence_speed=_number(data, "divergence_speed", where, null=math.inf),
             trials=tuple(FrontierTrial.from_json_dict(t, f"{where}.trials[{i}]")
-                         for i, t in enumerate(_list(data, "trials", where))))
+                         for i, t in enumerate(_list(data, "trials", where))),
+            speed_margin=(_number(data, "speed_margin", where) if "speed_margin" in data
+                          else None))
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,12 @@
 """Our symmetric second-order (biquadratic) passive design, geometry searched and refined.
 
     python -m studies.second_order --out DIR [--quick] [--deck FILE.toml]
-        [--seed-from FIRST_ORDER_DIR/result.json] [-v]
+        [--seed-from FIRST_ORDER_DIR/result.json] [--speed-margin M] [-v]
 
 Y(s) = (x2 s^2 + x1 s + x0)/(s^2 + d1 s + d0) on both flaps, positive real by certificate; see
-studies.passive_design for what is searched, evaluated and written. With --seed-from, the
+studies.passive_design for what is searched, evaluated and written. With --speed-margin M
+every design is also kept stable up to (1 + M) max U_i (an error if springs to ground
+would be needed for that: see python -m studies.frontier). With --seed-from, the
 first-order designs (embedded in second order) seed the search, so it ends no worse than them.
 """
 

@@ -1,12 +1,13 @@
-"""studies/common.py: strict JSON on disk, atomic writes."""
+"""studies/common.py: strict JSON on disk, atomic writes, a study's files."""
 
+import dataclasses
 import json
 import math
 
 import numpy as np
 import pytest
 
-from studies.common import read_json, to_jsonable, write_json_atomic
+from studies.common import read_json, to_jsonable, write_json_atomic, write_study
 
 
 def test_non_finite_numbers_are_written_as_null(tmp_path):
@@ -31,3 +32,21 @@ def test_a_value_json_cannot_hold_is_refused_and_nothing_is_left_behind(tmp_path
     with pytest.raises(TypeError):
         write_json_atomic(path, {"bad": object()})
     assert not path.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_write_study_lists_figures_with_their_sub_folders(tmp_path):
+    @dataclasses.dataclass(frozen=True)
+    class Knobs:
+        size: int = 1
+
+    def plot(directory):
+        (directory / "networks").mkdir()
+        paths = [directory / "a.png", directory / "networks" / "b.png"]
+        for path in paths:
+            path.write_bytes(b"png")
+        return paths
+
+    write_study(tmp_path / "study", {"x": 1}, plot, Knobs())
+    meta = json.loads((tmp_path / "study" / "meta.json").read_text())
+    assert meta["figures"] == ["a.png", "networks/b.png"]
+    assert all((tmp_path / "study" / name).exists() for name in meta["figures"])

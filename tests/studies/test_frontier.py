@@ -12,7 +12,7 @@ import pytest
 from models import closed_loop_poles, divergence_speed
 from studies import frontier
 from studies.designs import base_section, design_section, network_admittance
-from studies.results import FrontierResult, FrontierTrial, InvalidResultError
+from studies.results import FrontierResult, FrontierRow, FrontierTrial, InvalidResultError
 from synth.positive_real import certify_compensator
 
 
@@ -151,6 +151,26 @@ def test_paper_coupling_springs_only_lower_divergence(result):
                for r in paper.divergence_with_rack_spring)
     assert paper.no_springs.u_top < paper.divergence_speed
     assert paper.no_springs.max_spring is None and paper.no_springs.springs == (0.0, 0.0)
+
+
+def test_each_row_records_the_speed_margin_it_makes_possible(data, result):
+    """speed_margin = U_top / max U_i - 1, max U_i = 69 m/s (the paper's U_i, Section 4);
+    without springs it stays below the margin the free-flap divergence at the widest chord
+    allows (passive_design.largest_divergence), with springs it is larger."""
+    from studies.designs import PAPER_SPEEDS, Conventions
+    from studies.passive_design import largest_divergence, quick_config
+
+    top = max(PAPER_SPEEDS)
+    rows = _rows(result) + (result.paper_coupling.no_springs,)
+    for row in rows:
+        assert row.u_top is not None
+        assert row.speed_margin == pytest.approx(row.u_top / top - 1, rel=1e-12, abs=1e-15)
+    limit, _ = largest_divergence(quick_config(1), Conventions())
+    assert result.no_springs.speed_margin < limit / top - 1
+    assert max(r.speed_margin for r in result.by_share) > result.no_springs.speed_margin
+    assert data["no_springs"]["speed_margin"] == result.no_springs.speed_margin
+    old = {k: v for k, v in data["no_springs"].items() if k != "speed_margin"}
+    assert FrontierRow.from_json_dict(old, "row").speed_margin is None
 
 
 def test_figure_redraws_from_the_reloaded_result(result, tmp_path):
