@@ -1150,7 +1150,7 @@ class BuffetingResult:
 # the Monte Carlo over the deck and flap parameters.
 
 __all__ += ["BracketRow", "DesignNorms", "OrderRow", "MarginRow", "MonteCarloDesign",
-            "MonteCarloSummary", "RobustnessResult"]
+            "MonteCarloSummary", "RobustDesign", "RobustnessResult"]
 
 #: The quantiles of the Monte Carlo summaries, as the JSON keys give them [%].
 QUANTILE_KEYS = ("5", "50", "95")
@@ -1308,7 +1308,8 @@ class MarginRow:
 class MonteCarloDesign:
     """One design over the Monte Carlo samples.
 
-    name ("open loop", "paper", "headline order 1", ...); pinion_radius, flap_chord [m] (its
+    name ("open loop", "paper", "headline order 1", "headline order 2", "robust"; the
+    designs passed to studies.robustness.monte_carlo); pinion_radius, flap_chord [m] (its
     own geometry); critical_speed_quantiles [m/s] and index_quantiles: {"5", "50", "95"} of
     the closed-loop critical speed (null: no instability up to the sweep's 120 m/s) and of
     the index over the design speeds below each sample's own free-flap divergence speed
@@ -1379,6 +1380,103 @@ class MonteCarloSummary:
 
 
 @dataclass(frozen=True)
+class RobustDesign:
+    """The robust first-order design of issue 11 item 4 (studies.robustness.robust_design):
+    one synth.synthesize over the nominal plants and training plants of sampled decks,
+    the training plants chosen by a cutting plane.
+
+    Keys as DesignEntry's where they mean the same: index: max_i ||S_i||_inf over the
+    nominal plants at the U_i (exact norms) [-]; compensator (N s/m per metre of span);
+    symmetric (JSON only, from the compensator); pinion_radius, flap_chord [m];
+    conventions; certificate; gamma_history, iterations, converged, diagnostics: the
+    record of the synthesis that made it (converged also needs the cutting plane to have
+    stopped by its rule, not by its round cap); wall_time [s]. Then: headline_index: the
+    nominal headline design's index (the same order and geometry, nominal plants only);
+    nominal_cost: index / headline_index - 1, what robustness costs on the nominal deck;
+    seed: of the training stream (studies.robustness.training_parameters, independent of
+    the Monte Carlo's samples); training_samples: how many sampled decks, each giving a
+    plant at every U_i below its own free-flap divergence speed; training_index: the
+    design's worst ||S||_inf over all of those plants (null: inf, one is unstable);
+    training_index_history: that worst value for the design of every round, the nominal
+    headline design's first; rounds: designs made; plants: how many plants the design
+    was synthesised over (the nominal ones plus ``added_plants``); added_plants: the
+    training plants of its set as [training sample, wind speed U [m/s]].
+    """
+
+    index: float
+    compensator: PassiveCompensator
+    pinion_radius: float
+    flap_chord: float
+    conventions: Conventions
+    certificate: CertificateSummary
+    gamma_history: tuple[float, ...]
+    iterations: int
+    converged: bool
+    diagnostics: Diagnostics
+    headline_index: float
+    nominal_cost: float
+    seed: int
+    training_samples: int
+    training_index: float
+    training_index_history: tuple[float, ...]
+    rounds: int
+    plants: int
+    added_plants: tuple[tuple[int, float], ...]
+    wall_time: float
+
+    @property
+    def symmetric(self) -> bool:
+        return self.compensator.is_symmetric()
+
+    def to_json_dict(self) -> dict:
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        data.update(compensator=self.compensator.to_json_dict(), symmetric=self.symmetric,
+                    conventions=dataclasses.asdict(self.conventions),
+                    certificate=self.certificate.to_json_dict(),
+                    gamma_history=list(self.gamma_history),
+                    diagnostics=dataclasses.asdict(self.diagnostics),
+                    training_index_history=list(self.training_index_history),
+                    added_plants=[[int(i), float(u)] for i, u in self.added_plants])
+        return to_jsonable(data)
+
+    @classmethod
+    def from_json_dict(cls, data: Mapping, where: str = "robust_design") -> RobustDesign:
+        added = _list(data, "added_plants", where)
+        for i, pair in enumerate(added):
+            if (not isinstance(pair, list) or len(pair) != 2 or isinstance(pair[0], bool)
+                    or not isinstance(pair[0], int)):
+                raise InvalidResultError(f"{where}.added_plants[{i}]: expected [training "
+                                         f"sample, wind speed], found {pair!r}")
+        return cls(
+            index=_number(data, "index", where, null=math.inf),
+            compensator=PassiveCompensator.from_json_dict(_get(data, "compensator", where)),
+            pinion_radius=_number(data, "pinion_radius", where),
+            flap_chord=_number(data, "flap_chord", where),
+            conventions=Conventions.from_json_dict(_get(data, "conventions", where),
+                                                   f"{where}.conventions"),
+            certificate=CertificateSummary.from_json_dict(_get(data, "certificate", where),
+                                                          f"{where}.certificate"),
+            gamma_history=_numbers(data, "gamma_history", where, null=math.inf),
+            iterations=_integer(data, "iterations", where),
+            converged=_flag(data, "converged", where),
+            diagnostics=Diagnostics.from_json_dict(_get(data, "diagnostics", where),
+                                                   f"{where}.diagnostics"),
+            headline_index=_number(data, "headline_index", where, null=math.inf),
+            nominal_cost=_number(data, "nominal_cost", where, null=math.inf),
+            seed=_integer(data, "seed", where),
+            training_samples=_integer(data, "training_samples", where),
+            training_index=_number(data, "training_index", where, null=math.inf),
+            training_index_history=_numbers(data, "training_index_history", where,
+                                            null=math.inf),
+            rounds=_integer(data, "rounds", where),
+            plants=_integer(data, "plants", where),
+            added_plants=tuple((pair[0], _number({"u": pair[1]}, "u",
+                                                 f"{where}.added_plants[{i}]"))
+                               for i, pair in enumerate(added)),
+            wall_time=_number(data, "wall_time", where))
+
+
+@dataclass(frozen=True)
 class RobustnessResult:
     """studies.robustness: how good a passive network can be, and how robust it is.
 
@@ -1386,7 +1484,9 @@ class RobustnessResult:
     wind_speeds: the design speeds U_i [m/s]; lower_bound: a BracketRow per U_i;
     design_norms: each design's per-speed norms at that geometry (DesignNorms); by_order:
     OrderRow per order and geometry; margins: MarginRow per design; monte_carlo: a
-    MonteCarloSummary (null: not run); wall_time [s] (null: not recorded).
+    MonteCarloSummary (null: not run); wall_time [s] (null: not recorded); robust_design:
+    the RobustDesign (null: not built, as without Monte Carlo samples; a result.json
+    written before the key existed reads as null).
     """
 
     geometry: dict
@@ -1398,6 +1498,7 @@ class RobustnessResult:
     margins: tuple[MarginRow, ...]
     monte_carlo: MonteCarloSummary | None
     wall_time: float | None = None
+    robust_design: RobustDesign | None = None
 
     def to_json_dict(self) -> dict:
         return to_jsonable({
@@ -1409,7 +1510,9 @@ class RobustnessResult:
             "by_order": [r.to_json_dict() for r in self.by_order],
             "margins": [m.to_json_dict() for m in self.margins],
             "monte_carlo": None if self.monte_carlo is None else self.monte_carlo.to_json_dict(),
-            "wall_time": self.wall_time})
+            "wall_time": self.wall_time,
+            "robust_design": (None if self.robust_design is None
+                              else self.robust_design.to_json_dict())})
 
     @classmethod
     def from_json_dict(cls, data: Mapping) -> RobustnessResult:
@@ -1418,6 +1521,7 @@ class RobustnessResult:
         geometry = {k: _number(geometry, k, f"{where}.geometry")
                     for k in ("pinion_radius", "flap_chord")}
         monte_carlo = _get(data, "monte_carlo", where)
+        robust = data.get("robust_design") if isinstance(data, Mapping) else None
         return cls(
             geometry=geometry,
             conventions=Conventions.from_json_dict(_get(data, "conventions", where)),
@@ -1432,4 +1536,6 @@ class RobustnessResult:
                           for i, m in enumerate(_list(data, "margins", where))),
             monte_carlo=None if monte_carlo is None else MonteCarloSummary.from_json_dict(
                 monte_carlo, f"{where}.monte_carlo"),
-            wall_time=_number(data, "wall_time", where, null=None))
+            wall_time=_number(data, "wall_time", where, null=None),
+            robust_design=None if robust is None else RobustDesign.from_json_dict(
+                robust, f"{where}.robust_design"))

@@ -17,10 +17,21 @@ At the headline first-order geometry (flap chord 1.5180 m, r = 1.0 m, paper conv
   pitch frequencies +-5 %, structural damping ratios 0-1 %, flap frequency +-10 %, air
   density +-5 %, uniform); per sample and design the closed-loop critical speed (divergence
   or flutter) and the index over the U_i below the sample's own free-flap divergence speed.
-  Every sample is saved under DIR/samples as it finishes, so a rerun resumes.
+  Every sample is saved under DIR/samples as it finishes, so a rerun resumes. The designs:
+  "open loop", "paper", "headline order 1", "headline order 2" and "robust".
+* ``robust_design`` (only with samples): a first-order symmetric design at the headline
+  geometry, synthesised over the nominal plants plus plants of *training* samples (a
+  parameter stream of its own, never the Monte Carlo's, which stay fresh), each at the U_i
+  below that sample's own free-flap divergence speed. A cutting plane picks the plants:
+  starting from the nominal headline design, every round adds the training plants with the
+  largest ||S||_inf (unstable first) and redesigns warm started, until the worst training
+  index stops falling. Saved in the same store as the samples, so a rerun does not redo it.
+  Its Monte Carlo entry "robust" is compared with "headline order 1" on the same samples;
+  its ``nominal_cost`` is what that costs in nominal index.
 
-Not built yet (issue 11): the continuous index (item 0), the robust design, the speed margin
-(item 5).
+Issue 11's other items live in the design studies: the continuous index (item 0,
+studies.designs.continuous_index, every design's ``index_continuous``) and the speed margin
+(item 5, ``--speed-margin``, studies.passive_design).
 """
 
 from __future__ import annotations
@@ -31,8 +42,10 @@ import hashlib
 import json
 import logging
 import math
+import numbers
 import sys
 import time
+import warnings
 from collections.abc import Callable, MutableMapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,9 +53,9 @@ from pathlib import Path
 import numpy as np
 
 from models import divergence_speed, linearize
-from synth import (PassiveCompensator, disk_margin, guaranteed_margins, sensitivity_lower_bound,
-                   sensitivity_upper_estimate, synthesize)
-from synth.exceptions import SolverFailedError
+from synth import (PassiveCompensator, PassiveDesign, disk_margin, guaranteed_margins,
+                   sensitivity_lower_bound, sensitivity_upper_estimate, synthesize)
+from synth.exceptions import NotStabilizingError, SolverFailedError
 from synth.limits import rhp_poles, rhp_zeros
 from synth.norms import sensitivity_norms
 
@@ -51,16 +64,33 @@ from .common import (PointStore, base_parser, cli, configure_logging, positive_i
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_critical_speed, critical_point, design_section,
                       divergence_or_none, lag_compensator, plant_family)
-from .results import (QUANTILE_KEYS, BracketRow, DesignNorms, MarginRow, MonteCarloDesign,
-                      MonteCarloSummary, OrderRow, RobustnessResult)
+from .exceptions import InvalidConfigError
+from .results import (QUANTILE_KEYS, BracketRow, CertificateSummary, DesignNorms, Diagnostics,
+                      MarginRow, MonteCarloDesign, MonteCarloSummary, OrderRow, RobustDesign,
+                      RobustnessResult)
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["Config", "quick_config", "run", "plot", "main", "sample_parameters", "bracket",
-           "order_sweep", "margins", "monte_carlo", "SCHEMA"]
+__all__ = ["Config", "quick_config", "run", "plot", "main", "sample_parameters",
+           "training_parameters", "training_plants", "bracket", "order_sweep", "margins",
+           "monte_carlo", "robust_design", "SCHEMA", "ROBUST_SCHEMA"]
 
 #: Version of the saved samples' content; a change makes a rerun compute them again.
 SCHEMA = 1
+#: Version of the saved robust design's content (its store record), likewise.
+ROBUST_SCHEMA = 1
+
+#: The second entropy word of the training stream: its samples are drawn from
+#: SeedSequence(entropy=[seed, TRAINING_STREAM], spawn_key=(index,)), the Monte Carlo's
+#: from SeedSequence(entropy=seed, spawn_key=(index,)): different pools for every index
+#: of the same seed, so no training sample is an evaluation sample (nor a child of one).
+TRAINING_STREAM = 1
+
+#: The cutting plane of robust_design stops when a round lowers the worst training index by
+#: less than this fraction, or when the design's worst training plant is already in its set
+#: to this fraction (then the design is also the minimax design over every training plant).
+#: 1e-3 of an index near 1.6 is below the spread of the index over the samples by far.
+ROBUST_RTOL = 1e-3
 
 #: The sampled spread (issue 11 item 4): relative half-widths of uniform factors, and the
 #: range of the structural damping ratios.
@@ -87,11 +117,36 @@ class Config:
     seed: int = 0
     jobs: int = 2
     conventions: Conventions = field(default_factory=Conventions)
+    #: int >= 1. Training samples of the robust design (training_parameters; the Monte
+    #: Carlo's samples are never among them). The cutting plane makes the design nearly
+    #: the minimax one over their plants, so what it bounds is roughly the 1 - 1/(n + 1)
+    #: quantile of the index on fresh samples (a scenario argument, heuristic for this
+    #: non-convex problem): 30 aims just above the 95 % quantile it is judged by.
+    robust_training_samples: int = 30
+    #: int >= 1. Round cap of the cutting plane (a design per round). On the paper's deck it
+    #: stops by ROBUST_RTOL after 2-3 rounds; reaching the cap warns, converged=False.
+    robust_rounds: int = 5
+    #: int >= 1. Training plants added to the design's set per round: the ones with the
+    #: largest ||S||_inf under the current design (unstable ones first). A few keep every
+    #: synthesis small (14 nominal plants plus at most rounds x this).
+    robust_plants_per_round: int = 3
 
 
 def quick_config(deck_file: str | None = None, *, seed: int = 0, samples: int = 8) -> Config:
-    """A reduced run: orders 1-2, 8 samples."""
-    return Config(deck_file=deck_file, orders=(1, 2), samples=samples, seed=seed)
+    """A reduced run: orders 1-2, 8 samples; the robust design from 8 training samples in
+    at most 2 rounds of 2 plants."""
+    return Config(deck_file=deck_file, orders=(1, 2), samples=samples, seed=seed,
+                  robust_training_samples=8, robust_rounds=2, robust_plants_per_round=2)
+
+
+def _check_config(cfg: Config) -> None:
+    """Validate the Monte Carlo's and the robust design's knobs once, at run's entry."""
+    for name, low in (("samples", 0), ("seed", 0), ("robust_training_samples", 1),
+                      ("robust_rounds", 1), ("robust_plants_per_round", 1)):
+        value = getattr(cfg, name)
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+            raise InvalidConfigError(f"Config.{name}: expected an integer >= {low}, "
+                                     f"got {value!r}")
 
 
 # --- 1. the bracket ---------------------------------------------------------------------
@@ -164,7 +219,19 @@ def margins(name: str, plants, speeds, comp, pinion_radius: float, flap_chord: f
 def sample_parameters(seed: int, index: int) -> dict:
     """Sample `index` of the run seeded `seed`: its own numpy Generator (the SeedSequence
     child `index` of `seed`), so a sample is the same whichever others are drawn."""
-    rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(index,)))
+    return _draw(np.random.SeedSequence(entropy=seed, spawn_key=(index,)))
+
+
+def training_parameters(seed: int, index: int) -> dict:
+    """Training sample `index` of the robust design of the run seeded `seed`: the same
+    distribution as sample_parameters, from the stream [seed, TRAINING_STREAM], so it is
+    independent of every Monte Carlo sample."""
+    return _draw(np.random.SeedSequence(entropy=[seed, TRAINING_STREAM], spawn_key=(index,)))
+
+
+def _draw(sequence: np.random.SeedSequence) -> dict:
+    """One draw of the SPREAD (the order of the draws is part of the saved samples)."""
+    rng = np.random.default_rng(sequence)
     factor = {k: float(rng.uniform(1.0 - SPREAD[k], 1.0 + SPREAD[k]))
               for k in ("mass", "inertia", "heave_frequency", "pitch_frequency", "air_density",
                         "flap_frequency")}
@@ -195,16 +262,23 @@ def _kind(point) -> str:
     return "divergence" if point.frequency <= DIVERGENCE_FREQUENCY else "flutter"
 
 
+def _below_divergence(sampled, chord, radius, speeds, conventions):
+    """The section at `chord`, its free-flap divergence speed (None: none), the U_i below
+    it and their plants."""
+    section = design_section(sampled, chord, conventions)
+    diverge = divergence_or_none(section, approximation="quartic", rack_stiffness=None,
+                                 pinion_radius=radius, coupling=conventions.coupling)
+    below = [float(u) for u in speeds if diverge is None or u < diverge]
+    return section, diverge, below, plant_family(section, below, radius, conventions.coupling)
+
+
 def _evaluate_sample(base, parameters, designs, speeds, conventions) -> dict:
     """Per design: critical speed and kind, divergence speed, index below divergence."""
     sampled = _sampled_base(base, parameters)
     out = {}
     for name, comp, radius, chord in designs:
-        section = design_section(sampled, chord, conventions)
-        diverge = divergence_or_none(section, approximation="quartic", rack_stiffness=None,
-                                     pinion_radius=radius, coupling=conventions.coupling)
-        below = [u for u in speeds if diverge is None or u < diverge]
-        plants = plant_family(section, below, radius, conventions.coupling)
+        section, diverge, below, plants = _below_divergence(sampled, chord, radius, speeds,
+                                                            conventions)
         if comp is None:
             point = critical_point(lambda u: np.linalg.eigvals(np.asarray(linearize(
                 section, u, pinion_radius=radius, coupling=conventions.coupling).A)))
@@ -282,11 +356,161 @@ def monte_carlo(cfg: Config, designs, *, store: MutableMapping | None = None,
                              designs=tuple(summaries))
 
 
+# --- 5. the robust design ------------------------------------------------------------------
+
+def training_plants(cfg: Config) -> list[tuple[int, float, object]]:
+    """The robust design's training plants [(training sample, U [m/s], plant)]: per
+    training sample (training_parameters(cfg.seed, i), i < cfg.robust_training_samples)
+    the headline geometry's plant at every U_i below that sample's own free-flap
+    divergence speed (as the Monte Carlo's index)."""
+    base = base_section(cfg.deck_file)
+    out = []
+    for i in range(cfg.robust_training_samples):
+        sampled = _sampled_base(base, training_parameters(cfg.seed, i))
+        _, _, below, plants = _below_divergence(sampled, cfg.flap_chord, cfg.pinion_radius,
+                                                cfg.speeds, cfg.conventions)
+        out += [(i, u, p) for u, p in zip(below, plants)]
+    return out
+
+
+def _robust_key(cfg: Config, headline: PassiveCompensator) -> str:
+    """The store key of the robust design: a digest of everything it depends on."""
+    digest = hashlib.sha256(json.dumps(
+        {"deck": cfg.deck_file, "speeds": [float(u) for u in cfg.speeds],
+         "flap_chord": cfg.flap_chord, "pinion_radius": cfg.pinion_radius,
+         "conventions": dataclasses.asdict(cfg.conventions), "spread": SPREAD,
+         "headline": headline.to_json_dict(), "rtol": ROBUST_RTOL,
+         "training_samples": cfg.robust_training_samples, "rounds": cfg.robust_rounds,
+         "plants_per_round": cfg.robust_plants_per_round},
+        sort_keys=True).encode()).hexdigest()[:16]
+    return f"robust-design:v{ROBUST_SCHEMA}:{digest}:seed{cfg.seed}"
+
+
+def _worst_norms(plants, comp) -> np.ndarray:
+    """||S||_inf of every plant under `comp` (exact; inf where the loop is unstable)."""
+    if not plants:
+        return np.zeros(0)
+    return np.asarray(sensitivity_norms(plants, comp, method="exact")[0], dtype=float)
+
+
+def _redesign(plants, initial: PassiveCompensator) -> PassiveDesign:
+    """synthesize over `plants`, warm started from `initial` where it stabilises them all,
+    else from synth's own stabilising start."""
+    try:
+        return synthesize(plants, order=1, initial=initial)
+    except NotStabilizingError as error:
+        logger.info("robust design: the previous design does not stabilise a new plant "
+                    "(%s); starting from synth.initial_compensator", error)
+        return synthesize(plants, order=1)
+
+
+def robust_design(cfg: Config, plants, headline: PassiveDesign, *,
+                  store: MutableMapping | None = None) -> RobustDesign:
+    """The robust first-order design of issue 11 item 4 (see the module docstring).
+
+    Parameters
+    ----------
+    cfg : Config
+        The geometry (flap_chord, pinion_radius, conventions), speeds, deck, seed and the
+        robust_* knobs.
+    plants : list of control.StateSpace
+        The nominal plants at cfg.speeds (headline geometry).
+    headline : PassiveDesign
+        The nominal headline first-order design over `plants`: the start of the cutting
+        plane and the reference of ``nominal_cost``.
+    store : mutable mapping, optional
+        Where the design is saved under a key naming its inputs; a design found there is
+        returned without any synthesis.
+
+    Returns
+    -------
+    RobustDesign
+        The design of the round with the lowest worst training index (the nominal headline
+        design itself if no round beats it).
+
+    Notes
+    -----
+    A scenario design by cutting planes. With T the training plants and S_k the set of
+    round k (S_0 empty), design K_k = argmin over passive K of max ||S||_inf over the
+    nominal plants and S_k (synth.synthesize from K_{k-1}), and w_k = max over T of
+    ||S||_inf under K_k. Stop when w_k <= index(K_k) (1 + ROBUST_RTOL): the worst training
+    plant is no worse than the set's, so K_k is also a minimax design over the nominal
+    plants and all of T; or when w_k >= w_{k-1} (1 - ROBUST_RTOL): the worst training
+    index stopped falling. Else S_{k+1} adds the robust_plants_per_round plants of T with
+    the largest norm under K_k.
+    """
+    key = _robust_key(cfg, headline.compensator)
+    if store is not None and key in store:
+        logger.info("robust design: read back from the store")
+        return RobustDesign.from_json_dict(store[key], "robust_design")
+    start = time.perf_counter()
+    training = training_plants(cfg)
+    logger.info("robust design: %d training plants from %d samples", len(training),
+                cfg.robust_training_samples)
+    family = [p for _, _, p in training]
+    current, chosen = headline, []
+    history: list[float] = []
+    best = None
+    stopped = False
+    for round_ in range(cfg.robust_rounds + 1):
+        norms = _worst_norms(family, current.compensator)
+        worst = float(np.max(norms)) if len(norms) else 1.0
+        previous = history[-1] if history else math.inf
+        history.append(worst)
+        logger.info("robust design, round %d: index over its %d plants %.5f, worst training "
+                    "index %.5f", round_, len(plants) + len(chosen), current.index, worst)
+        if best is None or worst < best[0]:
+            best = (worst, current, tuple(chosen))
+        # an infinite worst (an unstable training plant) has not stopped falling
+        if worst <= current.index * (1.0 + ROBUST_RTOL) or (
+                math.isfinite(worst) and worst >= previous * (1.0 - ROBUST_RTOL)):
+            stopped = True
+            break
+        if round_ == cfg.robust_rounds:
+            break
+        # unstable plants (inf) first, then by norm; a stable sort keeps the plant order
+        ranked = [int(j) for j in np.argsort(-norms, kind="stable") if int(j) not in chosen]
+        chosen = chosen + ranked[:cfg.robust_plants_per_round]
+        current = _redesign(list(plants) + [family[j] for j in chosen], current.compensator)
+    if not stopped:
+        warnings.warn(f"robust design: the worst training index still fell after "
+                      f"{cfg.robust_rounds} rounds (last {history[-2]:.5f} -> "
+                      f"{history[-1]:.5f}); raise Config.robust_rounds", stacklevel=2)
+    worst, design, chosen = best
+    index = float(np.max(_worst_norms(plants, design.compensator)))
+    result = RobustDesign(
+        index=index, compensator=design.compensator, pinion_radius=cfg.pinion_radius,
+        flap_chord=cfg.flap_chord, conventions=cfg.conventions,
+        certificate=CertificateSummary.of(design.certificates),
+        gamma_history=tuple(design.gamma_history), iterations=design.iterations,
+        converged=bool(stopped and design.converged), diagnostics=Diagnostics.of(design),
+        headline_index=headline.index, nominal_cost=index / headline.index - 1.0,
+        seed=cfg.seed, training_samples=cfg.robust_training_samples, training_index=worst,
+        training_index_history=tuple(history), rounds=len(history) - 1,
+        plants=len(plants) + len(chosen),
+        added_plants=tuple((training[j][0], training[j][1]) for j in chosen),
+        wall_time=time.perf_counter() - start)
+    logger.info("robust design: nominal index %.5f (%+.2f %% on the headline's %.5f), worst "
+                "training index %.5f, %d plants", index, 100 * result.nominal_cost,
+                headline.index, worst, result.plants)
+    if store is not None:
+        store[key] = result.to_json_dict()
+    return result
+
+
 # --- the study --------------------------------------------------------------------------
 
 def run(cfg: Config, *, store: MutableMapping | None = None,
         progress: Callable[[int, int], None] | None = None) -> RobustnessResult:
-    """Items 1-4 (see the module docstring); `store` keeps the Monte Carlo samples."""
+    """Items 1-4 (see the module docstring); `store` keeps the Monte Carlo samples and the
+    robust design (built only with cfg.samples > 0).
+
+    Raises
+    ------
+    InvalidConfigError
+        A Monte Carlo or robust-design knob out of range (the message names it).
+    """
+    _check_config(cfg)
     start = time.perf_counter()
     base = base_section(cfg.deck_file)
     conv = cfg.conventions
@@ -306,9 +530,17 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
                        for u, p in zip(cfg.speeds, other_plants))
     other = order_sweep(other_plants, cfg.orders, other_r, other_chord, other_rows)
 
+    robust = None
+    if cfg.samples > 0:
+        nominal = next((d for r, d in headline if r.order == 1), None)
+        if nominal is None:     # cfg.orders without 1: the headline design made for it
+            nominal = synthesize(plants, order=1)
+        robust = robust_design(cfg, plants, nominal, store=store)
+
     paper = lag_compensator()
     named = [("paper", paper)] + [(f"headline order {r.order}", r.compensator)
                                   for r, _ in headline]
+    named += [] if robust is None else [("robust", robust.compensator)]
     design_norms = tuple(DesignNorms(name=n, norms=tuple(
         float(v) for v in sensitivity_norms(plants, c, method="exact")[0])) for n, c in named)
 
@@ -321,6 +553,9 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
                             cfg.pinion_radius, cfg.flap_chord) for r, _ in headline]
     margin_rows += [margins(f"r {other_r:g} order {r.order}", other_plants, cfg.speeds,
                             r.compensator, other_r, other_chord) for r, _ in other]
+    if robust is not None:
+        margin_rows.append(margins("robust", plants, cfg.speeds, robust.compensator,
+                                   cfg.pinion_radius, cfg.flap_chord))
 
     mc = None
     if cfg.samples > 0:
@@ -328,6 +563,7 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
                       ("paper", paper, PAPER_DESIGN["pinion_radius"], PAPER_DESIGN["flap_chord"])]
         mc_designs += [(f"headline order {r.order}", r.compensator, cfg.pinion_radius,
                         cfg.flap_chord) for r, _ in headline if r.order <= 2]
+        mc_designs.append(("robust", robust.compensator, cfg.pinion_radius, cfg.flap_chord))
         # the first design names the chord of the divergence quantiles: the headline's
         mc = monte_carlo(cfg, mc_designs[2:3] + mc_designs[:2] + mc_designs[3:], store=store,
                          progress=progress)
@@ -336,7 +572,8 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
         conventions=conv, wind_speeds=tuple(float(u) for u in cfg.speeds), lower_bound=rows,
         design_norms=design_norms,
         by_order=tuple(r for r, _ in headline) + tuple(r for r, _ in other),
-        margins=tuple(margin_rows), monte_carlo=mc, wall_time=time.perf_counter() - start)
+        margins=tuple(margin_rows), monte_carlo=mc, wall_time=time.perf_counter() - start,
+        robust_design=robust)
 
 
 def plot(result: RobustnessResult, out: Path) -> list[Path]:
@@ -377,7 +614,38 @@ def plot(result: RobustnessResult, out: Path) -> list[Path]:
         paths.append(out / "critical_speed_histogram.png")
         fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
         plt.close(fig)
+        paths.append(_index_histogram(result, out / "index_histogram.png", plt))
     return paths
+
+
+def _index_histogram(result: RobustnessResult, path: Path, plt) -> Path:
+    """The index below divergence over the samples per design (the open loop's is 1 or inf),
+    the 95 % quantiles dotted; unstable samples counted in the legend."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for d in result.monte_carlo.designs:
+        if d.name == "open loop":
+            continue
+        values = [v for v in d.indices if math.isfinite(v)]
+        unstable = len(d.indices) - len(values)
+        if not values:
+            continue
+        line = ax.hist(values, bins=30, histtype="step", lw=1.5,
+                       label=d.name + (f" ({unstable} unstable)" if unstable else ""))[2][0]
+        q95 = d.index_quantiles["95"]
+        if math.isfinite(q95):
+            ax.axvline(q95, color=line.get_edgecolor(), ls=":", lw=1.5)
+    if result.robust_design is not None:
+        robust = result.robust_design
+        ax.set_title(f"Monte Carlo, {result.monte_carlo.samples} samples; robust design: "
+                     f"nominal index {robust.index:.4f} ({100 * robust.nominal_cost:+.2f} %)")
+    else:
+        ax.set_title(f"Monte Carlo, {result.monte_carlo.samples} samples")
+    ax.set_xlabel("index over the U_i below the sample's divergence speed (dotted: 95 %)")
+    ax.set_ylabel("samples")
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
 
 
 def _seed(text: str) -> int:
@@ -424,6 +692,13 @@ def main(argv=None) -> int:
         for d in result.monte_carlo.designs:
             print(f"{d.name}: critical {d.critical_speed_quantiles}, index {d.index_quantiles}, "
                   f"stable {d.stable_fraction:.3f}")
+    robust = result.robust_design
+    if robust is not None:
+        print(f"robust design: nominal index {robust.index:.4f} (headline order 1 "
+              f"{robust.headline_index:.4f}, cost {100 * robust.nominal_cost:+.2f} %), "
+              f"worst training index {robust.training_index:.4f} over "
+              f"{robust.training_samples} training samples, {robust.plants} plants, "
+              f"{robust.rounds} rounds")
     return 0
 
 

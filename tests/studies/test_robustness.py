@@ -1,6 +1,8 @@
 """studies.robustness: the quick run's result, the bracket's order, index versus order, the
-Monte Carlo's reproducibility and resumption, and the CLI's errors."""
+Monte Carlo's reproducibility and resumption (the robust design's too), and the CLI's errors.
+The robust design's own checks are tests/studies/test_robust_design.py."""
 
+import dataclasses
 import json
 import math
 import re
@@ -33,15 +35,70 @@ def test_json_round_trip_and_keys(quick):
     mc = data["monte_carlo"]
     assert mc["samples"] == 8 and mc["seed"] == 3
     names = [d["name"] for d in mc["designs"]]
-    assert {"open loop", "paper", "headline order 1"} <= set(names)
+    assert sorted(names) == sorted(["open loop", "paper", "headline order 1",
+                                    "headline order 2", "robust"])
     for d in mc["designs"]:
         assert set(d["critical_speed_quantiles"]) == set(QUANTILE_KEYS)
         assert set(d["index_quantiles"]) == set(QUANTILE_KEYS)
         assert 0.0 <= d["stable_fraction"] <= 1.0
     result = RobustnessResult.from_json_dict(data)
     assert json.loads(json.dumps(result.to_json_dict(), allow_nan=False)) == data
-    assert (out / "bracket.png").exists() and (out / "critical_speed_histogram.png").exists()
-    assert len(list((out / "samples").glob("*.json"))) == 8
+    assert all((out / f).exists() for f in ("bracket.png", "critical_speed_histogram.png",
+                                             "index_histogram.png"))
+    robust = data["robust_design"]
+    assert {"index", "compensator", "pinion_radius", "flap_chord", "conventions", "certificate",
+            "iterations", "converged", "training_samples", "plants", "nominal_cost"} <= set(robust)
+    assert robust["training_samples"] == robustness.quick_config().robust_training_samples
+    assert robust["nominal_cost"] == pytest.approx(
+        robust["index"] / data["by_order"][0]["index"] - 1, rel=1e-12)
+    assert "robust" in {d["name"] for d in data["design_norms"]}
+    assert "robust" in {m["name"] for m in data["margins"]}
+    keys = [json.loads(f.read_text())["key"] for f in (out / "samples").glob("*.json")]
+    assert sum(k.startswith("robustness-sample:") for k in keys) == 8
+    assert sum(k.startswith("robust-design:") for k in keys) == 1
+
+
+def test_evaluation_samples_are_not_training_samples(quick):
+    """The Monte Carlo's saved samples (the robust design's fresh evaluation) against the
+    robust design's training stream of the same seed."""
+    out, data = quick
+    saved = [json.loads(f.read_text())["value"] for f in (out / "samples").glob("*.json")]
+    evaluated = [v["parameters"] for v in saved if "parameters" in v]
+    assert len(evaluated) == data["monte_carlo"]["samples"]
+    assert evaluated == [robustness.sample_parameters(3, v["index"]) for v in saved
+                         if "parameters" in v]
+    training = [robustness.training_parameters(3, i)
+                for i in range(data["robust_design"]["training_samples"])]
+    assert all(p not in training for p in evaluated)
+
+
+def test_rerun_reads_the_robust_design_back(quick, monkeypatch):
+    """run on the quick run's store: the robust design and every sample come from there (no
+    synthesis over more than the nominal plants, no sample evaluated), same answers."""
+    out, data = quick
+    calls = []
+    synthesize = robustness.synthesize
+
+    def counting(plants, **kwargs):
+        calls.append(len(plants))
+        return synthesize(plants, **kwargs)
+
+    monkeypatch.setattr(robustness, "synthesize", counting)
+    monkeypatch.setattr(robustness, "_upper_estimate", lambda plant: None)   # not under test
+    monkeypatch.setattr(robustness, "_evaluate_sample", pytest.fail)
+    result = robustness.run(robustness.quick_config(seed=3), store=PointStore(out / "samples"))
+    assert calls and max(calls) == len(data["wind_speeds"])     # the order sweeps only
+    assert result.robust_design.to_json_dict() == data["robust_design"]
+    assert result.monte_carlo.to_json_dict() == data["monte_carlo"]
+
+
+def test_no_robust_design_without_samples(monkeypatch):
+    """samples = 0 (the main job's reduced form): no robust design is attempted."""
+    monkeypatch.setattr(robustness, "robust_design", pytest.fail)
+    monkeypatch.setattr(robustness, "_upper_estimate", lambda plant: None)
+    result = robustness.run(dataclasses.replace(robustness.quick_config(samples=0), orders=(1,)))
+    assert result.robust_design is None and result.monte_carlo is None
+    assert RobustnessResult.from_json_dict(result.to_json_dict()).robust_design is None
 
 
 def test_bracket_order_and_designs_above_lower(quick):
