@@ -4,17 +4,23 @@
 
 Runs studies.open_loop, studies.baseline, studies.first_order and studies.second_order into
 DIR/<study>/ (each with its own result.json, figures and meta.json; the design studies keep
-their solved points in DIR/<study>/points and resume from them), then writes DIR/report.md:
-paper versus ours, first versus second order, symmetric versus independent, both wind
-directions, quartic versus exact C(k), both conventions of errata E3/E4, the geometry
-refinement, every design's network (drawn in DIR/<study>/networks/; values per metre of span
-and per device every L m), with the figures, the run time, the peak memory and (full run on
-the default deck) the cost of one design per case (studies.benchmark_synth.run_profile).
+their solved points in DIR/<study>/points and resume from them; the second order starts from
+the first-order designs instead of a grid), and the reduced forms of studies.frontier,
+studies.buffeting and studies.robustness (DIR/limits: the bracket, index versus order and
+margins, no Monte Carlo), then writes DIR/report.md: paper versus ours, first versus second
+order, symmetric versus independent, both wind directions, quartic versus exact C(k), both
+conventions of errata E3/E4, the index between the design speeds and the speed-refined
+designs, the limits, the geometry refinement, every design's network (drawn in
+DIR/<study>/networks/; values per metre of span and per device every L m), with the figures,
+the run time, the peak memory and (full run on the default deck) the cost of one symmetric
+design (studies.benchmark_synth.run_profile). A Monte Carlo in DIR/robustness (``python -m
+studies.robustness --out DIR/robustness``) is summarised in the report too.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import logging
 import os
 import resource
@@ -27,17 +33,19 @@ import numpy as np
 
 from synth.network_elements import KINDS, network_from_json_dict
 
-from . import baseline, benchmark_synth, buffeting, frontier, open_loop, passive_design
+from . import (baseline, benchmark_synth, buffeting, frontier, open_loop, passive_design,
+               robustness)
 from .common import (add_device_spacing_argument, add_speeds_argument,
                      add_support_share_argument, add_sweep_arguments, base_parser, cli,
                      configure_logging,
                      progress_bar,
                      run_metadata, sweep_backend, write_json_atomic, write_study)
 from .designs import (Conventions, base_section, closed_loop_locus, design_section,
-                      design_speeds, is_paper_deck)
+                      design_speeds, is_paper_deck, quick_speeds)
 from .figures import plot_root_locus
 from .results import (BaselineResult, BuffetingResult, DesignEntry, DesignStudyResult,
-                      DivergenceRow, Feasibility, FrontierResult, Locus, VariantFailure)
+                      DivergenceRow, Feasibility, FrontierResult, InvalidResultError, Locus,
+                      RobustnessResult, VariantFailure)
 
 logger = logging.getLogger(__name__)
 
@@ -69,7 +77,9 @@ class Result:
     ``frontier`` is the reduced frontier (frontier.quick_config) at the first-order headline
     geometry (the full one is ``python -m studies.frontier``); ``buffeting`` the reduced
     buffeting study (buffeting.reduced_config) of the open loop, the paper's design and both
-    headline designs."""
+    headline designs; ``limits`` the robustness study without its Monte Carlo
+    (`_limits_config`: the bracket, index versus order and the margins at the first-order
+    designs' geometries; ``python -m studies.robustness`` adds the Monte Carlo)."""
 
     open_loop: open_loop.Result
     baseline: BaselineResult
@@ -78,6 +88,13 @@ class Result:
     cost: benchmark_synth.Result | None
     frontier: FrontierResult
     buffeting: BuffetingResult
+    limits: RobustnessResult
+
+
+#: The cases of the cost benchmark that the main job runs (the independent one, about 6 s,
+#: is left to ``python -m studies.benchmark_synth --profile``; the job's own independent
+#: designs are timed in their entries).
+COST_CASES = tuple(c for c in benchmark_synth.PROFILE_CASES if c[2])
 
 
 def _design_config(cfg: Config, order: int) -> passive_design.Config:
@@ -85,9 +102,11 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     chosen = (passive_design.quick_config(order, speeds) if cfg.quick
               else passive_design.Config(order=order, speeds=speeds))
     # the main job's reduced form of the designs with springs: at the headline geometry
-    # (the design studies' own commands search chord and r for them too)
+    # (the design studies' own commands search chord and r for them too); the second
+    # order starts from the first-order designs alone (passive_design.Config.search_grid)
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
-                               spring_search=False, max_support_share=cfg.max_support_share,
+                               spring_search=False, search_grid=order == 1,
+                               max_support_share=cfg.max_support_share,
                                device_spacing=cfg.device_spacing)
 
 
@@ -117,12 +136,27 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
                                             wall_time_total=time.perf_counter() - start)
     cost = None
     if cfg.deck_file is None and not cfg.quick:   # the benchmark's family is the default deck
-        cost = benchmark_synth.run_profile(benchmark_synth.Config())
+        cost = benchmark_synth.run_profile(benchmark_synth.Config(), cases=COST_CASES)
     return Result(open_loop=open_loop.run(ol_cfg), baseline=baseline.run(bl_cfg),
                   first_order=designs["first_order"], second_order=designs["second_order"],
                   cost=cost, frontier=frontier.run(_frontier_config(cfg, designs["first_order"])),
                   buffeting=buffeting.run(buffeting.reduced_config(cfg.deck_file), headlines=[
-                      (name.replace("_", " "), study.headline) for name, study in designs.items()]))
+                      (name.replace("_", " "), study.headline) for name, study in designs.items()]),
+                  limits=robustness.run(_limits_config(cfg, designs["first_order"])))
+
+
+def _limits_config(cfg: Config, first_order: DesignStudyResult) -> robustness.Config:
+    """The robustness study without samples at the first-order headline geometry and at the
+    geometry of the widest bound's design (studies.robustness's second geometry)."""
+    headline = first_order.headline
+    widest = max(first_order.by_radius_bound, key=lambda e: e.pinion_radius_bound)
+    chosen = (robustness.quick_config(cfg.deck_file) if cfg.quick
+              else robustness.Config(deck_file=cfg.deck_file))
+    speeds = cfg.design_speeds()
+    return dataclasses.replace(
+        chosen, flap_chord=headline.flap_chord, pinion_radius=headline.pinion_radius,
+        other_geometry=(widest.pinion_radius, widest.flap_chord), samples=0, jobs=cfg.n_jobs,
+        speeds=quick_speeds(speeds) if cfg.quick else speeds)
 
 
 def _frontier_config(cfg: Config, first_order: DesignStudyResult) -> frontier.Config:
@@ -152,6 +186,8 @@ def write(result: Result, cfg: Config, out: Path) -> None:
     write_study(out / "buffeting", result.buffeting,
                 lambda d: buffeting.plot(result.buffeting, d),
                 buffeting.reduced_config(cfg.deck_file))
+    write_study(out / "limits", result.limits, lambda d: robustness.plot(result.limits, d),
+                _limits_config(cfg, result.first_order))
 
 
 def _design_locus(result: DesignStudyResult, cfg: Config) -> Locus:
@@ -219,8 +255,13 @@ def _entry_row(label: str, entry: DesignEntry) -> str:
 
 
 def report(results: Result, cfg: Config, *, wall_time: float, peak_memory_mb: float,
-           points_solved: int, points_reused: int) -> str:
+           points_solved: int, points_reused: int,
+           robustness_run: RobustnessResult | str | None = None) -> str:
     """report.md from the results alone (and the run's configuration: deck and speeds).
+
+    ``robustness_run``: the result of a ``python -m studies.robustness --out DIR/robustness`` run
+    found in the output folder (`read_robustness`), whose Monte Carlo and robust design the
+    report summarises, or why it could not be read.
 
     The numbers are compared with the paper's only on the paper's deck
     (studies.designs.is_paper_deck); another deck gets its own numbers and its parameters.
@@ -309,7 +350,8 @@ def report(results: Result, cfg: Config, *, wall_time: float, peak_memory_mb: fl
                      f"{_fmt(evaluation.critical_speed, 2)} | |")
     for name, result in studies:
         for key, variant in result.variants.items():
-            if key == "independent" or key in passive_design.SPRING_VARIANTS:
+            if (key == "independent" or key in passive_design.SPRING_VARIANTS
+                    or key.startswith("speed_refined")):
                 continue
             if isinstance(variant, VariantFailure):
                 rows = variant.feasibility.divergence_by_chord if variant.feasibility else ()
@@ -324,10 +366,14 @@ def report(results: Result, cfg: Config, *, wall_time: float, peak_memory_mb: fl
                              f"{_fmt(variant.evaluation.critical_speed, 2)} | |")
     lines += _networks_section(bl, studies, cfg.device_spacing)
     lines += _spring_section(studies, speeds)
+    lines += _between_speeds_section(studies)
+    lines += _limits_section(results.limits, robustness_run)
     lines += _frontier_section(results.frontier)
     lines += [""] + buffeting.report_section(results.buffeting)
     lines += ["", "## Geometry: grid and continuous refinement", "",
-              "Each bound's best grid point is refined in chord and r to 1 mm "
+              "Each bound's best grid point is refined in chord and r to 1 mm (the main "
+              "job's second order has no grid: its starts are the first-order designs, "
+              "`passive_design.Config.search_grid`) "
               "(synth.refine_geometry); an active bound is where the optimum sits on it (the "
               "chord's lower limit is where the open-loop divergence speed reaches max U_i). "
               "The stability margin is the closed-loop critical speed minus max U_i.", "",
@@ -371,6 +417,13 @@ def report(results: Result, cfg: Config, *, wall_time: float, peak_memory_mb: fl
                      f"{profile.index:.6f}, {len(steps)} convex steps of {min(steps)}-"
                      f"{max(steps)} Clarabel iterations; {parts} "
                      "(`python -m studies.benchmark_synth --profile`).")
+    if results.cost is not None:
+        timed = [f"{name} {v.wall_time:.1f} s" for name, study in studies
+                 if isinstance(v := study.variants.get("independent"), DesignEntry)]
+        lines.append("- Independent channels: the cold-start case is left to `python -m "
+                     "studies.benchmark_synth --profile` (README); this run's independent "
+                     "designs, warm-started from the headline, took "
+                     + (", ".join(timed) or "none") + ".")
     return "\n".join(lines) + "\n"
 
 
@@ -538,6 +591,129 @@ def _spring_section(studies, speeds) -> list[str]:
     return lines + [""] + notes
 
 
+def _between_speeds_section(studies) -> list[str]:
+    """Every design's index between the U_i, and the speed-refined designs."""
+    lines = ["", "## Between the design speeds", "",
+             "The index (11) takes the U_i only. 'Continuous' is the largest ||S||_inf over "
+             "the whole design range (a 0.5 m/s sweep, its maximum refined to 1 mm/s; "
+             "studies.designs.continuous_index). The speed-refined design adds the worst "
+             "speed between the U_i to its plant set and is designed again (warm start) until "
+             f"the two agree to {100 * passive_design.SPEED_REFINED_RTOL:g}% "
+             "(passive_design._speed_refined).", "",
+             "| design | index | continuous (at) | speed-refined: index | continuous (at) | "
+             "added speeds [m/s] | agreement | designs |", "|---|---|---|---|---|---|---|---|"]
+    for name, result in studies:
+        for entry in result.by_radius_bound:
+            bound = entry.pinion_radius_bound
+            key = ("speed_refined" if bound == result.headline.pinion_radius_bound
+                   else f"speed_refined,bound={bound:g}")
+            refined = result.variants.get(key)
+            row = (f"| {name}, r <= {bound:g} m | {_fmt(entry.index)} | "
+                   f"{_continuous(entry.evaluation)} | ")
+            if isinstance(refined, DesignEntry) and refined.speed_refinement is not None:
+                how = refined.speed_refinement
+                added = ", ".join(f"{u:.2f}" for u in how.added_speeds) or "none"
+                row += (f"{_fmt(refined.index)} | {_continuous(refined.evaluation)} | {added} | "
+                        f"{round(100 * how.agreement, 3) + 0.0:+.3f}%"   # no "-0.000"
+                        f"{'' if how.converged else ' (not met)'} | "
+                        f"{how.rounds} |")
+            else:
+                row += ("not run | - | - | - | - |" if refined is None else
+                        f"{refined.error[:120]} | - | - | - | - |")
+            lines.append(row)
+    return lines
+
+
+def _limits_section(limits: RobustnessResult, robustness_run) -> list[str]:
+    """The bracket per U_i, index versus order, margins, and a Monte Carlo if there is one
+    (``robustness_run``: see `report`)."""
+    geometry = limits.geometry
+    names = [d.name for d in limits.design_norms]
+    lines = ["", "## Limits: any controller, higher orders, margins", "",
+             f"At the first-order headline geometry (chord {geometry['flap_chord']:.4f} m, "
+             f"r = {geometry['pinion_radius']:g} m), per design speed, the unstructured "
+             "optimum inf_K ||(I + P K)^-1||_inf over every stabilising LTI controller is "
+             "bracketed: 'lower' is Chen's bound from the RHP poles and zeros "
+             "(synth.sensitivity_lower_bound; 1 where a plant lacks either), 'upper' the norm "
+             "of an H-infinity controller (synth.sensitivity_upper_estimate). Beside them each "
+             "design's ||S_i||_inf. This is the reduced form of `python -m studies.robustness`, "
+             "without its Monte Carlo (result in limits/).", "",
+             "| U [m/s] | RHP poles | RHP zeros | lower | upper | "
+             + " | ".join(names) + " |", "|---" * (5 + len(names)) + "|"]
+    for i, row in enumerate(limits.lower_bound):
+        lines.append(f"| {row.wind_speed:g} | {row.rhp_poles} | {row.rhp_zeros} | "
+                     f"{_fmt(row.lower)} | {_fmt(row.upper)} | "
+                     + " | ".join(_fmt(d.norms[i]) for d in limits.design_norms) + " |")
+    lines += ["", "Index versus network order (symmetric, each order warm-started from the "
+              "one below; the gap is to max_i of the lower bound and of the upper estimate at "
+              "that geometry: the price of passivity):", "",
+              "| r [m] | chord [m] | order | index | gap to lower | gap to upper | converged |",
+              "|---|---|---|---|---|---|---|"]
+    for row in limits.by_order:
+        upper = "-" if row.gap_to_upper is None else f"{100 * row.gap_to_upper:+.2f}%"
+        lines.append(f"| {row.pinion_radius_bound:g} | {row.flap_chord:.4f} | {row.order} | "
+                     f"{_fmt(row.index)} | {100 * row.gap_to_lower:+.2f}% | {upper} | "
+                     f"{_fmt(row.converged)} |")
+    lines += ["", "Margins: those the index gamma guarantees at every plant at once (gain "
+              "within [gamma/(gamma+1), gamma/(gamma-1)], phase 2 arcsin(1/(2 gamma))), and "
+              "the worst balanced disk margin alpha = 1/||S - I/2||_inf over the plants "
+              "(synth.guaranteed_margins, synth.disk_margin):", "",
+              "| design | index | gain margin | phase margin [deg] | disk alpha | disk gain "
+              "interval | disk phase [deg] | worst at [m/s] |", "|---|---|---|---|---|---|---|---|"]
+    for row in limits.margins:
+        low, high = row.disk_gain_interval
+        gain = ("-" if row.gain_margin is None
+                else f"[{row.lower_gain_margin:.3f}, {row.gain_margin:.3f}]")
+        lines.append(
+            f"| {row.name} | {_fmt(row.index)} | {gain} | "
+            f"{'-' if row.phase_margin is None else f'{np.degrees(row.phase_margin):.1f}'} | "
+            f"{row.disk_alpha:.4f} | [{_fmt(low, 3)}, {_fmt(high, 3)}] | "
+            f"{np.degrees(row.disk_phase_margin):.1f} | {row.disk_wind_speed:g} |")
+    lines += ["", "![limits/bracket.png](limits/bracket.png)", ""]
+    if isinstance(robustness_run, str):
+        return lines + [f"Monte Carlo: {robustness_run}"]
+    monte_carlo = None if robustness_run is None else robustness_run.monte_carlo
+    if monte_carlo is None:
+        return lines + ["Monte Carlo: none in this folder (`python -m studies.robustness --out "
+                        "DIR/robustness` runs it, about 5 min; the next main job in DIR reports "
+                        "its summary here)."]
+    lines += [f"Monte Carlo over the deck and flap parameters (DIR/robustness, "
+              f"{monte_carlo.samples} samples, seed {monte_carlo.seed}; spread "
+              f"{monte_carlo.spread}): per design the closed-loop critical speed and the "
+              "index over the U_i below each sample's own free-flap divergence speed "
+              "(quantiles 5/50/95 %).", "",
+              "| design | critical speed [m/s] | index | stable at every U_i | critical by "
+              "divergence |", "|---|---|---|---|---|"]
+    for d in monte_carlo.designs:
+        critical = " / ".join(_fmt(d.critical_speed_quantiles[q], 2) for q in ("5", "50", "95"))
+        index = " / ".join(_fmt(d.index_quantiles[q]) for q in ("5", "50", "95"))
+        lines.append(f"| {d.name} | {critical} | {index} | {d.stable_fraction:.3f} | "
+                     f"{d.divergence_fraction:.3f} |")
+    robust = robustness_run.robust_design
+    if robust is not None:
+        lines += ["", f"The robust design (first order, chord {robust.flap_chord:.4f} m, r = "
+                  f"{robust.pinion_radius:g} m) was synthesised over the nominal plants and "
+                  f"{len(robust.added_plants)} plants of {robust.training_samples} training "
+                  "samples, drawn from a stream of their own (never the samples above); its "
+                  f"nominal index is {_fmt(robust.index)} against the headline's "
+                  f"{_fmt(robust.headline_index)} ({100 * robust.nominal_cost:+.2f}%), its "
+                  f"worst training index {_fmt(robust.training_index)}; Y(s) = "
+                  f"{_poly(robust.compensator.num[0])} / {_poly(robust.compensator.den[0])}."]
+    return lines
+
+
+def read_robustness(out: Path) -> RobustnessResult | str | None:
+    """``out``/robustness/result.json (a studies.robustness run) read back, None if there is
+    none, or a sentence saying why it could not be read."""
+    path = Path(out) / "robustness" / "result.json"
+    if not path.exists():
+        return None
+    try:
+        return RobustnessResult.from_json_dict(json.loads(path.read_text()))
+    except (OSError, ValueError, InvalidResultError) as error:
+        return f"{path} could not be read ({error})"
+
+
 def _frontier_section(result: FrontierResult) -> list[str]:
     """The highest top design speed with a certified design, per support share (reduced)."""
     rows = (result.no_springs,) + tuple(result.by_share)
@@ -551,11 +727,16 @@ def _frontier_section(result: FrontierResult) -> list[str]:
              "0.5 m/s and four shares). 'Support alone' is the first unstable speed of the "
              "deck with the same springs and no dampers; 'divergence' the static divergence "
              "with the largest admissible springs, which no passive network can pass.", "",
-             "| pitch share | max K [N/m per m] | U_top [m/s] | index at U_top | critical "
-             "[m/s] (kind) | support alone [m/s] | divergence [m/s] |",
-             "|---|---|---|---|---|---|---|"]
+             "The speed margin is U_top / max U_i - 1: the largest `--speed-margin` of the "
+             "design studies that a design of the row's kind meets at this geometry, to the "
+             "resolution of this search.", "",
+             "| pitch share | max K [N/m per m] | U_top [m/s] | speed margin | index at U_top | "
+             "critical [m/s] (kind) | support alone [m/s] | divergence [m/s] |",
+             "|---|---|---|---|---|---|---|---|"]
     for row in rows:
+        margin = "-" if row.speed_margin is None else f"{100 * row.speed_margin:+.2f}%"
         lines.append(f"| {row.share:g} | {_fmt(row.max_spring, 1)} | {_fmt(row.u_top, 1)} | "
+                     f"{margin} | "
                      f"{_fmt(row.index)} | {_fmt(row.critical_speed, 2)} "
                      f"({row.critical_kind or '-'}) | {_fmt(row.support_only_u_top, 2)} | "
                      f"{_fmt(row.divergence_speed, 2)} |")
@@ -666,7 +847,8 @@ def main(argv=None) -> int:
     solved = _saved_points(args.out) - reused
     (args.out / "report.md").write_text(report(results, cfg, wall_time=wall_time,
                                               peak_memory_mb=memory,
-                                              points_solved=solved, points_reused=reused))
+                                              points_solved=solved, points_reused=reused,
+                                              robustness_run=read_robustness(args.out)))
     write_json_atomic(args.out / "meta.json", run_metadata(
         dataclasses.asdict(cfg), wall_time=wall_time, peak_memory_mb=memory,
         scheduler=args.scheduler))

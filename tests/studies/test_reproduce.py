@@ -19,9 +19,10 @@ def test_quick_reproduction_writes_the_report(tmp_path, capfd):
     text = (tmp_path / "report.md").read_text()
     for heading in ("Paper versus ours", "first versus second order",
                     "Symmetric versus independent", "Conventions of errata", "Figures",
+                    "Between the design speeds", "Limits: any controller", "Monte Carlo: none",
                     "Wall time", "peak resident memory"):
         assert heading in text
-    for study in ("open_loop", "baseline", "first_order", "second_order"):
+    for study in ("open_loop", "baseline", "first_order", "second_order", "limits"):
         assert (tmp_path / study / "result.json").exists()
         assert (tmp_path / study / "meta.json").exists()
     first = json.loads((tmp_path / "first_order" / "result.json").read_text())

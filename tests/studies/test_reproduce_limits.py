@@ -1,0 +1,68 @@
+"""The main job's limits section (studies.reproduce): the reduced robustness result in the
+report, and the Monte Carlo and robust design of a studies.robustness run in DIR/robustness."""
+
+import json
+import re
+
+import pytest
+
+from studies import reproduce, robustness
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    """A main job's folder holding a quick studies.robustness run in robustness/."""
+    out = tmp_path_factory.mktemp("main")
+    assert robustness.main(["--out", str(out / "robustness"), "--quick", "--samples", "4"]) == 0
+    return out
+
+
+def _table(section: str, header: str) -> list[list[str]]:
+    block = section.split(header, 1)[1].split("\n\n", 1)[0]
+    return [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()
+            if line.startswith("| ") and not line.startswith("|---")]
+
+
+def test_the_report_reads_the_robustness_run_of_its_folder(folder):
+    found = reproduce.read_robustness(folder)
+    assert found.monte_carlo is not None and found.monte_carlo.samples == 4
+    assert found.robust_design is not None
+    assert reproduce.read_robustness(folder / "elsewhere") is None
+
+
+def test_an_unreadable_robustness_result_is_said_not_hidden(tmp_path):
+    (tmp_path / "robustness").mkdir()
+    (tmp_path / "robustness" / "result.json").write_text('{"geometry": 1}')
+    said = reproduce.read_robustness(tmp_path)
+    assert isinstance(said, str) and "could not be read" in said
+
+
+def test_the_limits_section_shows_the_result_it_is_given(folder):
+    result = reproduce.read_robustness(folder)
+    text = "\n".join(reproduce._limits_section(result, result))
+    rows = _table(text, "| U [m/s] |")
+    assert [float(r[0]) for r in rows] == [r.wind_speed for r in result.lower_bound]
+    for cells, row in zip(rows, result.lower_bound):
+        assert float(cells[3]) == pytest.approx(row.lower, abs=5e-5)
+        assert cells[4] == "none" or float(cells[4]) == pytest.approx(row.upper, abs=5e-5)
+        assert len(cells) == 5 + len(result.design_norms)
+    orders = _table(text, "| r [m] | chord [m] | order |")
+    assert [int(r[2]) for r in orders] == [r.order for r in result.by_order]
+    margins = _table(text, "| design | index | gain margin |")
+    assert [r[0] for r in margins] == [m.name for m in result.margins]
+    carlo = _table(text, "| design | critical speed [m/s] |")
+    assert [r[0] for r in carlo] == [d.name for d in result.monte_carlo.designs]
+    assert "robust" in [r[0] for r in carlo]
+    robust = result.robust_design
+    sentence = re.search(r"nominal index is ([0-9.]+) against the headline's ([0-9.]+) "
+                         r"\(([+-][0-9.]+)%\)", text)
+    assert float(sentence.group(1)) == pytest.approx(robust.index, abs=5e-5)
+    assert float(sentence.group(3)) == pytest.approx(100 * robust.nominal_cost, abs=5e-3)
+
+
+def test_without_a_monte_carlo_the_section_says_how_to_get_one(folder):
+    result = reproduce.read_robustness(folder)
+    text = "\n".join(reproduce._limits_section(result, None))
+    assert "Monte Carlo: none in this folder" in text and "| design | critical speed" not in text
+    said = "\n".join(reproduce._limits_section(result, "x could not be read (bad)"))
+    assert "Monte Carlo: x could not be read (bad)" in said
