@@ -8,6 +8,7 @@ function stored as coefficient tuples in descending powers of s.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -20,12 +21,15 @@ from synth.validation import check_frequencies, check_integer
 
 __all__ = ["PassiveCompensator", "balance_realization", "normalize_coefficients", "scalar_realization"]
 
-#: Pole-zero pairs closer than this (relative to their magnitude, or to the
-#: typical root magnitude for roots near 0) are cancelled before realising Y.
-#: Exact cancellations come back from np.roots with errors ~1e-16 (simple
-#: roots) to ~1e-8 (double roots); a residue this small is numerically
-#: indistinguishable from none, and leaving it in would put an almost
-#: uncontrollable mode (e.g. an unstable one) into the realisation.
+#: Pole-zero pairs closer than this are cancelled before realising Y, relative to
+#: max(|r|, sqrt(|r| typical)) for a root of magnitude |r| among roots of typical
+#: (geometric mean) magnitude. Exact cancellations come back from np.roots with
+#: errors ~1e-16 |r| (simple roots) up to ~1e-8 sqrt(|r| typical) (double roots,
+#: whose error scales with sqrt(eps) and the polynomial's size); a residue this
+#: small is numerically indistinguishable from none, and leaving it in would put an
+#: almost uncontrollable mode (e.g. an unstable one) into the realisation. The
+#: geometric mean alone as the scale would cancel, among roots spanning decades, a
+#: small pair that is 1e-4 apart relative to itself (and could hide Re Y < 0).
 CANCEL_RTOL = 1e-7
 
 
@@ -89,7 +93,8 @@ def _cancel_common_roots(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, 
     for r in rd:
         dist = [abs(r - q) for q in rn]
         j = int(np.argmin(dist)) if dist else -1
-        if j >= 0 and dist[j] <= CANCEL_RTOL * max(abs(r), abs(rn[j]), typical):
+        size = max(abs(r), abs(rn[j])) if j >= 0 else 0.0
+        if j >= 0 and dist[j] <= CANCEL_RTOL * max(size, math.sqrt(size * typical)):
             rn.pop(j)
         else:
             kept_d.append(r)

@@ -91,3 +91,17 @@ def test_invalid_symmetric_and_json_and_omega():
 
 def test_leading_zeros_of_num_are_allowed():
     assert normalize_coefficients((0.0, 0.0, 2.0), (1.0, 1.0)) == ((0.0, 2.0), (1.0, 1.0))
+
+
+def test_a_small_pair_close_only_to_the_typical_scale_is_kept():
+    """Roots spanning eight decades: the pair at 1e-4 that is 1e-4 apart relative to itself
+    is a real factor (s + 1.0001e-4)/(s + 1e-4), not a rounding residue, and must stay;
+    the exact pair at 1e4 cancels. The realisation then matches num/den at every frequency."""
+    num = np.poly([-1.0001e-4, -1e4])
+    den = np.poly([-1e-4, -1e4, -1.0])
+    A, B, C, D = scalar_realization(num, den)
+    assert A.shape == (2, 2)
+    w = np.logspace(-7, 6, 200)
+    realised = np.array([(C @ np.linalg.solve(1j * x * np.eye(2) - A, B) + D)[0, 0] for x in w])
+    exact = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+    assert_allclose(realised, exact, rtol=1e-9)

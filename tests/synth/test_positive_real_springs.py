@@ -32,7 +32,7 @@ Dead bands (cases not compared, counted in ``test_skipped_cases_are_few``):
 - relative closed-form margin: biquadratic cases with |a1 b1 - q|/(a1 b1 + q) < 1e-6
   (q = (sqrt(a2 b0) - sqrt(a0))^2) are within rounding of the boundary and skipped.
 - near cancellations: synth.compensator cancels pole-zero pairs closer than CANCEL_RTOL =
-  1e-7 (relative to their magnitude or to the typical root magnitude) as numerically
+  1e-7 (relative to max(|r|, sqrt(|r| typical)), see its comment) as numerically
   indistinguishable; a tiny negative K, or a tiny residue of a right-half-plane pole,
   puts a zero that close to the pole. Cases with such a pair within NEAR_CANCEL = 10
   CANCEL_RTOL are skipped.
@@ -110,7 +110,8 @@ class Case:
             if r == 0 and np.any(rn == 0):
                 continue
             z = rn[np.argmin(np.abs(rn - r))]
-            rel.append(abs(z - r) / max(abs(r), abs(z), typical))
+            size = max(abs(r), abs(z))
+            rel.append(abs(z - r) / max(size, np.sqrt(size * typical)))
         return float(min(rel)) if rel else np.inf
 
 
@@ -275,8 +276,8 @@ def test_biquad_closed_form_against_a_dense_grid():
 # ----------------------------------------------------------------------------- verdicts
 def test_skipped_cases_are_few():
     """Every kind is compared many times, and the dead bands (module docstring) take at most
-    1 in 8 draws. Measured with SEED: 34 of 720 skipped (18 in the cos(phase) band, 16 near
-    cancellations, none by the relative margin); 686 compared, 327 PR and 359 not."""
+    1 in 8 draws. Measured with SEED: 29 of 720 skipped (18 in the cos(phase) band, 11 near
+    cancellations, none by the relative margin); 691 compared, 328 PR and 363 not."""
     skipped = [skip for _, _, skip in CASES if skip]
     assert len(skipped) <= N_CASES // 8, {s: skipped.count(s) for s in set(skipped)}
     counts = {k: sum(c.kind == k for _, c in COMPARED) for k in KINDS}
