@@ -294,31 +294,28 @@ SCHEDULER_WORKER_TIMEOUT = 60.0
 SCHEDULER_VARIABLE = "BRIDGEFLAP_SCHEDULER"
 
 
-def positive_number(unit: str):
-    """An argparse type: a finite number > 0 (``unit`` names it in the error)."""
+def _finite_number(unit: str, accept, expected: str):
+    """An argparse type: a finite number for which ``accept`` holds; the error says
+    ``expected`` and names ``unit``."""
     def parse(text: str) -> float:
         try:
             value = float(text)
         except ValueError:
             value = math.nan
-        if not (math.isfinite(value) and value > 0):
-            raise argparse.ArgumentTypeError(f"expected a positive number ({unit}), got {text!r}")
+        if not (math.isfinite(value) and accept(value)):
+            raise argparse.ArgumentTypeError(f"expected {expected} ({unit}), got {text!r}")
         return value
     return parse
+
+
+def positive_number(unit: str):
+    """An argparse type: a finite number > 0 (``unit`` names it in the error)."""
+    return _finite_number(unit, lambda value: value > 0, "a positive number")
 
 
 def nonnegative_number(unit: str):
     """An argparse type: a finite number >= 0 (``unit`` names it in the error)."""
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not (math.isfinite(value) and value >= 0):
-            raise argparse.ArgumentTypeError(
-                f"expected a finite number >= 0 ({unit}), got {text!r}")
-        return value
-    return parse
+    return _finite_number(unit, lambda value: value >= 0, "a finite number >= 0")
 
 
 def positive_integer(text: str) -> int:

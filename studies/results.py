@@ -313,7 +313,7 @@ class SpeedRefinement:
         return cls(added_speeds=_numbers(data, "added_speeds", where, null=math.nan),
                    set_index=_number(data, "set_index", where, null=math.inf),
                    agreement=_number(data, "agreement", where, null=math.inf),
-                   rounds=int(_get(data, "rounds", where)),
+                   rounds=_integer(data, "rounds", where),
                    converged=_flag(data, "converged", where))
 
 
