@@ -35,10 +35,13 @@ SPEED_RTOL = 1e-9
 #: An eigenvalue whose |Im| is below this fraction of its modulus counts as real (a
 #: divergence crossing, not flutter).
 REAL_EIGENVALUE_TOL = 1e-6
-#: Real parts up to this [1/s] count as stable: a network with a spring to ground adds an
-#: exactly-zero eigenvalue per channel (its state minus the rack displacement is conserved)
-#: whose computed real part is rounding, ~1e-16 times the matrix norm (~1e2 here). Genuine
-#: crossings are located by bisection, which this shifts by a negligible speed.
+#: Real parts up to this [1/s] count as stable, so that an eigenvalue at exactly 0 does not
+#: decide stability by the sign of its rounding (~1e-16 times the matrix norm, ~1e2 here).
+#: The project's own loops have none: a network's springs to ground act on the rack
+#: displacement without an integrator state (models.closed_loop_poles,
+#: synth.norms.loop_matrices), which would add a conserved zero mode per channel; a
+#: spectrum passed in from elsewhere may. Genuine crossings are located by bisection,
+#: which this shifts by a negligible speed.
 STABILITY_TOL = 1e-10
 #: A complex (flutter) branch is stable while its real part [1/s] is below this, and its
 #: crossing is bisected to where it equals it: exactly 0, the neutral-stability condition
@@ -192,8 +195,8 @@ def first_unstable_speed(spectrum_at: Callable[[float], np.ndarray], *, lower: f
 
     Notes
     -----
-    "Unstable" is Re > `STABILITY_TOL`, so that exact zero eigenvalues of conserved modes do
-    not decide stability by the sign of their rounding.
+    "Unstable" is Re > `STABILITY_TOL`, so that an exact zero eigenvalue (a conserved mode of
+    a spectrum given from elsewhere) does not decide stability by the sign of its rounding.
     """
     _check_range(lower, upper, step)
 
