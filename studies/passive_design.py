@@ -69,7 +69,7 @@ logger = logging.getLogger(__name__)
 
 __all__ = ["Config", "run", "make_plants", "quick_config", "seeds_from", "network_record",
            "network_anchor", "network_designs", "network_drawings", "network_form",
-           "plot_networks"]
+           "plot_networks", "spring_variant"]
 
 
 @dataclass(frozen=True)
@@ -677,7 +677,7 @@ def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
             {"flap_chord": e.flap_chord, "pinion_radius": e.pinion_radius}, e.compensator,
             conventions)
     if not cfg.spring_search:
-        jobs.update({name: delayed(_spring_variant)(cfg, params, other, None)
+        jobs.update({name: delayed(spring_variant)(cfg, params, other, None)
                      for name, other in SPRING_VARIANTS.items()})
     # the slow ones first (independent channels, the springs' searches for their top
     # speeds), so that the two processes end together; the entries keep the order above
@@ -686,7 +686,7 @@ def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
     done = dict(zip(slow_first, Parallel(n_jobs=cfg.n_jobs)(jobs[n] for n in slow_first)))
     entries = {name: done[name] for name in jobs}
     if cfg.spring_search:
-        entries.update({name: _spring_variant(cfg, params, other, store_dir)
+        entries.update({name: spring_variant(cfg, params, other, store_dir)
                         for name, other in SPRING_VARIANTS.items()})
     return entries
 
@@ -788,7 +788,7 @@ def _spring_summary(cfg: Config, conventions: Conventions, params: dict,
 
 def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_dir):
     """(design, params, refinement) of a symmetric design with springs at the headline bound
-    (see :func:`_spring_variant`); raises SynthError when there is none."""
+    (see :func:`spring_variant`); raises SynthError when there is none."""
     options = _spring_options_of(cfg, conventions)
     if not cfg.spring_search:
         plants = make_plants(params, deck_file=cfg.deck_file,
@@ -841,8 +841,8 @@ def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: floa
     return speeds[:lo]
 
 
-def _spring_variant(cfg: Config, params: dict, conventions: Conventions,
-                    store_dir: Path | None) -> DesignEntry | VariantFailure:
+def spring_variant(cfg: Config, params: dict, conventions: Conventions,
+                   store_dir: Path | None) -> DesignEntry | VariantFailure:
     """A symmetric design with springs to ground under ``conventions`` at the headline bound.
 
     With ``cfg.spring_search`` (and a ``store_dir`` to resume from, if given) chord and r are

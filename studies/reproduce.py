@@ -699,6 +699,16 @@ def _limits_section(limits: RobustnessResult, robustness_run) -> list[str]:
                   f"{_fmt(robust.headline_index)} ({100 * robust.nominal_cost:+.2f}%), its "
                   f"worst training index {_fmt(robust.training_index)}; Y(s) = "
                   f"{_poly(robust.compensator.num[0])} / {_poly(robust.compensator.den[0])}."]
+    springs = robustness_run.spring_design
+    if isinstance(springs, DesignEntry) and springs.springs is not None:
+        c = springs.conventions
+        lines += ["", f"The design with springs to ground ({c.inertia} inertia, {c.coupling} "
+                  f"coupling, the same geometry) has rack springs of "
+                  f"{', '.join(f'{k:.0f}' for k in springs.springs.spring_stiffness)} N/m per "
+                  f"metre (pitch support share "
+                  f"{springs.springs.support_share['pitch']:.3f}) and nominal index "
+                  f"{_fmt(springs.index)}; its index speeds stop at each sample's divergence "
+                  "with those springs."]
     return lines
 
 

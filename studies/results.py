@@ -1317,7 +1317,10 @@ class MonteCarloDesign:
     sample quantiles (numpy "inverted_cdf": values of the samples, no interpolation);
     stable_fraction: the share of samples stable at every design speed; divergence_fraction:
     the share whose first instability is a static divergence; critical_speeds, indices: per
-    sample, in sample order (null as in the quantiles).
+    sample, in sample order (null as in the quantiles); conventions: the design's (null in a
+    result.json written before the key existed: the study's). For a design with springs to
+    ground the index's speeds are those below the sample's divergence speed with its
+    springs, the static limit no network passes.
     """
 
     name: str
@@ -1329,11 +1332,14 @@ class MonteCarloDesign:
     divergence_fraction: float
     critical_speeds: tuple[float, ...]
     indices: tuple[float, ...]
+    conventions: Conventions | None = None
 
     def to_json_dict(self) -> dict:
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         data["critical_speeds"] = list(self.critical_speeds)
         data["indices"] = list(self.indices)
+        data["conventions"] = (None if self.conventions is None
+                               else dataclasses.asdict(self.conventions))
         return to_jsonable(data)
 
     @classmethod
@@ -1346,7 +1352,10 @@ class MonteCarloDesign:
                    stable_fraction=_number(data, "stable_fraction", where),
                    divergence_fraction=_number(data, "divergence_fraction", where),
                    critical_speeds=_numbers(data, "critical_speeds", where, null=math.inf),
-                   indices=_numbers(data, "indices", where, null=math.inf))
+                   indices=_numbers(data, "indices", where, null=math.inf),
+                   conventions=(None if data.get("conventions") is None
+                                else Conventions.from_json_dict(data["conventions"],
+                                                                f"{where}.conventions")))
 
 
 @dataclass(frozen=True)
@@ -1486,7 +1495,9 @@ class RobustnessResult:
     OrderRow per order and geometry; margins: MarginRow per design; monte_carlo: a
     MonteCarloSummary (null: not run); wall_time [s] (null: not recorded); robust_design:
     the RobustDesign (null: not built, as without Monte Carlo samples; a result.json
-    written before the key existed reads as null).
+    written before the key existed reads as null); spring_design: the Monte Carlo's design
+    with springs to ground (studies.robustness.spring_design: a DesignEntry with its
+    SpringSummary, or the VariantFailure saying why there is none; null as robust_design).
     """
 
     geometry: dict
@@ -1499,6 +1510,7 @@ class RobustnessResult:
     monte_carlo: MonteCarloSummary | None
     wall_time: float | None = None
     robust_design: RobustDesign | None = None
+    spring_design: DesignEntry | VariantFailure | None = None
 
     def to_json_dict(self) -> dict:
         return to_jsonable({
@@ -1512,7 +1524,9 @@ class RobustnessResult:
             "monte_carlo": None if self.monte_carlo is None else self.monte_carlo.to_json_dict(),
             "wall_time": self.wall_time,
             "robust_design": (None if self.robust_design is None
-                              else self.robust_design.to_json_dict())})
+                              else self.robust_design.to_json_dict()),
+            "spring_design": (None if self.spring_design is None
+                              else self.spring_design.to_json_dict())})
 
     @classmethod
     def from_json_dict(cls, data: Mapping) -> RobustnessResult:
@@ -1522,6 +1536,7 @@ class RobustnessResult:
                     for k in ("pinion_radius", "flap_chord")}
         monte_carlo = _get(data, "monte_carlo", where)
         robust = data.get("robust_design") if isinstance(data, Mapping) else None
+        springs = data.get("spring_design") if isinstance(data, Mapping) else None
         return cls(
             geometry=geometry,
             conventions=Conventions.from_json_dict(_get(data, "conventions", where)),
@@ -1538,4 +1553,6 @@ class RobustnessResult:
                 monte_carlo, f"{where}.monte_carlo"),
             wall_time=_number(data, "wall_time", where, null=None),
             robust_design=None if robust is None else RobustDesign.from_json_dict(
-                robust, f"{where}.robust_design"))
+                robust, f"{where}.robust_design"),
+            spring_design=None if springs is None else _variant_from_json(
+                springs, f"{where}.spring_design"))

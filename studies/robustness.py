@@ -16,9 +16,16 @@ At the headline first-order geometry (flap chord 1.5180 m, r = 1.0 m, paper conv
 * ``monte_carlo``: seeded samples of the deck and flap parameters (mass, inertia, heave and
   pitch frequencies +-5 %, structural damping ratios 0-1 %, flap frequency +-10 %, air
   density +-5 %, uniform); per sample and design the closed-loop critical speed (divergence
-  or flutter) and the index over the U_i below the sample's own free-flap divergence speed.
-  Every sample is saved under DIR/samples as it finishes, so a rerun resumes. The designs:
-  "open loop", "paper", "headline order 1", "headline order 2" and "robust".
+  or flutter) and the index over the U_i below the sample's own divergence speed (free
+  flaps; with the design's springs for a design that has them). Every sample is saved under
+  DIR/samples as it finishes, so a rerun resumes. The designs: "open loop", "paper",
+  "headline order 1", "headline order 2", "robust" and SPRING_NAME.
+* ``spring_design`` (only with samples): the Monte Carlo's design with springs to ground,
+  Y = K/s + Y0, first order at the headline geometry under Config.spring_conventions (the
+  physically consistent model, where a rack spring supports the deck), the pitch support
+  share at most Config.max_support_share (studies.passive_design.spring_variant). Without
+  springs every design's first instability is the sample's free-flap divergence, which no
+  network with finite Y(0) moves; with them the stable fraction can move.
 * ``robust_design`` (only with samples): a first-order symmetric design at the headline
   geometry, synthesised over the nominal plants plus plants of *training* samples (a
   parameter stream of its own, never the Monte Carlo's, which stay fresh), each at the U_i
@@ -61,11 +68,13 @@ from synth.norms import sensitivity_norms
 
 from .common import (PointStore, base_parser, cli, configure_logging, positive_integer,
                      progress_bar, write_study)
+from . import passive_design
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_critical_speed, critical_point, design_section,
                       divergence_or_none, lag_compensator, plant_family)
 from .exceptions import InvalidConfigError
-from .results import (QUANTILE_KEYS, BracketRow, CertificateSummary, DesignNorms, Diagnostics,
+from .results import (QUANTILE_KEYS, BracketRow, CertificateSummary, DesignEntry, DesignNorms,
+                      Diagnostics,
                       MarginRow, MonteCarloDesign, MonteCarloSummary, OrderRow, RobustDesign,
                       RobustnessResult)
 
@@ -76,7 +85,7 @@ __all__ = ["Config", "quick_config", "run", "plot", "main", "sample_parameters",
            "monte_carlo", "robust_design", "SCHEMA", "ROBUST_SCHEMA"]
 
 #: Version of the saved samples' content; a change makes a rerun compute them again.
-SCHEMA = 1
+SCHEMA = 2
 #: Version of the saved robust design's content (its store record), likewise.
 ROBUST_SCHEMA = 1
 
@@ -130,6 +139,14 @@ class Config:
     #: largest ||S||_inf under the current design (unstable ones first). A few keep every
     #: synthesis small (14 nominal plants plus at most rounds x this).
     robust_plants_per_round: int = 3
+    #: The spring design of the Monte Carlo (only with samples): first order, Y = K/s + Y0,
+    #: at the headline geometry under these conventions (the physically consistent model,
+    #: where a rack spring supports the deck and can move divergence; under the paper's
+    #: torque-only coupling it only lowers it), the spring bounded by this pitch support
+    #: share (studies.passive_design.spring_variant, as the design studies' variant).
+    spring_conventions: Conventions = field(
+        default_factory=lambda: Conventions("physical", "grounded"))
+    max_support_share: float = 0.1
 
 
 def quick_config(deck_file: str | None = None, *, seed: int = 0, samples: int = 8) -> Config:
@@ -262,23 +279,26 @@ def _kind(point) -> str:
     return "divergence" if point.frequency <= DIVERGENCE_FREQUENCY else "flutter"
 
 
-def _below_divergence(sampled, chord, radius, speeds, conventions):
-    """The section at `chord`, its free-flap divergence speed (None: none), the U_i below
-    it and their plants."""
+def _below_divergence(sampled, chord, radius, speeds, conventions, springs=None):
+    """The section at `chord`, its divergence speed (None: none) with free flaps or, given
+    ``springs`` (N/m per rack), with those rack springs (the static limit of a design that
+    has them: no network passes it), the U_i below it and their plants."""
     section = design_section(sampled, chord, conventions)
-    diverge = divergence_or_none(section, approximation="quartic", rack_stiffness=None,
+    diverge = divergence_or_none(section, approximation="quartic", rack_stiffness=springs,
                                  pinion_radius=radius, coupling=conventions.coupling)
     below = [float(u) for u in speeds if diverge is None or u < diverge]
     return section, diverge, below, plant_family(section, below, radius, conventions.coupling)
 
 
-def _evaluate_sample(base, parameters, designs, speeds, conventions) -> dict:
-    """Per design: critical speed and kind, divergence speed, index below divergence."""
+def _evaluate_sample(base, parameters, designs, speeds) -> dict:
+    """Per design: critical speed and kind, divergence speed (with the design's springs to
+    ground, if it has any), index below divergence."""
     sampled = _sampled_base(base, parameters)
     out = {}
-    for name, comp, radius, chord in designs:
+    for name, comp, radius, chord, conventions in designs:
+        springs = None if comp is None or comp.springs is None else comp.springs
         section, diverge, below, plants = _below_divergence(sampled, chord, radius, speeds,
-                                                            conventions)
+                                                            conventions, springs)
         if comp is None:
             point = critical_point(lambda u: np.linalg.eigvals(np.asarray(linearize(
                 section, u, pinion_radius=radius, coupling=conventions.coupling).A)))
@@ -301,17 +321,17 @@ def _quantiles(values) -> dict:
 
 
 def _store_key(cfg: Config, designs, index: int) -> str:
-    described = [(n, None if c is None else c.to_json_dict(), r, ch) for n, c, r, ch in designs]
+    described = [(n, None if c is None else c.to_json_dict(), r, ch, dataclasses.astuple(cv))
+                 for n, c, r, ch, cv in designs]
     digest = hashlib.sha256(json.dumps(
-        {"deck": cfg.deck_file, "speeds": list(cfg.speeds), "designs": described,
-         "conventions": [cfg.conventions.inertia, cfg.conventions.coupling,
-                         cfg.conventions.anchor]}, sort_keys=True).encode()).hexdigest()[:16]
+        {"deck": cfg.deck_file, "speeds": list(cfg.speeds), "designs": described},
+        sort_keys=True).encode()).hexdigest()[:16]
     return f"robustness-sample:v{SCHEMA}:{digest}:seed{cfg.seed}:{index}"
 
 
 def monte_carlo(cfg: Config, designs, *, store: MutableMapping | None = None,
                 progress: Callable[[int, int], None] | None = None) -> MonteCarloSummary:
-    """The Monte Carlo of item 4 over `designs` [(name, comp or None, r, chord)].
+    """The Monte Carlo of item 4 over `designs` [(name, comp or None, r, chord, conventions)].
 
     Samples already in `store` are read back, the others computed (joblib, cfg.jobs
     processes) and saved there the moment each finishes.
@@ -327,7 +347,7 @@ def monte_carlo(cfg: Config, designs, *, store: MutableMapping | None = None,
     if progress is not None:
         progress(done, cfg.samples)
     tasks = (delayed(_evaluate_sample)(base, sample_parameters(cfg.seed, i), designs,
-                                       cfg.speeds, cfg.conventions) for i in missing)
+                                       cfg.speeds) for i in missing)
     results = Parallel(n_jobs=cfg.jobs, return_as="generator")(tasks) if missing else []
     for i, value in zip(missing, results):
         store[keys[i]] = {"index": i, "parameters": sample_parameters(cfg.seed, i),
@@ -338,11 +358,11 @@ def monte_carlo(cfg: Config, designs, *, store: MutableMapping | None = None,
     records = [store[k]["designs"] for k in keys]
     summaries = []
     top = max(cfg.speeds)
-    for name, _, radius, chord in designs:
+    for name, _, radius, chord, conventions in designs:
         rows = [r[name] for r in records]
         critical = [math.inf if r["critical_speed"] is None else r["critical_speed"] for r in rows]
         summaries.append(MonteCarloDesign(
-            name=name, pinion_radius=radius, flap_chord=chord,
+            name=name, pinion_radius=radius, flap_chord=chord, conventions=conventions,
             critical_speed_quantiles=_quantiles(critical),
             index_quantiles=_quantiles([r["index"] for r in rows]),
             stable_fraction=float(np.mean([c > top for c in critical])),
@@ -498,6 +518,42 @@ def robust_design(cfg: Config, plants, headline: PassiveDesign, *,
     return result
 
 
+# --- 6. the spring design ------------------------------------------------------------------
+
+#: Version of the saved spring design's content (its store record).
+SPRING_SCHEMA = 1
+
+#: Its name in the Monte Carlo and the margins.
+SPRING_NAME = "headline order 1, springs"
+
+
+def spring_design(cfg: Config, *, store: MutableMapping | None = None):
+    """The Monte Carlo's design with springs to ground (Config.spring_conventions, the pitch
+    support share bounded by Config.max_support_share): studies.passive_design.spring_variant
+    at the headline geometry, first order, the design studies' tolerances. Saved in `store`
+    under a key naming its inputs. A DesignEntry, or the VariantFailure saying why there is
+    none (then the Monte Carlo goes without it)."""
+    conventions = cfg.spring_conventions
+    key = "spring-design:v{}:{}".format(SPRING_SCHEMA, hashlib.sha256(json.dumps(
+        {"deck": cfg.deck_file, "speeds": [float(u) for u in cfg.speeds],
+         "flap_chord": cfg.flap_chord, "pinion_radius": cfg.pinion_radius,
+         "conventions": dataclasses.asdict(conventions), "share": cfg.max_support_share,
+         "point_schema": passive_design.POINT_SCHEMA},
+        sort_keys=True).encode()).hexdigest()[:16])
+    if store is not None and key in store:
+        return DesignEntry.from_json_dict(store[key], "spring_design")
+    design_cfg = passive_design.Config(
+        order=1, deck_file=cfg.deck_file, speeds=tuple(cfg.speeds),
+        radius_bounds=(cfg.pinion_radius,), headline_bound=cfg.pinion_radius,
+        spring_search=False, max_support_share=cfg.max_support_share)
+    entry = passive_design.spring_variant(
+        design_cfg, {"flap_chord": cfg.flap_chord, "pinion_radius": cfg.pinion_radius},
+        conventions, None)
+    if store is not None and isinstance(entry, DesignEntry):
+        store[key] = entry.to_json_dict()
+    return entry
+
+
 # --- the study --------------------------------------------------------------------------
 
 def run(cfg: Config, *, store: MutableMapping | None = None,
@@ -536,6 +592,7 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
         if nominal is None:     # cfg.orders without 1: the headline design made for it
             nominal = synthesize(plants, order=1)
         robust = robust_design(cfg, plants, nominal, store=store)
+    springs = spring_design(cfg, store=store) if cfg.samples > 0 else None
 
     paper = lag_compensator()
     named = [("paper", paper)] + [(f"headline order {r.order}", r.compensator)
@@ -556,14 +613,24 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
     if robust is not None:
         margin_rows.append(margins("robust", plants, cfg.speeds, robust.compensator,
                                    cfg.pinion_radius, cfg.flap_chord))
+    if isinstance(springs, DesignEntry):
+        spring_plants = plant_family(design_section(base, cfg.flap_chord, springs.conventions),
+                                     cfg.speeds, cfg.pinion_radius, springs.conventions.coupling)
+        margin_rows.append(margins(SPRING_NAME, spring_plants, cfg.speeds, springs.compensator,
+                                   cfg.pinion_radius, cfg.flap_chord))
 
     mc = None
     if cfg.samples > 0:
-        mc_designs = [("open loop", None, cfg.pinion_radius, cfg.flap_chord),
-                      ("paper", paper, PAPER_DESIGN["pinion_radius"], PAPER_DESIGN["flap_chord"])]
+        mc_designs = [("open loop", None, cfg.pinion_radius, cfg.flap_chord, conv),
+                      ("paper", paper, PAPER_DESIGN["pinion_radius"], PAPER_DESIGN["flap_chord"],
+                       conv)]
         mc_designs += [(f"headline order {r.order}", r.compensator, cfg.pinion_radius,
-                        cfg.flap_chord) for r, _ in headline if r.order <= 2]
-        mc_designs.append(("robust", robust.compensator, cfg.pinion_radius, cfg.flap_chord))
+                        cfg.flap_chord, conv) for r, _ in headline if r.order <= 2]
+        mc_designs.append(("robust", robust.compensator, cfg.pinion_radius, cfg.flap_chord,
+                           conv))
+        if isinstance(springs, DesignEntry):
+            mc_designs.append((SPRING_NAME, springs.compensator, cfg.pinion_radius,
+                               cfg.flap_chord, springs.conventions))
         # the first design names the chord of the divergence quantiles: the headline's
         mc = monte_carlo(cfg, mc_designs[2:3] + mc_designs[:2] + mc_designs[3:], store=store,
                          progress=progress)
@@ -573,7 +640,7 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
         design_norms=design_norms,
         by_order=tuple(r for r, _ in headline) + tuple(r for r, _ in other),
         margins=tuple(margin_rows), monte_carlo=mc, wall_time=time.perf_counter() - start,
-        robust_design=robust)
+        robust_design=robust, spring_design=springs)
 
 
 def plot(result: RobustnessResult, out: Path) -> list[Path]:

@@ -58,6 +58,12 @@ def test_the_limits_section_shows_the_result_it_is_given(folder):
                          r"\(([+-][0-9.]+)%\)", text)
     assert float(sentence.group(1)) == pytest.approx(robust.index, abs=5e-5)
     assert float(sentence.group(3)) == pytest.approx(100 * robust.nominal_cost, abs=5e-3)
+    springs = result.spring_design
+    said = re.search(r"rack springs of ([0-9, ]+) N/m per metre \(pitch support share "
+                     r"([0-9.]+)\) and nominal index ([0-9.]+)", text)
+    assert [float(k) for k in said.group(1).split(", ")] == pytest.approx(
+        list(springs.springs.spring_stiffness), abs=0.5)
+    assert float(said.group(3)) == pytest.approx(springs.index, abs=5e-5)
 
 
 def test_without_a_monte_carlo_the_section_says_how_to_get_one(folder):

@@ -198,8 +198,9 @@ def test_robust_design_lowers_the_95_percent_index_on_fresh_samples():
     design = robustness.robust_design(cfg, plants, headline)
     assert design.converged and design.nominal_cost > 0
     summary = robustness.monte_carlo(cfg, [
-        ("headline order 1", headline.compensator, cfg.pinion_radius, cfg.flap_chord),
-        ("robust", design.compensator, cfg.pinion_radius, cfg.flap_chord)])
+        ("headline order 1", headline.compensator, cfg.pinion_radius, cfg.flap_chord,
+         cfg.conventions),
+        ("robust", design.compensator, cfg.pinion_radius, cfg.flap_chord, cfg.conventions)])
     by_name = {d.name: d for d in summary.designs}
     robust, nominal = by_name["robust"], by_name["headline order 1"]
     assert robust.index_quantiles["95"] < nominal.index_quantiles["95"]

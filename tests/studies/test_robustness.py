@@ -14,7 +14,9 @@ from studies import robustness
 from studies.common import PointStore
 from studies.designs import Conventions, base_section, design_section, plant_family
 from studies.results import QUANTILE_KEYS, RobustnessResult
+from models import divergence_speed
 from synth.limits import rhp_poles, rhp_zeros
+from synth.norms import sensitivity_norms
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +38,7 @@ def test_json_round_trip_and_keys(quick):
     assert mc["samples"] == 8 and mc["seed"] == 3
     names = [d["name"] for d in mc["designs"]]
     assert sorted(names) == sorted(["open loop", "paper", "headline order 1",
-                                    "headline order 2", "robust"])
+                                    "headline order 2", "robust", robustness.SPRING_NAME])
     for d in mc["designs"]:
         assert set(d["critical_speed_quantiles"]) == set(QUANTILE_KEYS)
         assert set(d["index_quantiles"]) == set(QUANTILE_KEYS)
@@ -56,6 +58,7 @@ def test_json_round_trip_and_keys(quick):
     keys = [json.loads(f.read_text())["key"] for f in (out / "samples").glob("*.json")]
     assert sum(k.startswith("robustness-sample:") for k in keys) == 8
     assert sum(k.startswith("robust-design:") for k in keys) == 1
+    assert sum(k.startswith("spring-design:") for k in keys) == 1
 
 
 def test_evaluation_samples_are_not_training_samples(quick):
@@ -154,7 +157,8 @@ def test_resumed_run_gives_same_summary(tmp_path, quick):
     from synth import PassiveCompensator
     comp = PassiveCompensator.from_json_dict(data["by_order"][0]["compensator"])
     cfg = robustness.Config(samples=3, seed=5, jobs=1)
-    designs = [("headline order 1", comp, 1.0, 1.518), ("open loop", None, 1.0, 1.518)]
+    designs = [("headline order 1", comp, 1.0, 1.518, Conventions()),
+               ("open loop", None, 1.0, 1.518, Conventions())]
     store = PointStore(tmp_path / "samples")
     first = robustness.monte_carlo(cfg, designs, store=store)
     saved = sorted((tmp_path / "samples").glob("*.json"))
@@ -187,3 +191,32 @@ def test_bad_deck_is_one_line(tmp_path, capsys):
     assert robustness.main(["--out", str(tmp_path / "o"), "--quick", "--deck", str(deck)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and re.search(r"unknown key 'thickness'", err[0]), err
+
+
+def test_the_spring_design_moves_the_stable_fraction(quick):
+    """The physically consistent model's design with springs to ground (pitch share <= 0.1)
+    is certified, its springs sit within the share, and on the same samples it is stable
+    at every U_i more often than the designs without springs, whose critical speed is the
+    sample's free-flap divergence; its index speeds stop at the divergence its springs
+    allow, computed here again for one sample."""
+    _, data = quick
+    result = RobustnessResult.from_json_dict(data)
+    entry = result.spring_design
+    assert entry.certificate.passed and entry.springs is not None
+    assert entry.conventions == Conventions("physical", "grounded")
+    assert entry.springs.support_share["pitch"] <= 0.1 * (1 + 1e-6)
+    by_name = {d.name: d for d in result.monte_carlo.designs}
+    springs, plain = by_name[robustness.SPRING_NAME], by_name["headline order 1"]
+    assert springs.conventions == entry.conventions and plain.conventions == Conventions()
+    assert springs.stable_fraction > plain.stable_fraction
+    assert np.median(springs.critical_speeds) > np.median(plain.critical_speeds)
+    # sample 0's divergence with the design's springs bounds the speeds of its index
+    sampled = robustness._sampled_base(
+        base_section(None), robustness.sample_parameters(data["monte_carlo"]["seed"], 0))
+    section = design_section(sampled, entry.flap_chord, entry.conventions)
+    limit = divergence_speed(section, rack_stiffness=entry.compensator.springs,
+                             pinion_radius=entry.pinion_radius, coupling="grounded")
+    below = [u for u in result.wind_speeds if u < limit]
+    plants = plant_family(section, below, entry.pinion_radius, "grounded")
+    norms, _ = sensitivity_norms(plants, entry.compensator, method="exact")
+    assert springs.indices[0] == pytest.approx(float(np.max(norms)), rel=1e-9)

@@ -24,7 +24,7 @@ CFG = passive_design.Config(order=1, spring_search=False, gamma_rtol=1e-3, max_i
 
 @pytest.fixture(scope="module")
 def variants():
-    return {name: passive_design._spring_variant(CFG, PARAMS, conventions, None)
+    return {name: passive_design.spring_variant(CFG, PARAMS, conventions, None)
             for name, conventions in passive_design.SPRING_VARIANTS.items()}
 
 
@@ -76,8 +76,8 @@ def test_other_mountings_meet_a_lower_top_speed_with_the_static_evidence(variant
     assert entry.evaluation.critical_speed > springs.top_speed
     # one more design speed has no design (the search's claim, re-run here)
     speeds = tuple(u for u in CFG.speeds if u <= springs.top_speed + 5.0)
-    again = passive_design._spring_variant(dataclasses.replace(CFG, speeds=speeds), PARAMS,
-                                           passive_design.SPRING_VARIANTS[name], None)
+    again = passive_design.spring_variant(dataclasses.replace(CFG, speeds=speeds), PARAMS,
+                                          passive_design.SPRING_VARIANTS[name], None)
     assert isinstance(again, VariantFailure) or again.springs.top_speed == springs.top_speed
 
 
@@ -102,8 +102,8 @@ def test_the_geometry_search_of_a_spring_design_is_no_worse_than_its_grid(varian
                               pinion_radii=(0.5, 1.0), refine_xatol=0.1,
                               grid_gamma_rtol=1e-2, grid_max_iter=10)
     name = "inertia=physical,coupling=grounded,springs"
-    entry = passive_design._spring_variant(cfg, PARAMS, passive_design.SPRING_VARIANTS[name],
-                                           None)
+    entry = passive_design.spring_variant(cfg, PARAMS, passive_design.SPRING_VARIANTS[name],
+                                          None)
     assert isinstance(entry, DesignEntry) and entry.refinement is not None
     assert entry.refinement.solves >= 4
     assert entry.index <= entry.refinement.grid_index * (1 + 1e-9)
