@@ -686,11 +686,13 @@ def plot(result: RobustnessResult, out: Path) -> list[Path]:
 
 
 def _index_histogram(result: RobustnessResult, path: Path, plt) -> Path:
-    """The index below divergence over the samples per design (the open loop's is 1 or inf),
-    the 95 % quantiles dotted; unstable samples counted in the legend."""
+    """The index below divergence over the samples per design without springs (the open
+    loop's is 1 or inf; the spring design's, a static sensitivity near its divergence, is
+    of another scale: in the result and the report), the 95 % quantiles dotted; unstable
+    samples counted in the legend."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for d in result.monte_carlo.designs:
-        if d.name == "open loop":
+        if d.name in ("open loop", SPRING_NAME):
             continue
         values = [v for v in d.indices if math.isfinite(v)]
         unstable = len(d.indices) - len(values)
