@@ -58,7 +58,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from joblib import Parallel, delayed
 
 from models import divergence_speed, linearize
 from synth import (PassiveCompensator, PassiveDesign, disk_margin, guaranteed_margins,
@@ -337,6 +336,8 @@ def monte_carlo(cfg: Config, designs, *, store: MutableMapping | None = None,
     Samples already in `store` are read back, the others computed (joblib, cfg.jobs
     processes) and saved there the moment each finishes.
     """
+    from joblib import Parallel, delayed
+
     base = base_section(cfg.deck_file)
     store = {} if store is None else store
     keys = [_store_key(cfg, designs, i) for i in range(cfg.samples)]
@@ -573,6 +574,7 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
     plants = plant_family(section, cfg.speeds, cfg.pinion_radius, conv.coupling)
     logger.info("bracket at r = %g m, chord %g m", cfg.pinion_radius, cfg.flap_chord)
     rows = bracket(plants, cfg.speeds)
+    headline = order_sweep(plants, cfg.orders, cfg.pinion_radius, cfg.flap_chord, rows)
 
     other_r, other_chord = cfg.other_geometry
     other_section = design_section(base, other_chord, conv)
@@ -582,11 +584,7 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
                                   upper=None, rhp_poles=len(rhp_poles(p)),
                                   rhp_zeros=len(rhp_zeros(p)))
                        for u, p in zip(cfg.speeds, other_plants))
-    # the two geometries' sweeps are independent: one process each
-    headline, other = Parallel(n_jobs=min(cfg.jobs, 2))(
-        delayed(order_sweep)(p, cfg.orders, r, chord, bracket_rows)
-        for p, r, chord, bracket_rows in ((plants, cfg.pinion_radius, cfg.flap_chord, rows),
-                                          (other_plants, other_r, other_chord, other_rows)))
+    other = order_sweep(other_plants, cfg.orders, other_r, other_chord, other_rows)
 
     robust = None
     if cfg.samples > 0:
