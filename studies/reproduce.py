@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from joblib import Parallel, delayed
 
 from synth.network_elements import KINDS, network_from_json_dict
 
@@ -136,13 +137,22 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
                                             wall_time_total=time.perf_counter() - start)
     cost = None
     if cfg.deck_file is None and not cfg.quick:   # the benchmark's family is the default deck
+        # timed alone, before the studies below share the cores
         cost = benchmark_synth.run_profile(benchmark_synth.Config(), cases=COST_CASES)
-    return Result(open_loop=open_loop.run(ol_cfg), baseline=baseline.run(bl_cfg),
-                  first_order=designs["first_order"], second_order=designs["second_order"],
-                  cost=cost, frontier=frontier.run(_frontier_config(cfg, designs["first_order"])),
-                  buffeting=buffeting.run(buffeting.reduced_config(cfg.deck_file), headlines=[
-                      (name.replace("_", " "), study.headline) for name, study in designs.items()]),
-                  limits=robustness.run(_limits_config(cfg, designs["first_order"])))
+    # the other studies are independent of each other: cfg.n_jobs processes, the longest
+    # (the limits) first
+    tasks = {
+        "limits": delayed(robustness.run)(_limits_config(cfg, designs["first_order"])),
+        "frontier": delayed(frontier.run)(_frontier_config(cfg, designs["first_order"])),
+        "buffeting": delayed(buffeting.run)(
+            buffeting.reduced_config(cfg.deck_file),
+            headlines=[(name.replace("_", " "), study.headline)
+                       for name, study in designs.items()]),
+        "baseline": delayed(baseline.run)(bl_cfg),
+        "open_loop": delayed(open_loop.run)(ol_cfg)}
+    done = dict(zip(tasks, Parallel(n_jobs=cfg.n_jobs)(tasks.values())))
+    return Result(first_order=designs["first_order"], second_order=designs["second_order"],
+                  cost=cost, **done)
 
 
 def _limits_config(cfg: Config, first_order: DesignStudyResult) -> robustness.Config:
