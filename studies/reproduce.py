@@ -158,15 +158,12 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
 def _limits_config(cfg: Config, first_order: DesignStudyResult) -> robustness.Config:
     """The robustness study without samples at the first-order headline geometry and at the
     geometry of the widest bound's design (studies.robustness's second geometry)."""
-    headline = first_order.headline
-    widest = max(first_order.by_radius_bound, key=lambda e: e.pinion_radius_bound)
     chosen = (robustness.quick_config(cfg.deck_file) if cfg.quick
               else robustness.Config(deck_file=cfg.deck_file))
     speeds = cfg.design_speeds()
-    return dataclasses.replace(
-        chosen, flap_chord=headline.flap_chord, pinion_radius=headline.pinion_radius,
-        other_geometry=(widest.pinion_radius, widest.flap_chord), samples=0, jobs=cfg.n_jobs,
-        speeds=quick_speeds(speeds) if cfg.quick else speeds)
+    return dataclasses.replace(chosen, **robustness.geometry_of(first_order), samples=0,
+                               jobs=cfg.n_jobs,
+                               speeds=quick_speeds(speeds) if cfg.quick else speeds)
 
 
 def _frontier_config(cfg: Config, first_order: DesignStudyResult) -> frontier.Config:

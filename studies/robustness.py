@@ -1,8 +1,11 @@
 """How good a passive network can be, and how robust it is (issue 11, items 1-4 and 6).
 
-    python -m studies.robustness --out DIR [--samples N] [--seed S] [--quick] [--deck FILE] [-v]
+    python -m studies.robustness --out DIR [--samples N] [--seed S] [--quick] [--deck FILE]
+        [--geometry-from FIRST_ORDER/result.json] [-v]
 
-At the headline first-order geometry (flap chord 1.5180 m, r = 1.0 m, paper conventions):
+At the headline first-order geometry (flap chord 1.5180 m, r = 1.0 m, paper conventions, the
+README's for the paper's deck; ``--geometry-from`` takes it from a first-order design study's
+result instead, as the main job does, see `geometry_of`):
 
 * ``lower_bound``: per design speed U_i the unstructured optimum inf_K ||(I + P_i K)^-1||_inf
   bracketed by synth.sensitivity_lower_bound (Chen's bound from the RHP poles and zeros) and
@@ -66,23 +69,22 @@ from synth.exceptions import NotStabilizingError, SolverFailedError
 from synth.limits import rhp_poles, rhp_zeros
 from synth.norms import sensitivity_norms
 
-from .common import (PointStore, base_parser, cli, configure_logging, positive_integer,
-                     progress_bar, write_study)
 from . import passive_design
+from .common import (PointStore, base_parser, cli, configure_logging, positive_integer,
+                     progress_bar, read_json, write_study)
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_critical_speed, critical_point, design_section,
                       divergence_or_none, lag_compensator, plant_family)
 from .exceptions import InvalidConfigError
 from .results import (QUANTILE_KEYS, BracketRow, CertificateSummary, DesignEntry, DesignNorms,
-                      Diagnostics,
-                      MarginRow, MonteCarloDesign, MonteCarloSummary, OrderRow, RobustDesign,
-                      RobustnessResult)
+                      DesignStudyResult, Diagnostics, MarginRow, MonteCarloDesign,
+                      MonteCarloSummary, OrderRow, RobustDesign, RobustnessResult)
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["Config", "quick_config", "run", "plot", "main", "sample_parameters",
+__all__ = ["Config", "geometry_of", "quick_config", "run", "plot", "main", "sample_parameters",
            "training_parameters", "training_plants", "bracket", "order_sweep", "margins",
-           "monte_carlo", "robust_design", "SCHEMA", "ROBUST_SCHEMA"]
+           "monte_carlo", "robust_design", "spring_design", "SCHEMA", "ROBUST_SCHEMA"]
 
 #: Version of the saved samples' content; a change makes a rerun compute them again.
 SCHEMA = 2
@@ -147,6 +149,16 @@ class Config:
     spring_conventions: Conventions = field(
         default_factory=lambda: Conventions("physical", "grounded"))
     max_support_share: float = 0.1
+
+
+def geometry_of(study: DesignStudyResult) -> dict:
+    """The Config fields of a first-order design study's geometry: ``flap_chord`` and
+    ``pinion_radius`` of its headline, ``other_geometry`` (r, chord) of its widest bound's
+    design (what the defaults copy from the README for the paper's deck)."""
+    headline = study.headline
+    widest = max(study.by_radius_bound, key=lambda e: e.pinion_radius_bound)
+    return {"flap_chord": headline.flap_chord, "pinion_radius": headline.pinion_radius,
+            "other_geometry": (widest.pinion_radius, widest.flap_chord)}
 
 
 def quick_config(deck_file: str | None = None, *, seed: int = 0, samples: int = 8) -> Config:
@@ -735,6 +747,10 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=_seed, default=0, help="seed of the samples (default 0)")
     parser.add_argument("--deck", default=None, help="deck TOML file (default Akashi-Kaikyo)")
     parser.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    parser.add_argument("--geometry-from", type=Path, default=None, metavar="RESULT.json",
+                        help="a first-order design study's result.json (e.g. DIR/first_order/"
+                             "result.json of the main job): its headline and widest-bound "
+                             "geometries (default: the README's, for the paper's deck)")
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     if args.deck is not None:
@@ -746,6 +762,9 @@ def main(argv=None) -> int:
         cfg = Config(deck_file=args.deck, seed=args.seed,
                      samples=1000 if args.samples is None else args.samples)
     cfg = dataclasses.replace(cfg, jobs=max(args.jobs, 1))
+    if args.geometry_from is not None:
+        cfg = dataclasses.replace(cfg, **geometry_of(
+            DesignStudyResult.from_json_dict(read_json(args.geometry_from))))
     out = Path(args.out)
     store = PointStore(out / "samples")
     start = time.perf_counter()

@@ -72,3 +72,29 @@ def test_without_a_monte_carlo_the_section_says_how_to_get_one(folder):
     assert "Monte Carlo: none in this folder" in text and "| design | critical speed" not in text
     said = "\n".join(reproduce._limits_section(result, "x could not be read (bad)"))
     assert "Monte Carlo: x could not be read (bad)" in said
+
+
+def test_the_geometry_comes_from_a_design_study(tmp_path, capsys):
+    """--geometry-from takes the headline and widest-bound geometries of a first-order
+    study's result (what the main job passes), and a bad file is one line, exit 2."""
+    from studies import passive_design
+    from studies.common import write_json_atomic
+
+    study = passive_design.run(passive_design.quick_config(1))
+    write_json_atomic(tmp_path / "first.json", study.to_json_dict())
+    out = tmp_path / "robustness"
+    assert robustness.main(["--out", str(out), "--quick", "--samples", "1",
+                            "--geometry-from", str(tmp_path / "first.json")]) == 0
+    data = json.loads((out / "result.json").read_text())
+    widest = max(study.by_radius_bound, key=lambda e: e.pinion_radius_bound)
+    assert data["geometry"] == {"pinion_radius": study.headline.pinion_radius,
+                                "flap_chord": study.headline.flap_chord}
+    assert {(r["pinion_radius_bound"], r["flap_chord"]) for r in data["by_order"]} == {
+        (study.headline.pinion_radius, study.headline.flap_chord),
+        (widest.pinion_radius, widest.flap_chord)}
+    capsys.readouterr()
+    (tmp_path / "bad.json").write_text('{"order": 1}')
+    assert robustness.main(["--out", str(tmp_path / "x"), "--quick",
+                            "--geometry-from", str(tmp_path / "bad.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ")
