@@ -2,7 +2,6 @@
 the value, exit status 2 and no traceback; -v or --debug shows the traceback instead."""
 
 import json
-import re
 import subprocess
 import sys
 
@@ -22,44 +21,37 @@ DECKS = {
 }
 
 
-def _one_error_line(capsys, match):
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: "), err
-    assert "Traceback" not in err[0]
-    assert re.search(match, err[0]), err[0]
-
-
 @pytest.mark.parametrize("name", sorted(DECKS))
 @pytest.mark.parametrize("study", [open_loop, first_order])
-def test_bad_deck_files_are_one_line(tmp_path, capsys, name, study):
+def test_bad_deck_files_are_one_line(tmp_path, one_error_line, name, study):
     text, match = DECKS[name]
     deck = tmp_path / "deck.toml"
     deck.write_text(text)
     assert study.main(["--deck", str(deck), "--out", str(tmp_path / "out"), "--quick"]) == 2
-    _one_error_line(capsys, match)
+    one_error_line(match)
 
 
-def test_missing_deck_file(tmp_path, capsys):
+def test_missing_deck_file(tmp_path, one_error_line):
     missing = tmp_path / "missing.toml"
     assert reproduce.main(["--deck", str(missing), "--out", str(tmp_path / "o"), "--quick"]) == 2
-    _one_error_line(capsys, r"missing\.toml.*cannot be read")
+    one_error_line(r"missing\.toml.*cannot be read")
 
 
-def test_missing_and_mismatched_seed_files(tmp_path, capsys):
+def test_missing_and_mismatched_seed_files(tmp_path, one_error_line):
     out = str(tmp_path / "out")
     assert second_order.main(["--seed-from", str(tmp_path / "none.json"), "--out", out]) == 2
-    _one_error_line(capsys, r"none\.json")
+    one_error_line(r"none\.json")
     wrong = tmp_path / "open_loop.json"
     wrong.write_text(json.dumps({"order": 1}))
     assert second_order.main(["--seed-from", str(wrong), "--out", out, "--quick"]) == 2
-    _one_error_line(capsys, r"result\.\w+: missing")
+    one_error_line(r"result\.\w+: missing")
 
 
-def test_unwritable_out(tmp_path, capsys):
+def test_unwritable_out(tmp_path, one_error_line):
     blocker = tmp_path / "a_file"
     blocker.write_text("not a directory")
     assert baseline.main(["--out", str(blocker / "sub"), "--quick"]) == 2
-    _one_error_line(capsys, r"a_file")
+    one_error_line(r"a_file")
 
 
 @pytest.mark.parametrize("study, argv, match", [
@@ -67,11 +59,11 @@ def test_unwritable_out(tmp_path, capsys):
     (open_loop, ["--out", "x", "--bogus"], r"unrecognized arguments: --bogus"),
     (reproduce, ["--quick"], r"the following arguments are required: --out"),
 ])
-def test_bad_arguments_are_one_line(capsys, study, argv, match):
+def test_bad_arguments_are_one_line(one_error_line, study, argv, match):
     with pytest.raises(SystemExit) as exit_:
         study.main(argv)
     assert exit_.value.code == 2
-    _one_error_line(capsys, match)
+    one_error_line(match)
 
 
 @pytest.mark.parametrize("flag", ["-v", "--debug"])
@@ -93,11 +85,11 @@ def test_the_module_entry_point_prints_no_traceback(tmp_path):
 
 
 @pytest.mark.parametrize("text", ["4,9,x", "4:0:69", "9,4", "-4,9", "4:5:nan", "", "10:5:4"])
-def test_bad_speeds_are_one_line(tmp_path, capsys, text):
+def test_bad_speeds_are_one_line(tmp_path, one_error_line, text):
     with pytest.raises(SystemExit) as exit_:
         first_order.main(["--out", str(tmp_path), f"--speeds={text}"])
     assert exit_.value.code == 2
-    _one_error_line(capsys, r"--speeds: expected a comma list or START:STEP:STOP")
+    one_error_line(r"--speeds: expected a comma list or START:STEP:STOP")
 
 
 def test_speeds_ranges_include_their_stop():
@@ -109,8 +101,8 @@ def test_speeds_ranges_include_their_stop():
 
 @pytest.mark.parametrize("value", ["-0.1", "0", "abc", "inf"])
 @pytest.mark.parametrize("study", [reproduce, first_order, second_order])
-def test_bad_support_share_is_one_line(tmp_path, capsys, study, value):
+def test_bad_support_share_is_one_line(tmp_path, one_error_line, study, value):
     with pytest.raises(SystemExit) as exit_:
         study.main(["--out", str(tmp_path / "out"), "--quick", f"--max-support-share={value}"])
     assert exit_.value.code == 2
-    _one_error_line(capsys, r"--max-support-share.*positive number")
+    one_error_line(r"--max-support-share.*positive number")

@@ -100,22 +100,16 @@ def test_rerun_on_the_cluster_submits_no_saved_point(tmp_path, cluster, watcher,
     assert _design_numbers(again) == _design_numbers(result)
 
 
-def _one_error_line(capsys, match):
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: "), err
-    assert re.search(match, err[0]), err[0]
-
-
 @pytest.mark.parametrize("jobs", ["0", "x", "-2", "1.5"])
-def test_bad_jobs_is_one_line(tmp_path, capsys, jobs):
+def test_bad_jobs_is_one_line(tmp_path, one_error_line, jobs):
     with pytest.raises(SystemExit) as exit_:
         first_order.main(["--out", str(tmp_path), "--quick", "--jobs", jobs])
     assert exit_.value.code == 2
-    _one_error_line(capsys, rf"argument --jobs: expected an integer >= 1 or -1.*got '{jobs}'")
+    one_error_line(rf"argument --jobs: expected an integer >= 1 or -1.*got '{jobs}'")
 
 
 @pytest.mark.parametrize("use_variable", [False, True])
-def test_unreachable_scheduler_is_one_line_and_quick(tmp_path, capsys, monkeypatch,
+def test_unreachable_scheduler_is_one_line_and_quick(tmp_path, one_error_line, monkeypatch,
                                                      use_variable):
     """Nothing listens on port 1 of the loopback; the address comes from --scheduler or
     from BRIDGEFLAP_SCHEDULER, and the error names it after the connection timeout."""
@@ -130,17 +124,17 @@ def test_unreachable_scheduler_is_one_line_and_quick(tmp_path, capsys, monkeypat
     start = time.perf_counter()
     assert first_order.main(argv) == 2
     assert time.perf_counter() - start < 10
-    _one_error_line(capsys, rf"cannot connect to the dask scheduler '{re.escape(address)}' "
-                            r"within 1 s")
+    one_error_line(rf"cannot connect to the dask scheduler '{re.escape(address)}' "
+                   r"within 1 s")
     assert not (tmp_path / "result.json").exists()
 
 
-def test_malformed_scheduler_address_is_one_line(tmp_path, capsys):
+def test_malformed_scheduler_address_is_one_line(tmp_path, one_error_line):
     assert first_order.main(["--out", str(tmp_path), "--quick", "--scheduler", "nonsense"]) == 2
-    _one_error_line(capsys, r"dask scheduler 'nonsense'.*missing port")
+    one_error_line(r"dask scheduler 'nonsense'.*missing port")
 
 
-def test_scheduler_without_workers_is_one_line(tmp_path, capsys, monkeypatch):
+def test_scheduler_without_workers_is_one_line(tmp_path, one_error_line, monkeypatch):
     """A scheduler whose wait for a first worker times out: one line naming the address.
     The client is a stand-in whose wait times out: real clients created and closed in
     quick succession in one test process (after the malformed-address test) trip a race
@@ -159,7 +153,7 @@ def test_scheduler_without_workers_is_one_line(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(common, "SCHEDULER_WORKER_TIMEOUT", 1.0)
     address = "tcp://127.0.0.1:8786"
     assert first_order.main(["--out", str(tmp_path), "--quick", "--scheduler", address]) == 2
-    _one_error_line(capsys, rf"dask scheduler '{re.escape(address)}' has no worker after 1 s")
+    one_error_line(rf"dask scheduler '{re.escape(address)}' has no worker after 1 s")
 
 
 def test_without_a_scheduler_nothing_changes():

@@ -228,19 +228,13 @@ def test_spring_variants_are_drawn_to_their_anchor(quick, tmp_path, monkeypatch)
                        "inertia-physical_coupling-deck_springs.png": "deck"}
 
 
-def _one_error_line(capsys, match):
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: "), err
-    assert re.search(match, err[0]), err[0]
-
-
 @pytest.mark.parametrize("value", ["-2", "0", "abc", "inf", "nan"])
 @pytest.mark.parametrize("study", [reproduce, first_order, second_order])
-def test_bad_device_spacing_is_one_line(tmp_path, capsys, study, value):
+def test_bad_device_spacing_is_one_line(tmp_path, one_error_line, study, value):
     with pytest.raises(SystemExit) as exit_:
         study.main(["--out", str(tmp_path / "out"), "--quick", f"--device-spacing={value}"])
     assert exit_.value.code == 2
-    _one_error_line(capsys, r"--device-spacing: expected a positive number \(metres\)")
+    one_error_line(r"--device-spacing: expected a positive number \(metres\)")
 
 
 class _Stop(OSError):

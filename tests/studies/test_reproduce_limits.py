@@ -74,7 +74,7 @@ def test_without_a_monte_carlo_the_section_says_how_to_get_one(folder):
     assert "Monte Carlo: x could not be read (bad)" in said
 
 
-def test_the_geometry_comes_from_a_design_study(tmp_path, capsys):
+def test_the_geometry_comes_from_a_design_study(tmp_path, capsys, one_error_line):
     """--geometry-from takes the headline and widest-bound geometries of a first-order
     study's result (what the main job passes), and a bad file is one line, exit 2."""
     from studies import passive_design
@@ -96,5 +96,4 @@ def test_the_geometry_comes_from_a_design_study(tmp_path, capsys):
     (tmp_path / "bad.json").write_text('{"order": 1}')
     assert robustness.main(["--out", str(tmp_path / "x"), "--quick",
                             "--geometry-from", str(tmp_path / "bad.json")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: ")
+    one_error_line(r"result\.\w+: missing")

@@ -24,13 +24,6 @@ from studies.passive_design import (design_speeds_of, largest_divergence, margin
 ISSUE_LARGEST_DIVERGENCE, ISSUE_DIGITS_TOL = 69.12, 0.005
 
 
-def _one_error_line(capsys, match):
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: "), err
-    assert "Traceback" not in err[0]
-    assert re.search(match, err[0]), err[0]
-
-
 class _Started(Exception):
     """Raised by a stand-in for the study's first piece of work."""
 
@@ -98,17 +91,17 @@ def test_a_bad_margin_is_a_typed_error_naming_the_field(monkeypatch, margin):
 
 @pytest.mark.parametrize("value", ["-0.01", "abc", "nan", "-inf", ""])
 @pytest.mark.parametrize("study", [first_order, second_order])
-def test_bad_margin_on_the_cli_is_one_line(tmp_path, capsys, study, value):
+def test_bad_margin_on_the_cli_is_one_line(tmp_path, one_error_line, study, value):
     with pytest.raises(SystemExit) as exit_:
         study.main(["--out", str(tmp_path / "out"), "--quick", f"--speed-margin={value}"])
     assert exit_.value.code == 2
-    _one_error_line(capsys, r"--speed-margin: expected a finite number >= 0")
+    one_error_line(r"--speed-margin: expected a finite number >= 0")
 
 
-def test_infeasible_margin_on_the_cli_is_one_line(tmp_path, capsys):
+def test_infeasible_margin_on_the_cli_is_one_line(tmp_path, one_error_line):
     assert first_order.main(["--out", str(tmp_path / "out"), "--quick",
                              "--speed-margin", "0.01"]) == 2
-    _one_error_line(capsys, r"^error: speed_margin: 0\.01 .*studies\.frontier")
+    one_error_line(r"^error: speed_margin: 0\.01 .*studies\.frontier")
 
 
 def test_infeasible_margin_from_the_module_entry_point(tmp_path):
