@@ -69,7 +69,7 @@ logger = logging.getLogger(__name__)
 
 __all__ = ["Config", "run", "make_plants", "quick_config", "seeds_from", "network_record",
            "network_anchor", "network_designs", "network_drawings", "network_form",
-           "plot_networks", "spring_variant"]
+           "plot_networks", "spring_variant", "speed_refined_key"]
 
 
 @dataclass(frozen=True)
@@ -670,12 +670,12 @@ def _variants(cfg: Config, params: dict, comp: PassiveCompensator,
                       Conventions("physical", "grounded"))]
     jobs = {name: delayed(_variant)(cfg, params, comp, other, symmetric)
             for name, other, symmetric in cases}
-    jobs["speed_refined"] = delayed(_speed_refined)(cfg, params, comp, conventions)
-    for e in others:
-        jobs[f"speed_refined,bound={e.pinion_radius_bound:g}"] = delayed(_speed_refined)(
-            dataclasses.replace(cfg, headline_bound=e.pinion_radius_bound),
-            {"flap_chord": e.flap_chord, "pinion_radius": e.pinion_radius}, e.compensator,
-            conventions)
+    starts = [(cfg.headline_bound, params, comp)] + [
+        (e.pinion_radius_bound, {"flap_chord": e.flap_chord, "pinion_radius": e.pinion_radius},
+         e.compensator) for e in others]
+    for bound, at, start in starts:
+        jobs[speed_refined_key(bound, cfg.headline_bound)] = delayed(_speed_refined)(
+            dataclasses.replace(cfg, headline_bound=bound), at, start, conventions)
     if not cfg.spring_search:
         jobs.update({name: delayed(spring_variant)(cfg, params, other, None)
                      for name, other in SPRING_VARIANTS.items()})
@@ -716,6 +716,12 @@ def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: C
         return VariantFailure(error=message, conventions=conventions, feasibility=_feasibility(
             dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
             conventions, params["pinion_radius"]))
+
+
+def speed_refined_key(bound: float, headline_bound: float) -> str:
+    """The variant key of the speed-refined design of the bound ``bound`` on r [m]:
+    ``speed_refined`` for the headline bound, ``speed_refined,bound=B`` for the others."""
+    return "speed_refined" if bound == headline_bound else f"speed_refined,bound={bound:g}"
 
 
 #: Issue 11's agreement of a speed-refined design: its continuous index within 0.1 % of

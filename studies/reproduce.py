@@ -612,9 +612,8 @@ def _between_speeds_section(studies) -> list[str]:
     for name, result in studies:
         for entry in result.by_radius_bound:
             bound = entry.pinion_radius_bound
-            key = ("speed_refined" if bound == result.headline.pinion_radius_bound
-                   else f"speed_refined,bound={bound:g}")
-            refined = result.variants.get(key)
+            refined = result.variants.get(passive_design.speed_refined_key(
+                bound, result.headline.pinion_radius_bound))
             row = (f"| {name}, r <= {bound:g} m | {_fmt(entry.index)} | "
                    f"{_continuous(entry.evaluation)} | ")
             if isinstance(refined, DesignEntry) and refined.speed_refinement is not None:
