@@ -44,8 +44,8 @@ REAL_EIGENVALUE_TOL = 1e-6
 #: below this; an exact 0 must not decide stability by the sign of its rounding. The
 #: project's own loops have no such mode (a network's springs to ground act on the rack
 #: displacement without an integrator state: models.closed_loop_poles,
-#: synth.norms.loop_matrices). synth, which models must not import, certifies internal
-#: stability and so counts such a pole as unstable (synth.norms.STABILITY_BOUNDARY, strict);
+#: synth.certify.norms.loop_matrices). synth, which models must not import, certifies internal
+#: stability and so counts such a pole as unstable (synth.certify.norms.STABILITY_BOUNDARY, strict);
 #: on the spectra of this project, which have none, the two agree. A crossing is bisected to
 #: where the branch's real part equals this value, 1e-10 / (d Re / dU) from the neutral
 #: point Re = 0: about 2e-8 m/s at the flutter of the paper's bare deck (slope 0.0045 1/s

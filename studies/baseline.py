@@ -22,8 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from synth.compensator import PassiveCompensator
-from synth.norms import sensitivity_response
+from synth import PassiveCompensator, sensitivity_response
 
 from .common import base_parser, cli, configure_logging, write_study
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,

@@ -16,7 +16,7 @@ Three parts, each its own run (not timed tests: the numbers depend on the machin
   initial search, the convex steps (their data, Clarabel's time and interior-point
   iterations), the checks of the candidates (positive-real screen, eigenvalues, exact
   norms) and the final verification, from ``PassiveDesign.timings``.
-* ``--compare``: the loop against :func:`synth.local_search` (multi-start SLSQP, 8
+* ``--compare``: the loop against :func:`synth.loop.local_search` (multi-start SLSQP, 8
   starts) on the 14 bridge plants at three geometries, orders 1 and 2: each method's best
   index and the wall time it needs to come within 0.1 % of the best index either finds
   (first-order symmetric designs, as the paper's).
@@ -34,10 +34,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from studies.common import base_parser, cli, configure_logging, run_metadata, write_json_atomic
-from synth.local_search import local_search
-from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
+from synth import local_search, synthesize
+from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
 from synth.examples import family_mimo, family_siso
-from synth.step import CLARABEL_SETTINGS
+from synth.loop.step import CLARABEL_SETTINGS
 
 from .designs import PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section, plant_family
 from .records import Case, Comparison, CostConfig, CostResult, Profile, write_result

@@ -153,7 +153,7 @@ def _package_errors() -> tuple:
     """The packages' typed errors (a result file that does not match its type is a
     StudyError: studies.exceptions.InvalidResultError)."""
     from models.exceptions import ModelError
-    from synth.exceptions import SynthError
+    from synth import SynthError
 
     from .exceptions import StudyError
 
@@ -177,7 +177,7 @@ def exit_status(error: BaseException) -> int | None:
     synth's "no design" verdict (NoDesignError: the specification, not the tool). Every
     other error of the packages is a failure of the tool on good input.
     """
-    from synth.exceptions import NoDesignError
+    from synth import NoDesignError
 
     if isinstance(error, (OSError, json.JSONDecodeError, NoDesignError)):
         return EXIT_BAD_INPUT

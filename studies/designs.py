@@ -24,9 +24,9 @@ from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, Net
                     closed_loop_sensitivity_peak, divergence_speed, first_unstable_speed,
                     linearize, load_section,
                     track_eigenvalues)
-from synth.compensator import PassiveCompensator
-from synth.family import PlantFamily
-from synth.norms import STABILITY_BOUNDARY, closed_loop_poles, sensitivity_norms
+from synth import PassiveCompensator, closed_loop_poles, sensitivity_norms
+from synth.certify.family import PlantFamily
+from synth.certify.norms import STABILITY_BOUNDARY
 
 from .records import (ContinuousIndex, Conventions, CriticalPoint, Evaluation, ExactTheodorsen,
                       Fig7Elements, Reverse, SpeedNorm)
@@ -233,8 +233,8 @@ def continuous_index(section, comp, pinion_radius, coupling, speeds) -> Continuo
     every CONTINUOUS_STEP m/s (the U_i included) finds the worst grid speed; a bounded scalar
     search between its neighbours (scipy, xatol CONTINUOUS_XTOL) then refines it. A local
     peak narrower than the step can be missed; an unstable loop anywhere on the sweep gives
-    inf at that speed. The norms are slycot ab13dd alone (synth.family), without the
-    Hamiltonian cross-check of synth.norms.hinf_norm, which doubles the cost of the ~140
+    inf at that speed. The norms are slycot ab13dd alone (synth.certify.family), without the
+    Hamiltonian cross-check of synth.certify.norms.hinf_norm, which doubles the cost of the ~140
     evaluations: a diagnostic beside the index, which is verified by two methods.
     """
     lo, hi = min(speeds), max(speeds)

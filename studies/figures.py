@@ -208,7 +208,7 @@ def _draw_network(axis, node, x: float, y: float) -> float:
 
 
 def plot_network(network: dict, title: str, path: Path, *, anchor: str = "ground") -> Path:
-    """A schematic of a realised network (synth.network JSON): the rack terminal on the left,
+    """A schematic of a realised network (synth.networks JSON): the rack terminal on the left,
     ``anchor`` ("ground" unless named) on the right; symbols after Smith (2002): zig-zag
     spring, dashpot damper, inerter as two plates round a flywheel; values per metre of span.
     """

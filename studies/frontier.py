@@ -68,10 +68,9 @@ from pathlib import Path
 from joblib import Parallel, delayed
 
 from models import NetworkAdmittance, closed_loop_poles, divergence_speed
-from synth.compensator import PassiveCompensator
-from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
-from synth.exceptions import InvalidInputError, NoDesignError, SynthError
-from synth.geometry import NO_DESIGN, TOOL_FAILURE
+from synth import InvalidInputError, NoDesignError, PassiveCompensator, SynthError, synthesize
+from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
+from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
 
 from .common import (add_sweep_arguments, base_parser, cli, configure_logging, positive_integer,
                      positive_number, progress_bar, sweep_backend, write_study)

@@ -100,7 +100,7 @@ def _replace_everywhere(original, replacement, patches) -> None:
 
 def run(out: Path, *, quick: bool = False) -> MainJobCostResult:
     """The main job into ``out`` in this process with every part clocked (see the module)."""
-    from synth import convex_concave
+    from synth.loop import convex_concave
 
     from . import reproduce
 

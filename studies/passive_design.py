@@ -45,13 +45,11 @@ from joblib import Parallel, delayed
 from scipy.optimize import brentq, minimize_scalar
 
 from models import CriticalSpeedNotFoundError, divergence_speed
-from synth.compensator import PassiveCompensator
-from synth.convex_concave import synthesize
-from synth.exceptions import NoDesignError, NotPositiveRealError, NotRealizableError, SynthError
-from synth.geometry import NO_DESIGN, TOOL_FAILURE, refine_geometry, search_geometry
-from synth.network import realize_admittance
-from synth.network_elements import UNITS
-from synth.norms import sensitivity_response
+from synth import (NoDesignError, NotPositiveRealError, NotRealizableError, PassiveCompensator,
+                   SynthError, realize_admittance, refine_geometry, search_geometry,
+                   sensitivity_response, synthesize)
+from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
+from synth.networks.elements import UNITS
 from synth.serialization import number_or
 
 from .common import PointStore, check_support_share
@@ -354,7 +352,7 @@ CHANNELS = ("leading", "trailing")
 def network_record(comp: PassiveCompensator) -> DesignNetwork:
     """The realised network of a design (a record's ``network``), values per metre of span.
 
-    A symmetric design: the Realised record of its admittance (synth.network.
+    A symmetric design: the Realised record of its admittance (synth.networks.realize.
     realize_admittance). Independent channels: PerChannel, one record per channel in
     CHANNELS order, counts summed and largest values taken over the realised channels. A
     channel that cannot be realised is NotRealised with synth's reason.
@@ -403,10 +401,10 @@ def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
 #: Version of the saved design points (DIR/points): part of every store's name, so that
 #: points written by an older version are solved again, not misread. Raise it whenever the
 #: stored form or the meaning of its numbers changes. 2: strict JSON (null for non-finite
-#: numbers), the convex step of synth.step, the refinement stage. 3: PassiveDesign records
-#: its norm fall-backs. 4: the positive-real screen of springs (synth.positive_real), the
+#: numbers), the convex step of synth.loop.step, the refinement stage. 3: PassiveDesign records
+#: its norm fall-backs. 4: the positive-real screen of springs (synth.certify.positive_real), the
 #: anchor in the store name. 5: each point records the kind of its failure, under keys of
-#: canonical JSON (synth.geometry.TASK_KEY_VERSION 2), so that no old point is counted as
+#: canonical JSON (synth.loop.geometry.TASK_KEY_VERSION 2), so that no old point is counted as
 #: reused either.
 POINT_SCHEMA = 5
 
@@ -1091,7 +1089,7 @@ def network_drawings(stem: str, network: DesignNetwork) -> list[tuple[str, str |
 
 
 def network_form(record: Realised) -> str:
-    """The construction of a realised network (synth.network.Realization.form), in words."""
+    """The construction of a realised network (synth.Realization.form), in words."""
     form = record.form
     if form == "foster preamble":
         return "Bott-Duffin, no Richards step (Foster preamble)"

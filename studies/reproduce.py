@@ -35,8 +35,8 @@ from joblib import Parallel, delayed
 from pydantic import TypeAdapter
 
 from models.tabulated_aero import HYBRID_ASSUMPTION
-from synth.geometry import TOOL_FAILURE
-from synth.network_elements import KINDS, network_from_json_dict
+from synth.loop.geometry import TOOL_FAILURE
+from synth.networks.elements import KINDS, network_from_json_dict
 
 from . import (baseline, benchmark_synth, buffeting, frontier, open_loop, passive_design,
                robustness)
@@ -512,11 +512,11 @@ def network_per_device(network: DesignNetwork, spacing: float) -> DesignNetwork:
     K/s, a damper's c and an inerter's b s each become L times as large; a parallel
     connection sums admittances and a series connection gives 1 / sum 1/(L Y_k) = L Y; a
     graph's Laplacian is linear in the edge admittances, and so is its Schur complement
-    (synth.network_elements.Graph.admittance). So springs, dampers and inerters all scale
+    (synth.networks.elements.Graph.admittance). So springs, dampers and inerters all scale
     by L, with the topology unchanged.
     """
     def scale(node: dict) -> dict:
-        """A network part's JSON (synth.network_elements forms) or a record's, scaled."""
+        """A network part's JSON (synth.networks.elements forms) or a record's, scaled."""
         scaled = dict(node)
         if "kind" in node:
             scaled["value"] = spacing * float(node["value"])

@@ -63,11 +63,10 @@ from pathlib import Path
 import numpy as np
 
 from models import divergence_speed, is_stable, linearize
-from synth import (PassiveCompensator, PassiveDesign, disk_margin, guaranteed_margins,
-                   sensitivity_lower_bound, sensitivity_upper_estimate, synthesize)
-from synth.exceptions import NotStabilizingError, SolverFailedError
-from synth.limits import rhp_poles, rhp_zeros
-from synth.norms import sensitivity_norms
+from synth import (NotStabilizingError, PassiveCompensator, PassiveDesign, SolverFailedError,
+                   disk_margin, guaranteed_margins, sensitivity_lower_bound, sensitivity_norms,
+                   sensitivity_upper_estimate, synthesize)
+from synth.certify.limits import rhp_poles, rhp_zeros
 
 from . import passive_design
 from .common import (PointStore, base_parser, check_support_share, cli, configure_logging,

@@ -216,7 +216,7 @@ class PassiveCompensator:
     Notes
     -----
     Being a ``PassiveCompensator`` does not prove passivity: that is what
-    ``synth.positive_real.certify_compensator`` certifies.
+    ``synth.certify.positive_real.certify_compensator`` certifies.
     """
 
     num: tuple[tuple[float, ...], ...]

@@ -160,7 +160,7 @@ def modal_plant(modes: Sequence[tuple[float, float, float]]) -> control.StateSpa
 
 #: The modes of :func:`family_narrow_band` other than the unstable one: a non-collocated mode
 #: at 1 rad/s (3% damping) and a fast collocated one at 100 rad/s that puts the plants'
-#: median pole modulus, where synth.initial centres its lead/lag shapes, at 2 rad/s.
+#: median pole modulus, where synth.start.initial centres its lead/lag shapes, at 2 rad/s.
 NARROW_BAND_MODES = ((-1.0, 0.03, 1.0), (1.0, 0.05, 100.0))
 #: Damping ratios of the unstable collocated mode at 2 rad/s over the family.
 NARROW_BAND_DAMPING = (-0.03, -0.05)
@@ -175,7 +175,7 @@ def family_narrow_band(n_plants: int) -> list[control.StateSpace]:
     Y must give the mode at 2 rad/s at least 2 |zeta| 2 / 1 of real part and the one at
     1 rad/s at most 2 (0.03) 1 / 1: a ratio Re Y(j2) / Re Y(j1) of up to 3.3, while a
     first-order c (s + z)/(s + p) reaches at most 4 (z -> 0, p -> inf) and the shapes of
-    synth.initial (centred at 2 rad/s, z/p >= 0.1) at most 1.5. So no shape stabilises
+    synth.start.initial (centred at 2 rad/s, z/p >= 0.1) at most 1.5. So no shape stabilises
     the family (checked in tests/synth/test_stabilize.py), while a high-pass
     c s / (s + p) with p in a narrow band does.
     """

@@ -18,7 +18,7 @@ from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fi
                       WithJsonSchema)
 
 from models.parameters import AnchorParameters, BridgeSection, DeckParameters, FlapParameters
-from synth.compensator import PassiveCompensator
+from synth import PassiveCompensator
 
 __all__ = ["Record", "Finite", "FloatOrInf", "Compensator", "Section"]
 

@@ -21,7 +21,7 @@ def _matrix(value) -> Matrix:
 
 
 class ChannelCertificate(Record):
-    """The positive-real certificate of one channel's Y(s) (synth.positive_real.Certificate).
+    """The positive-real certificate of one channel's Y(s) (synth.Certificate).
 
     The same fields as synth's Certificate, its arrays as nested arrays; where synth holds a
     non-finite margin (not defined), this holds null and ``solver_status`` says why.
@@ -62,7 +62,7 @@ class ChannelCertificate(Record):
 
     @classmethod
     def of(cls, certificate) -> ChannelCertificate:
-        """The record of a synth.positive_real.Certificate."""
+        """The record of a synth.certify.positive_real.Certificate."""
         c = certificate
         return cls(passed=bool(c.passed), reason=str(c.reason),
                    P=None if c.P is None else _matrix(c.P),
@@ -84,7 +84,7 @@ class CertificateSummary(Record):
 
     @classmethod
     def of(cls, certificates) -> CertificateSummary:
-        """From synth.positive_real.Certificate objects."""
+        """From synth.certify.positive_real.Certificate objects."""
         return cls(channels=tuple(ChannelCertificate.of(c) for c in certificates))
 
     @property

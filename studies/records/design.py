@@ -161,7 +161,7 @@ class VariantFailure(Record):
 
     error: str = Field(description="the synth error's type and message")
     failure: Literal["no_design", "tool_failure"] = Field(
-        "no_design", description="why, as synth.geometry names it: the synthesis's verdict "
+        "no_design", description="why, as synth.loop.geometry names it: the synthesis's verdict "
                                  "that it found none, or a numerical failure of the tool "
                                  "(nothing is known about whether a design exists)")
     conventions: Conventions | None = Field(None, description="null: the headline's")

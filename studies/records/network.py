@@ -1,6 +1,6 @@
-"""A design's realised spring/damper/inerter network (synth.network), as a record.
+"""A design's realised spring/damper/inerter network (synth.networks.realize), as a record.
 
-Every value is per metre of span (synth.network_elements): springs in N/m, dampers in
+Every value is per metre of span (synth.networks.elements): springs in N/m, dampers in
 N s/m, inerters in kg, each per metre. ``network`` of a design record means this, and only
 this: the realisation synth built and checked (the paper's Fig. 7 values of the baseline are
 ``fig7_elements`` of studies.records.baseline).
@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import Discriminator, Field, Tag, TypeAdapter
 
-from synth.network_elements import KINDS, network_from_json_dict
+from synth.networks.elements import KINDS, network_from_json_dict
 
 from .base import Finite, Record
 
@@ -39,7 +39,7 @@ class LargestValues(Record):
 
 
 class ElementPart(Record):
-    """One element (synth.network_elements.Element)."""
+    """One element (synth.networks.elements.Element)."""
 
     kind: Literal["spring", "damper", "inerter"]
     value: Finite = Field(gt=0, description="K [N/m], c [N s/m] or b [kg], per metre of span")
@@ -48,7 +48,7 @@ class ElementPart(Record):
 
 
 class SeriesParallel(Record):
-    """Two or more parts joined in series or in parallel (synth.network_elements.Network)."""
+    """Two or more parts joined in series or in parallel (synth.networks.elements.Network)."""
 
     connection: Literal["series", "parallel"]
     parts: tuple[NetworkPart, ...] = Field(min_length=2)
@@ -73,7 +73,7 @@ class GraphBody(Record):
 
 
 class GraphPart(Record):
-    """A network on a general graph (synth.network_elements.Graph)."""
+    """A network on a general graph (synth.networks.elements.Graph)."""
 
     graph: GraphBody
     description: str
@@ -85,7 +85,7 @@ def _part_kind(value: Any) -> str:
     return "element" if "kind" in keys else "graph" if "graph" in keys else "series_parallel"
 
 
-#: A network's JSON form in synth.network_elements: an element, a series-parallel nest or a
+#: A network's JSON form in synth.networks.elements: an element, a series-parallel nest or a
 #: graph, told apart by their keys ("kind", "connection", "graph").
 NetworkPart = Annotated[Union[Annotated[ElementPart, Tag("element")],
                               Annotated[SeriesParallel, Tag("series_parallel")],
@@ -101,7 +101,7 @@ _PART = TypeAdapter(NetworkPart)
 class Alternative(Record):
     """A candidate realisation that passed the self-check."""
 
-    form: str = Field(description="its construction (synth.network Realization.form)")
+    form: str = Field(description="its construction (synth.networks.realize Realization.form)")
     elements: int = Field(ge=1, description="its number of elements")
 
 
@@ -126,7 +126,7 @@ def largest_values(parts) -> LargestValues:
 
 
 class Realised(Record):
-    """A network that realises Y (synth.network.Realization), checked against Y."""
+    """A network that realises Y (synth.networks.realize.Realization), checked against Y."""
 
     status: Literal["realised"] = "realised"
     network: NetworkPart = Field(description="the network, from the rack to the ground "
@@ -139,14 +139,14 @@ class Realised(Record):
     check_error: Finite = Field(description="largest relative error of the network's "
                                             "admittance against Y on the check grid [-]")
     check_tolerance: Finite = Field(description="the error the self-check accepted for this "
-                                                "network (synth.network_check) [-]")
+                                                "network (synth.networks.check) [-]")
     alternatives: tuple[Alternative, ...] = Field(description="every candidate that passed "
                                                               "the self-check")
     largest: LargestValues
 
     @classmethod
     def of(cls, realization) -> Realised:
-        """The record of a synth.network.Realization."""
+        """The record of a synth.networks.realize.Realization."""
         network = _PART.validate_json(json.dumps(realization.network.to_json_dict()))
         return cls(network=network, description=realization.describe(),
                    elements=ElementCounts(**realization.count()), form=realization.form,
@@ -158,7 +158,7 @@ class Realised(Record):
                    largest=largest_values([network]))
 
     def to_synth(self):
-        """The synth.network_elements Element, Network or Graph."""
+        """The synth.networks.elements Element, Network or Graph."""
         return network_from_json_dict(self.network.model_dump(mode="json"))
 
 

@@ -18,7 +18,7 @@ __all__ = ["BracketRow", "DesignNorms", "OrderRow", "GuaranteedMargins", "WorstD
 
 
 class BracketRow(Record):
-    """The unstructured optimum of one plant, bracketed (synth.limits)."""
+    """The unstructured optimum of one plant, bracketed (synth.certify.limits)."""
 
     wind_speed: Finite = Field(description="[m/s]")
     lower: Finite = Field(description="synth.sensitivity_lower_bound: a lower bound on "
@@ -78,7 +78,7 @@ class WorstDiskMargin(Record):
 
 
 class MarginRow(Record):
-    """A design's margins over its own plants (synth.margins)."""
+    """A design's margins over its own plants (synth.certify.margins)."""
 
     name: str
     pinion_radius: Finite = Field(description="[m]")

@@ -9,7 +9,7 @@ from models import BridgeSection, divergence_speed, linearize
 from studies import baseline
 from studies.designs import PAPER_DESIGN, first_order_network
 from studies.records import BaselineResult
-from synth.norms import HINF_RTOL
+from synth.certify.norms import HINF_RTOL
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +117,7 @@ def test_frequency_domain_peak_equals_the_state_space_norm_with_the_quartic():
     """The exact-C index path, run with the quartic, must reproduce the slycot norms."""
     from models import BridgeSection, closed_loop_sensitivity_peak
     from studies.designs import lag_compensator, network_admittance, plant_family
-    from synth.norms import sensitivity_norms
+    from synth.certify.norms import sensitivity_norms
 
     section, comp = BridgeSection(), lag_compensator()
     speeds = (9.0, 44.0, 64.0)

@@ -10,7 +10,7 @@ from models import BridgeSection, divergence_speed, load_section
 from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                              design_section, design_speeds, is_paper_deck, lag_compensator,
                              quick_speeds)
-from synth.norms import HINF_RTOL
+from synth.certify.norms import HINF_RTOL
 
 DECKS = Path(__file__).resolve().parents[2] / "decks"
 
@@ -49,7 +49,7 @@ def test_continuous_index_is_the_maximum_between_the_design_speeds():
     """index_continuous >= the grid index (the U_i are on its sweep), and no speed of a
     finer sweep around its maximum beats it by more than the refinement's accuracy."""
     from studies.designs import continuous_index, plant_family
-    from synth.norms import sensitivity_norms
+    from synth.certify.norms import sensitivity_norms
     section = design_section(base_section(None), PAPER_DESIGN["flap_chord"], Conventions())
     comp, r = lag_compensator(), PAPER_DESIGN["pinion_radius"]
     found = continuous_index(section, comp, r, "paper", PAPER_SPEEDS)

@@ -17,8 +17,8 @@ from studies.designs import Conventions, base_section, design_section
 from studies.passive_design import chord_lower_limit, quick_config
 from studies.records import DesignStudyResult, read_result
 from synth.compensator import PassiveCompensator
-from synth.norms import HINF_RTOL, hinf_norm_hamiltonian
-from synth.positive_real import certify_compensator
+from synth.certify.norms import HINF_RTOL, hinf_norm_hamiltonian
+from synth.certify.positive_real import certify_compensator
 
 
 def first_order_config():

@@ -14,8 +14,8 @@ from studies import frontier
 from studies.designs import base_section, design_section, network_admittance
 from studies.exceptions import InvalidResultError
 from studies.records import FrontierResult, FrontierTrial, read_result
-from synth.design import NORM_RTOL
-from synth.positive_real import certify_compensator
+from synth.certify.design import NORM_RTOL
+from synth.certify.positive_real import certify_compensator
 
 
 def _strict(text):

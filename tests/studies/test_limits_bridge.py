@@ -1,4 +1,4 @@
-"""The bracket of the best achievable sensitivity peak on the bridge plants (synth.limits).
+"""The bracket of the best achievable sensitivity peak on the bridge plants (synth.certify.limits).
 
 At the paper's geometry and conventions: at every U_i lower = 1 where a plant lacks an RHP
 pole or an RHP zero, and the paper's passive design is never below the bound; lower <= upper
@@ -11,9 +11,9 @@ import pytest
 
 from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                              design_section, lag_compensator, plant_family)
-from synth.limits import (rhp_poles, rhp_zeros, sensitivity_lower_bound,
-                          sensitivity_upper_estimate)
-from synth.norms import HINF_RTOL, sensitivity_norms
+from synth.certify.limits import (rhp_poles, rhp_zeros, sensitivity_lower_bound,
+                                  sensitivity_upper_estimate)
+from synth.certify.norms import HINF_RTOL, sensitivity_norms
 
 UPPER_SPEEDS = (44.0, 59.0, 69.0)
 

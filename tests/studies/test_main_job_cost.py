@@ -8,7 +8,7 @@ import pytest
 
 from studies import main_job_cost, reproduce
 from studies.records import MainJobCostResult
-from synth import convex_concave
+from synth.loop import convex_concave
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from studies.figures import _network_size, plot_network
-from synth.network import Element, Graph, Network, realize_admittance
+from synth.networks.realize import Element, Graph, Network, realize_admittance
 
 BRIDGE = Graph(4, (0, 1), (((0, 2), Element("spring", 2.0)), ((0, 3), Element("damper", 1.0)),
                            ((2, 1), Element("damper", 3.0)), ((3, 1), Element("damper", 0.5)),

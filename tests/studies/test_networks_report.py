@@ -17,8 +17,8 @@ from studies.records import (Conventions, DesignStudyResult, DesignVariant, Elem
                              NetworkPart, PerChannel, Realised, SpringSummary, SupportShares,
                              VariantFailure, VariantKey, largest_values, read_result)
 from synth.compensator import PassiveCompensator
-from synth.network import Element, Graph, Network, network_from_json_dict
-from synth.network_rational import evaluate
+from synth.networks.realize import Element, Graph, Network, network_from_json_dict
+from synth.networks.rational import evaluate
 
 #: Admittances [N s/m per m] realised in different forms: the paper's lag (Foster), a
 #: minimum biquadratic (Bott-Duffin, one Richards step: tests/synth/test_network.py) and a

@@ -32,13 +32,13 @@ from studies.records.network import NetworkPart
 from models import BridgeSection, FlutterPoint
 from pydantic import TypeAdapter
 from synth import PassiveCompensator, certify_compensator, realize_admittance
-from synth.network import Element, Graph, Network
+from synth.networks.realize import Element, Graph, Network
 
 # The paper's lag design, eq. (12): Y = k (s + z0)/(s + p0) on both flaps.
 LAG = PassiveCompensator.symmetric((20936.0141, 20936.0141 * 1.2639), (1.0, 0.2687), 2)
 # Independent channels: a lag on the leading edge, a damper on the trailing edge.
 MIXED = PassiveCompensator(num=((1.0e4, 1.3e4), (0.0, 5.0e3)), den=((1.0, 0.3), (1.0, 1.0)))
-# A two-terminal bridge network (the graph form of synth.network_elements).
+# A two-terminal bridge network (the graph form of synth.networks.elements).
 BRIDGE = Graph(4, (0, 1), (((0, 2), Element("spring", 2.0)), ((0, 3), Element("damper", 1.0)),
                            ((2, 3), Network("parallel", (Element("damper", 3.0),
                                                          Element("inerter", 4.0)))),

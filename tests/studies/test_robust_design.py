@@ -20,8 +20,8 @@ from studies.exceptions import InvalidConfigError
 from studies.exceptions import InvalidResultError
 from studies.records import RobustDesign, read_result
 from synth import synthesize
-from synth.norms import hinf_norm_hamiltonian
-from synth.positive_real import certify_compensator
+from synth.certify.norms import hinf_norm_hamiltonian
+from synth.certify.positive_real import certify_compensator
 
 #: A reduced robust design: few training samples, rounds and plants (as quick_config).
 SMALL = dict(robust_training_samples=6, robust_rounds=2, robust_plants_per_round=2)

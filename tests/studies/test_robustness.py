@@ -15,8 +15,8 @@ from studies.common import PointStore
 from studies.designs import Conventions, base_section, design_section, plant_family
 from studies.records import Quantiles, RobustnessResult, read_result
 from models import divergence_speed
-from synth.limits import rhp_poles, rhp_zeros
-from synth.norms import HINF_RTOL, sensitivity_norms
+from synth.certify.limits import rhp_poles, rhp_zeros
+from synth.certify.norms import HINF_RTOL, sensitivity_norms
 
 
 @pytest.fixture(scope="module")

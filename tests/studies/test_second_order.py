@@ -4,7 +4,7 @@ import pytest
 
 from studies import second_order
 from studies.records import DesignStudyResult, read_result
-from synth.norms import HINF_RTOL
+from synth.certify.norms import HINF_RTOL
 
 
 @pytest.mark.slow

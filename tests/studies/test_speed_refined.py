@@ -17,7 +17,7 @@ from studies import passive_design
 from studies.designs import PAPER_SPEEDS, Conventions, base_section, design_section, plant_family
 from studies.records import DesignEntry
 from synth import synthesize
-from synth.norms import HINF_RTOL, sensitivity_norms
+from synth.certify.norms import HINF_RTOL, sensitivity_norms
 
 PARAMS = {"flap_chord": 1.533, "pinion_radius": 5.0}
 CFG = passive_design.Config(order=1, headline_bound=5.0)

@@ -18,7 +18,7 @@ from models import divergence_speed
 from studies import passive_design
 from studies.designs import Conventions, base_section, design_section, support_shares
 from studies.records import DesignEntry, SupportShares, VariantFailure
-from synth.norms import HINF_RTOL
+from synth.certify.norms import HINF_RTOL
 
 PARAMS = {"flap_chord": 1.5579, "pinion_radius": 1.0}
 CFG = passive_design.Config(order=1, spring_search=False, gamma_rtol=1e-3, max_iter=20)

@@ -1,7 +1,7 @@
 """A spring to ground on the bridge: synth's closed loop against the mechanism modelled in models.
 
 models.closed_loop_poles puts each network's spring K = lim s Y(s) into the structural
-stiffness (a rack stiffness, B_u K G) and realises only Y - K/s; synth.norms.loop_matrices
+stiffness (a rack stiffness, B_u K G) and realises only Y - K/s; synth.certify.norms.loop_matrices
 realises K/s + Y0 on the plant of models.linearize without an integrator. Both are exact, so
 the spectra agree to rounding; neither has the spurious zero eigenvalue of an integrator.
 """
@@ -15,7 +15,7 @@ from models import closed_loop_poles as mechanism_poles
 from models import linearize
 from studies.designs import Conventions, base_section, design_section, network_admittance
 from synth import PassiveCompensator
-from synth.norms import closed_loop_poles
+from synth.certify.norms import closed_loop_poles
 
 from tests.models.spectra import assert_same_spectrum
 

@@ -14,7 +14,7 @@ from studies.designs import Conventions
 from studies.records import (DesignVariant, Geometry, GeometryTable, TableRow, VariantFailure,
                              VariantKey)
 from synth.exceptions import NoStabilizingCompensatorError, SolverFailedError
-from synth.geometry import NO_DESIGN, TOOL_FAILURE
+from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
 
 PARAMS = {"flap_chord": 1.5579, "pinion_radius": 1.0}
 CFG = passive_design.Config(order=1, spring_search=False, gamma_rtol=1e-2, max_iter=5,

@@ -8,10 +8,12 @@ a failure show up here first. Seeds 101-120, disjoint from the default suite's.
 import numpy as np
 import pytest
 
-from network_cases import random_biquadratic, random_bicubic, random_biquartic, realise_checked
-from test_norms import check_exact_methods_agree
-from test_positive_real import check_sums_of_pr_terms
-from test_positive_real_springs import all_cases, check_full_certificates, check_scattering_path
+from tests.synth.networks.network_cases import (random_bicubic, random_biquadratic,
+                                               random_biquartic, realise_checked)
+from tests.synth.certify.test_norms import check_exact_methods_agree
+from tests.synth.certify.test_positive_real import check_sums_of_pr_terms
+from tests.synth.certify.test_positive_real_springs import (all_cases, check_full_certificates,
+                                                            check_scattering_path)
 
 SEEDS = range(101, 121)
 
