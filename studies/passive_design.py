@@ -66,6 +66,7 @@ from .records import (CertificateSummary, Curves, DesignEntry, DesignNetwork, De
                       GeometryTable, NotRealised, PerChannel, Realised, Refinement,
                       SpeedRefinement, SpringRow, SpringSummary, SupportShares, TableRow,
                       VariantFailure, VariantKey)
+from .tolerances import at_most, is_close
 
 logger = logging.getLogger(__name__)
 
@@ -443,7 +444,7 @@ def _store(cfg: Config, conventions: Conventions, store_dir: Path | None, spring
 def _search(cfg: Config, conventions: Conventions, bound: float, store_dir: Path | None,
             progress, seeds=()):
     """The grid search with r <= bound (one search serves every smaller bound too)."""
-    radii = tuple(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    radii = tuple(r for r in cfg.pinion_radii if at_most(r, bound))
     grid = {"flap_chord": cfg.flap_chords, "pinion_radius": radii} if cfg.search_grid else None
     return search_geometry(_plants_of(cfg, conventions), grid,
                            order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs,
@@ -462,7 +463,7 @@ def _best_within(table, bound: float):
     synth.exceptions.SynthError
         None has a design and some failed for numerical reasons (a failure of the tool).
     """
-    within = [p for p in table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
+    within = [p for p in table if at_most(dict(p.params)["pinion_radius"], bound)]
     solved = [p for p in within if p.design is not None]
     if solved:
         return min(solved, key=lambda p: p.index)
@@ -522,7 +523,7 @@ def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_di
     divergence) only above the smallest tabulated chord.
     """
     chord, radius = start.params[0][1], start.params[1][1]
-    radii = sorted(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    radii = sorted(r for r in cfg.pinion_radii if at_most(r, bound))
     chords = sorted(cfg.flap_chords)
     lowest = (min(cfg.feasibility_chords) if springs
               else chord_lower_limit(cfg, conventions, chord))
@@ -532,8 +533,8 @@ def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_di
               if hi - lo > cfg.refine_xatol}                        # value is not searched
 
     def neighbours(values, x, lo, hi):
-        left = [v for v in values if v < x - 1e-12]
-        right = [v for v in values if v > x + 1e-12]
+        left = [v for v in values if v < x and not is_close(v, x)]
+        right = [v for v in values if v > x and not is_close(v, x)]
         return (max(left[-1] if left else lo, lo), min(right[0] if right else hi, hi))
 
     grids = {"flap_chord": (chords, chord), "pinion_radius": (radii, radius)}
@@ -675,7 +676,7 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
         for bound, refinement in zip(bounds, refinements))
     tables = []
     for bound, refinement in zip(bounds, refinements):
-        rows = [p for p in search.table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
+        rows = [p for p in search.table if at_most(dict(p.params)["pinion_radius"], bound)]
         tables.append(GeometryTable(pinion_radius_bound=float(bound), rows=tuple(
             TableRow(params=_geometry(p.params), index=float(p.index), stage=p.stage,
                      error=p.error, failure=p.failure)
@@ -917,7 +918,7 @@ def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_di
         return synthesize(plants, order=cfg.order, symmetric=True, gamma_rtol=cfg.gamma_rtol,
                           max_iter=cfg.max_iter, **options(params)), params, None
     bound = cfg.headline_bound
-    radii = tuple(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    radii = tuple(r for r in cfg.pinion_radii if at_most(r, bound))
     search = search_geometry(
         _plants_of(cfg, conventions), {"flap_chord": cfg.flap_chords, "pinion_radius": radii},
         order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs, gamma_rtol=cfg.grid_gamma_rtol,
@@ -933,7 +934,7 @@ def _static_limit(evidence: Feasibility, max_spring: float | None) -> float:
     """The highest divergence speed [m/s] the tabulated admissible springs give (quartic C)."""
     return max(row.divergence_speed for table in evidence.divergence_by_chord
                for row in table.divergence_with_rack_spring
-               if max_spring is None or row.spring_stiffness <= max_spring * (1 + 1e-12))
+               if max_spring is None or at_most(row.spring_stiffness, max_spring))
 
 
 def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: float) -> tuple:

@@ -53,6 +53,7 @@ from .records import (BaselineResult, BuffetingResult, CostResult, DesignEntry, 
                       DesignStudyResult, DivergenceRow, Feasibility, FrontierResult, Locus,
                       NotRealised, OpenLoopResult, PerChannel, RobustnessResult,
                       VariantFailure, VariantKey, read_result)
+from .tolerances import at_most
 
 logger = logging.getLogger(__name__)
 
@@ -630,7 +631,7 @@ def _spring_section(studies, speeds) -> list[str]:
             row = sp.evidence.divergence_by_chord[0]
             admissible = [x for x in row.divergence_with_rack_spring
                           if sp.max_spring_stiffness is None
-                          or x.spring_stiffness <= sp.max_spring_stiffness * (1 + 1e-12)]
+                          or at_most(x.spring_stiffness, sp.max_spring_stiffness)]
             best = max(admissible, key=lambda x: x.divergence_speed)
             notes.append(f"- {name}, {model}: no design found for every U_i up to "
                          f"{max(speeds):g} m/s. Statics: with an admissible rack spring "
