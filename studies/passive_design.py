@@ -937,30 +937,42 @@ def _static_limit(evidence: Feasibility, max_spring: float | None) -> float:
                if max_spring is None or at_most(row.spring_stiffness, max_spring))
 
 
-def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: float) -> tuple:
+def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: float, *,
+                known_none: tuple = ()) -> tuple[tuple, object]:
     """The longest run of the U_i, from the lowest, below ``limit`` [m/s] for which a design
-    with springs exists at the headline geometry. Empty if none. Bisection on the number of
-    speeds, which assumes that a design for some U_i exists for fewer too (the tests re-run
-    the next longer run to check the answer). Only synth's verdict (NoDesignError) means
-    "none for these speeds"; any other SynthError is a failure of the tool and is raised."""
+    with springs exists at the headline geometry, and that design (synth's PassiveDesign of
+    `_spring_design` at the headline geometry for that run; None for an empty run).
+
+    Bisection on the number of speeds, which assumes that a design for some U_i exists for
+    fewer too (the tests re-run the next longer run to check the answer). Only synth's
+    verdict (NoDesignError) means "none for these speeds"; any other SynthError is a failure
+    of the tool and is raised. ``known_none``: a run of U_i for which that synthesis (at the
+    headline geometry, these options) has already found no design; it is not solved again.
+    Each solve is deterministic, so the design returned is the one a new solve for its run
+    would give, and `spring_variant` uses it instead of solving it again.
+    """
     speeds = tuple(u for u in cfg.speeds if u < limit)
     at_geometry = dataclasses.replace(cfg, spring_search=False)
+    designs = {}
 
     def exists(count: int) -> bool:
+        if speeds[:count] == tuple(known_none):
+            return False
         try:
-            _spring_design(dataclasses.replace(at_geometry, speeds=speeds[:count]), params,
-                           conventions, None)
+            designs[count], _, _ = _spring_design(
+                dataclasses.replace(at_geometry, speeds=speeds[:count]), params, conventions,
+                None)
         except NoDesignError:
             return False
         return True
 
     if speeds and exists(len(speeds)):
-        return speeds
+        return speeds, designs[len(speeds)]
     lo, hi = 0, len(speeds)                # lo = 0 or exists(lo); not exists(hi)
     while hi - lo > 1:
         mid = (lo + hi) // 2
         lo, hi = (mid, hi) if exists(mid) else (lo, mid)
-    return speeds[:lo]
+    return speeds[:lo], designs.get(lo)
 
 
 def spring_variant(cfg: Config, params: dict, conventions: Conventions,
@@ -994,14 +1006,19 @@ def spring_variant(cfg: Config, params: dict, conventions: Conventions,
                     dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
                     conventions, params["pinion_radius"],
                     springs=RACK_SPRINGS + (() if stiffest is None else (stiffest,)))
-                speeds = _top_speeds(cfg, params, conventions,
-                                     _static_limit(evidence, stiffest))
+                # at the headline geometry the design for every U_i just failed: the
+                # bisection does not solve it again
+                speeds, design = _top_speeds(
+                    cfg, params, conventions, _static_limit(evidence, stiffest),
+                    known_none=() if cfg.spring_search else tuple(cfg.speeds))
                 if not speeds:
                     return VariantFailure(error=message, conventions=conventions,
                                           feasibility=evidence)
                 cfg = dataclasses.replace(cfg, speeds=speeds)
-                design, found, refinement = _spring_design(cfg, params, conventions,
-                                                           store_dir)
+                found, refinement = params, None     # the bisection's design for them
+                if cfg.spring_search:                # chord and r searched at those U_i
+                    design, found, refinement = _spring_design(cfg, params, conventions,
+                                                               store_dir)
         except NoDesignError as error:   # the search over chord and r, at fewer speeds
             return VariantFailure(error=f"{type(error).__name__}: {error}",
                                   conventions=conventions, feasibility=evidence)

@@ -18,6 +18,7 @@ from models import divergence_speed
 from studies import passive_design
 from studies.designs import Conventions, base_section, design_section, support_shares
 from studies.records import DesignEntry, SupportShares, VariantFailure
+from synth.convex_concave import synthesize
 from synth.norms import HINF_RTOL
 
 PARAMS = {"flap_chord": 1.5579, "pinion_radius": 1.0}
@@ -85,6 +86,25 @@ def test_other_mountings_meet_a_lower_top_speed_with_the_static_evidence(variant
     again = passive_design.spring_variant(dataclasses.replace(CFG, speeds=speeds), PARAMS,
                                           CONVENTIONS[name], None)
     assert isinstance(again, VariantFailure) or again.springs.top_speed == springs.top_speed
+
+
+def test_the_top_speed_search_solves_each_run_once_and_keeps_its_design(monkeypatch):
+    """The bisection's design for the top run is the variant's (no solve again), and the
+    run of every U_i, which failed before the bisection, is not solved a second time."""
+    name = "inertia=physical,coupling=deck,springs"
+    solved = []
+
+    def recording(plants, **options):
+        solved.append(len(plants))
+        return synthesize(plants, **options)
+    monkeypatch.setattr(passive_design, "synthesize", recording)
+    entry = passive_design.spring_variant(CFG, PARAMS, CONVENTIONS[name], None)
+    assert len(solved) == len(set(solved)) and solved[0] == len(CFG.speeds)
+    # a fresh solve for the top run gives the same compensator (each solve is deterministic)
+    top = tuple(u for u in CFG.speeds if u <= entry.springs.top_speed)
+    again, _, _ = passive_design._spring_design(dataclasses.replace(CFG, speeds=top), PARAMS,
+                                                CONVENTIONS[name], None)
+    assert again.compensator == entry.compensator
 
 
 def test_a_design_with_springs_round_trips_through_json(variants):

@@ -41,7 +41,7 @@ def test_the_spring_search_s_bisection_does_not_read_a_solver_failure_as_no_desi
         passive_design._top_speeds(CFG, PARAMS, Conventions("physical", "grounded"), 80.0)
     monkeypatch.setattr(passive_design, "_spring_design", _raising(NO_START))
     assert passive_design._top_speeds(CFG, PARAMS, Conventions("physical", "grounded"),
-                                      80.0) == ()
+                                      80.0) == ((), None)
 
 
 def test_a_spring_variant_whose_solver_fails_is_a_failure_of_the_tool(monkeypatch):
