@@ -51,7 +51,7 @@ from synth.exceptions import NoDesignError, NotPositiveRealError, NotRealizableE
 from synth.geometry import NO_DESIGN, TOOL_FAILURE, refine_geometry, search_geometry
 from synth.network import realize_admittance
 from synth.network_elements import UNITS
-from synth.norms import sensitivity_response
+from synth.norms import sensitivity_norms, sensitivity_response
 from synth.serialization import number_or
 
 from .common import PointStore, check_support_share
@@ -607,6 +607,16 @@ def tool_failures(result: DesignStudyResult) -> list[str]:
     return found
 
 
+def paper_index(cfg: Config, conventions: Conventions) -> float:
+    """The index (11) of the paper's design (studies.designs.PAPER_DESIGN) over cfg.speeds,
+    exact norms: the `studies.designs.evaluate` index alone, without the critical speeds,
+    reverse wind and continuous index that the baseline study gives (the design studies
+    report only the index beside their own)."""
+    plants = make_plants(PAPER_DESIGN, deck_file=cfg.deck_file,
+                         conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
+    return float(np.max(sensitivity_norms(plants, lag_compensator(), method="exact")[0]))
+
+
 def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
         seeds: dict | None = None) -> DesignStudyResult:
     """Design per radius bound, the headline design, and its variants.
@@ -638,10 +648,7 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
                                  "got none")
     conventions = Conventions()
     _check_speeds(cfg, conventions)
-    base = base_section(cfg.deck_file)
-    baseline_index = evaluate(design_section(base, PAPER_DESIGN["flap_chord"], conventions),
-                              lag_compensator(), PAPER_DESIGN["pinion_radius"],
-                              conventions.coupling, speeds=cfg.speeds, exact=False).index
+    baseline_index = paper_index(cfg, conventions)
     bounds = sorted(cfg.radius_bounds, reverse=True)
     start = time.perf_counter()
     grid_cfg = dataclasses.replace(cfg, flap_chords=_grid_chords(cfg, conventions))

@@ -223,3 +223,14 @@ def test_killed_run_resumes_to_the_same_result(tmp_path, quick):
         assert next(points.rglob(name)).read_text() == text
     resumed = json.loads((out / "result.json").read_text())
     assert _strip_times(resumed) == _strip_times(reference)
+
+
+def test_the_paper_index_of_a_study_is_that_of_the_paper_s_evaluation():
+    """passive_design.paper_index computes only the index of studies.designs.evaluate: the
+    same plants and the same exact norms, so the same number to the last bit."""
+    from studies.designs import PAPER_DESIGN, evaluate, lag_compensator
+    cfg = quick_config(1)
+    section = design_section(base_section(None), PAPER_DESIGN["flap_chord"], Conventions())
+    expected = evaluate(section, lag_compensator(), PAPER_DESIGN["pinion_radius"], "paper",
+                        speeds=cfg.speeds, exact=False).index
+    assert passive_design.paper_index(cfg, Conventions()) == expected
