@@ -47,7 +47,7 @@ from scipy.optimize import brentq, minimize_scalar
 from models import CriticalSpeedNotFoundError, divergence_speed
 from synth import (NoDesignError, NotPositiveRealError, NotRealizableError, PassiveCompensator,
                    SynthError, realize_admittance, refine_geometry, search_geometry,
-                   sensitivity_response, synthesize)
+                   sensitivity_norms, sensitivity_response, synthesize)
 from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
 from synth.networks.elements import UNITS
 from synth.serialization import number_or
@@ -64,6 +64,7 @@ from .records import (CertificateSummary, Curves, DesignEntry, DesignNetwork, De
                       GeometryTable, NotRealised, PerChannel, Realised, Refinement,
                       SpeedRefinement, SpringRow, SpringSummary, SupportShares, TableRow,
                       VariantFailure, VariantKey)
+from .tolerances import at_most, is_close
 
 logger = logging.getLogger(__name__)
 
@@ -441,7 +442,7 @@ def _store(cfg: Config, conventions: Conventions, store_dir: Path | None, spring
 def _search(cfg: Config, conventions: Conventions, bound: float, store_dir: Path | None,
             progress, seeds=()):
     """The grid search with r <= bound (one search serves every smaller bound too)."""
-    radii = tuple(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    radii = tuple(r for r in cfg.pinion_radii if at_most(r, bound))
     grid = {"flap_chord": cfg.flap_chords, "pinion_radius": radii} if cfg.search_grid else None
     return search_geometry(_plants_of(cfg, conventions), grid,
                            order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs,
@@ -460,7 +461,7 @@ def _best_within(table, bound: float):
     synth.exceptions.SynthError
         None has a design and some failed for numerical reasons (a failure of the tool).
     """
-    within = [p for p in table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
+    within = [p for p in table if at_most(dict(p.params)["pinion_radius"], bound)]
     solved = [p for p in within if p.design is not None]
     if solved:
         return min(solved, key=lambda p: p.index)
@@ -520,7 +521,7 @@ def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_di
     divergence) only above the smallest tabulated chord.
     """
     chord, radius = start.params[0][1], start.params[1][1]
-    radii = sorted(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    radii = sorted(r for r in cfg.pinion_radii if at_most(r, bound))
     chords = sorted(cfg.flap_chords)
     lowest = (min(cfg.feasibility_chords) if springs
               else chord_lower_limit(cfg, conventions, chord))
@@ -530,8 +531,8 @@ def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_di
               if hi - lo > cfg.refine_xatol}                        # value is not searched
 
     def neighbours(values, x, lo, hi):
-        left = [v for v in values if v < x - 1e-12]
-        right = [v for v in values if v > x + 1e-12]
+        left = [v for v in values if v < x and not is_close(v, x)]
+        right = [v for v in values if v > x and not is_close(v, x)]
         return (max(left[-1] if left else lo, lo), min(right[0] if right else hi, hi))
 
     grids = {"flap_chord": (chords, chord), "pinion_radius": (radii, radius)}
@@ -604,6 +605,16 @@ def tool_failures(result: DesignStudyResult) -> list[str]:
     return found
 
 
+def paper_index(cfg: Config, conventions: Conventions) -> float:
+    """The index (11) of the paper's design (studies.designs.PAPER_DESIGN) over cfg.speeds,
+    exact norms: the `studies.designs.evaluate` index alone, without the critical speeds,
+    reverse wind and continuous index that the baseline study gives (the design studies
+    report only the index beside their own)."""
+    plants = make_plants(PAPER_DESIGN, deck_file=cfg.deck_file,
+                         conventions=dataclasses.astuple(conventions), speeds=cfg.speeds)
+    return float(np.max(sensitivity_norms(plants, lag_compensator(), method="exact")[0]))
+
+
 def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
         seeds: dict | None = None) -> DesignStudyResult:
     """Design per radius bound, the headline design, and its variants.
@@ -635,10 +646,7 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
                                  "got none")
     conventions = Conventions()
     _check_speeds(cfg, conventions)
-    base = base_section(cfg.deck_file)
-    baseline_index = evaluate(design_section(base, PAPER_DESIGN["flap_chord"], conventions),
-                              lag_compensator(), PAPER_DESIGN["pinion_radius"],
-                              conventions.coupling, speeds=cfg.speeds, exact=False).index
+    baseline_index = paper_index(cfg, conventions)
     bounds = sorted(cfg.radius_bounds, reverse=True)
     start = time.perf_counter()
     grid_cfg = dataclasses.replace(cfg, flap_chords=_grid_chords(cfg, conventions))
@@ -673,7 +681,7 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
         for bound, refinement in zip(bounds, refinements))
     tables = []
     for bound, refinement in zip(bounds, refinements):
-        rows = [p for p in search.table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
+        rows = [p for p in search.table if at_most(dict(p.params)["pinion_radius"], bound)]
         tables.append(GeometryTable(pinion_radius_bound=float(bound), rows=tuple(
             TableRow(params=_geometry(p.params), index=float(p.index), stage=p.stage,
                      error=p.error, failure=p.failure)
@@ -915,7 +923,7 @@ def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_di
         return synthesize(plants, order=cfg.order, symmetric=True, gamma_rtol=cfg.gamma_rtol,
                           max_iter=cfg.max_iter, **options(params)), params, None
     bound = cfg.headline_bound
-    radii = tuple(r for r in cfg.pinion_radii if r <= bound + 1e-12)
+    radii = tuple(r for r in cfg.pinion_radii if at_most(r, bound))
     search = search_geometry(
         _plants_of(cfg, conventions), {"flap_chord": cfg.flap_chords, "pinion_radius": radii},
         order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs, gamma_rtol=cfg.grid_gamma_rtol,
@@ -931,33 +939,45 @@ def _static_limit(evidence: Feasibility, max_spring: float | None) -> float:
     """The highest divergence speed [m/s] the tabulated admissible springs give (quartic C)."""
     return max(row.divergence_speed for table in evidence.divergence_by_chord
                for row in table.divergence_with_rack_spring
-               if max_spring is None or row.spring_stiffness <= max_spring * (1 + 1e-12))
+               if max_spring is None or at_most(row.spring_stiffness, max_spring))
 
 
-def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: float) -> tuple:
+def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: float, *,
+                known_none: tuple = ()) -> tuple[tuple, object]:
     """The longest run of the U_i, from the lowest, below ``limit`` [m/s] for which a design
-    with springs exists at the headline geometry. Empty if none. Bisection on the number of
-    speeds, which assumes that a design for some U_i exists for fewer too (the tests re-run
-    the next longer run to check the answer). Only synth's verdict (NoDesignError) means
-    "none for these speeds"; any other SynthError is a failure of the tool and is raised."""
+    with springs exists at the headline geometry, and that design (synth's PassiveDesign of
+    `_spring_design` at the headline geometry for that run; None for an empty run).
+
+    Bisection on the number of speeds, which assumes that a design for some U_i exists for
+    fewer too (the tests re-run the next longer run to check the answer). Only synth's
+    verdict (NoDesignError) means "none for these speeds"; any other SynthError is a failure
+    of the tool and is raised. ``known_none``: a run of U_i for which that synthesis (at the
+    headline geometry, these options) has already found no design; it is not solved again.
+    Each solve is deterministic, so the design returned is the one a new solve for its run
+    would give, and `spring_variant` uses it instead of solving it again.
+    """
     speeds = tuple(u for u in cfg.speeds if u < limit)
     at_geometry = dataclasses.replace(cfg, spring_search=False)
+    designs = {}
 
     def exists(count: int) -> bool:
+        if speeds[:count] == tuple(known_none):
+            return False
         try:
-            _spring_design(dataclasses.replace(at_geometry, speeds=speeds[:count]), params,
-                           conventions, None)
+            designs[count], _, _ = _spring_design(
+                dataclasses.replace(at_geometry, speeds=speeds[:count]), params, conventions,
+                None)
         except NoDesignError:
             return False
         return True
 
     if speeds and exists(len(speeds)):
-        return speeds
+        return speeds, designs[len(speeds)]
     lo, hi = 0, len(speeds)                # lo = 0 or exists(lo); not exists(hi)
     while hi - lo > 1:
         mid = (lo + hi) // 2
         lo, hi = (mid, hi) if exists(mid) else (lo, mid)
-    return speeds[:lo]
+    return speeds[:lo], designs.get(lo)
 
 
 def spring_variant(cfg: Config, params: dict, conventions: Conventions,
@@ -991,14 +1011,19 @@ def spring_variant(cfg: Config, params: dict, conventions: Conventions,
                     dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
                     conventions, params["pinion_radius"],
                     springs=RACK_SPRINGS + (() if stiffest is None else (stiffest,)))
-                speeds = _top_speeds(cfg, params, conventions,
-                                     _static_limit(evidence, stiffest))
+                # at the headline geometry the design for every U_i just failed: the
+                # bisection does not solve it again
+                speeds, design = _top_speeds(
+                    cfg, params, conventions, _static_limit(evidence, stiffest),
+                    known_none=() if cfg.spring_search else tuple(cfg.speeds))
                 if not speeds:
                     return VariantFailure(error=message, conventions=conventions,
                                           feasibility=evidence)
                 cfg = dataclasses.replace(cfg, speeds=speeds)
-                design, found, refinement = _spring_design(cfg, params, conventions,
-                                                           store_dir)
+                found, refinement = params, None     # the bisection's design for them
+                if cfg.spring_search:                # chord and r searched at those U_i
+                    design, found, refinement = _spring_design(cfg, params, conventions,
+                                                               store_dir)
         except NoDesignError as error:   # the search over chord and r, at fewer speeds
             return VariantFailure(error=f"{type(error).__name__}: {error}",
                                   conventions=conventions, feasibility=evidence)
