@@ -8,7 +8,9 @@ u = -Y(s) y (a plain damper, Y = c > 0, adds damping). This is the convention of
 with the exact C(k): dynamic stiffness, critical speed and sensitivity peak, and the
 quartic-C closed-loop eigenvalues (`closed_loop_poles`, springs to ground as rack stiffness).
 Networks can be grounded three ways (`COUPLINGS`: "paper", "grounded", "deck") and, with
-"grounded", on compliant anchors (`AnchorParameters`, `BridgeSection.anchor`).
+"grounded", on a mass per rack (`AnchorParameters`, `BridgeSection.anchor`) suspended from the
+inertial frame (a compliant anchor) or from the deck at the network's pivot (a proof mass,
+`ANCHOR_CARRIERS`); the same proof masses with no network are tuned mass dampers (`tmd`).
 A deck may give the aerodynamics of its own motion as a table of Scanlan's flutter derivatives
 (`flutter_derivatives`, `AerodynamicParameters`): the section is then a hybrid, the table for
 the deck's loads due to heave and pitch, thin-aerofoil theory for the flap terms
@@ -27,16 +29,19 @@ from .exceptions import (InvalidFlutterDerivativesError, InvalidParameterError, 
                          OutsideTableError)
 from .flutter_derivatives import (FlutterDerivativeTable, flat_plate_derivatives,
                                   flat_plate_table, read_flutter_derivatives)
-from .parameters import (INERTIA_CONVENTIONS, AerodynamicParameters, AnchorParameters,
+from .parameters import (ANCHOR_CARRIERS, INERTIA_CONVENTIONS, AerodynamicParameters,
+                         AnchorParameters,
                          BridgeSection, DeckParameters, FlapParameters, default_anchor,
                          load_section)
 from .plant import (COUPLINGS, DEFAULT_PINION_RADIUS, frequency_response_exact, linearize,
-                    state_matrix, stiffness_with_rack_springs)
+                    open_loop_model, state_matrix, stiffness_with_rack_springs)
 from .rational_fit import RogerFit, fit_roger
 from .structure import degrees_of_freedom, mass_matrix, stiffness_matrix
 from .tabulated_aero import HYBRID_ASSUMPTION, TabulatedDeckLoads, tabulated_deck_loads
 from .theodorsen import (QUARTIC_DENOMINATOR, QUARTIC_NUMERATOR, quartic_realization,
                          theodorsen, theodorsen_quartic)
+from .tmd import (TMD_FLAPS, tmd_critical_speed, tmd_divergence_speed, tmd_model,
+                  tmd_state_matrix)
 from .thin_aerofoil import TFunctions, YFunctions, t_functions, y_functions
 from .gust import GustLoadFit, fit_gust_loads, gust_loads, sears, section_gust_loads
 from .turbulence import ShapingFilter, TurbulenceParameters, shaping_filter, von_karman_spectrum
@@ -52,15 +57,18 @@ __all__ = [
     "InvalidFlutterDerivativesError", "InvalidParameterError", "ModelError", "OutsideTableError",
     "FlutterDerivativeTable", "flat_plate_derivatives", "flat_plate_table",
     "read_flutter_derivatives",
-    "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters", "BridgeSection",
+    "ANCHOR_CARRIERS", "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters",
+    "BridgeSection",
     "DeckParameters", "FlapParameters", "default_anchor", "load_section",
     "COUPLINGS", "DEFAULT_PINION_RADIUS", "frequency_response_exact", "linearize",
-    "state_matrix", "stiffness_with_rack_springs",
+    "open_loop_model", "state_matrix", "stiffness_with_rack_springs",
     "RogerFit", "fit_roger",
     "degrees_of_freedom", "mass_matrix", "stiffness_matrix",
     "HYBRID_ASSUMPTION", "TabulatedDeckLoads", "tabulated_deck_loads",
     "QUARTIC_DENOMINATOR", "QUARTIC_NUMERATOR", "quartic_realization", "theodorsen",
-    "theodorsen_quartic", "TFunctions", "YFunctions", "t_functions", "y_functions",
+    "theodorsen_quartic",
+    "TMD_FLAPS", "tmd_critical_speed", "tmd_divergence_speed", "tmd_model", "tmd_state_matrix",
+    "TFunctions", "YFunctions", "t_functions", "y_functions",
     "GustLoadFit", "fit_gust_loads", "gust_loads", "sears", "section_gust_loads",
     "ShapingFilter", "TurbulenceParameters", "shaping_filter", "von_karman_spectrum",
 ]

@@ -20,7 +20,8 @@ from scipy.optimize import OptimizeResult, linear_sum_assignment, root
 from .exceptions import InvalidParameterError, ModelError, OutsideTableError
 from .parameters import BridgeSection
 from .plant import (DEFAULT_PINION_RADIUS, _check_wind_speed, aeroelastic_model,
-                    dynamic_stiffness, state_matrix, stiffness_with_rack_springs)
+                    dynamic_stiffness, open_loop_model, state_matrix,
+                    stiffness_with_rack_springs)
 from .theodorsen import theodorsen, theodorsen_quartic
 
 __all__ = ["FlutterPoint", "eigenvalues_vs_wind", "track_eigenvalues", "flutter_point",
@@ -287,7 +288,8 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
     ----------
     section : BridgeSection
         Its anchors (`section.anchor`) count only with `rack_stiffness`: without a spring
-        nothing holds an anchor to the section statically.
+        nothing holds a ground anchor to the section statically, and a proof mass (carried by
+        the deck) follows its pivot, x_a = z_p, storing no energy, so it changes nothing.
     approximation : {"quartic", "exact"}
         C(0) of the Table 1 quartic (0.99592) or the exact C(0) = 1.
     rack_stiffness : float or sequence of float, optional
@@ -313,14 +315,10 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
     no aerodynamic load, so eliminating it statically leaves the rack spring
     K0 k_a / (K0 + k_a) of the two in series on inertial ground.
     """
-    if approximation not in ("quartic", "exact"):
-        raise InvalidParameterError(
-            f"approximation must be 'quartic' or 'exact', got {approximation!r}"
-        )
+    steady = _steady_theodorsen(approximation)
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
-    steady = 1.0 if approximation == "exact" else float(theodorsen_quartic(np.array([0.0]))[0].real)
     if rack_stiffness is None:
         model = aeroelastic_model(section.without_anchor(), pinion_radius=pinion_radius,
                                   coupling=coupling)
@@ -328,7 +326,27 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
     else:
         model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
         stiffness = stiffness_with_rack_springs(model, _rack_springs(rack_stiffness, model))
-    K_static = _static_aero_stiffness(model, steady)
+    return _static_divergence_speed(model, stiffness, steady)
+
+
+def _steady_theodorsen(approximation: str) -> float:
+    """C(0) of `approximation`: 1 for "exact", the Table 1 quartic's 0.99592 for "quartic"."""
+    if approximation not in ("quartic", "exact"):
+        raise InvalidParameterError(
+            f"approximation must be 'quartic' or 'exact', got {approximation!r}"
+        )
+    return 1.0 if approximation == "exact" else float(theodorsen_quartic(np.array([0.0]))[0].real)
+
+
+def _static_divergence_speed(model, stiffness: np.ndarray, steady_theodorsen: float) -> float:
+    """Lowest U [m/s] with det(stiffness + U^2 K_static(model)) = 0 (`divergence_speed`).
+
+    Raises
+    ------
+    CriticalSpeedNotFoundError
+        The static stiffness never becomes singular.
+    """
+    K_static = _static_aero_stiffness(model, steady_theodorsen)
     # det(K + U^2 Ks) = 0  <=>  -K^-1 Ks v = v / U^2.
     mu = np.linalg.eigvals(-np.linalg.solve(stiffness, K_static))
     positive = [m.real for m in mu if abs(m.imag) <= 1e-12 * abs(m) and m.real > 0.0]
@@ -427,7 +445,7 @@ def flutter_point_exact(section: BridgeSection, *, initial: FlutterPoint | None 
         table's range (it would rest on the rational fit assumed there).
     """
     start = initial or flutter_point(section)
-    model = aeroelastic_model(section.without_anchor())  # no network: the anchors are idle
+    model = open_loop_model(section)  # no network: ground anchors idle, proof masses TMDs
     solution = _neutral_point(model, start, xtol=xtol)
     speed, frequency = solution.x
     if not solution.success or speed <= 0.0 or frequency <= 0.0:

@@ -38,7 +38,7 @@ from .exceptions import InvalidParameterError, ModelError
 from .gust import fit_gust_loads, section_gust_loads
 from .parameters import BridgeSection
 from .plant import (DEFAULT_PINION_RADIUS, aeroelastic_model, dynamic_stiffness, linearize,
-                    state_matrix, stiffness_with_rack_springs)
+                    open_loop_model, state_matrix, stiffness_with_rack_springs)
 from .structure import degrees_of_freedom
 from .theodorsen import theodorsen
 from .turbulence import TurbulenceParameters, shaping_filter, von_karman_spectrum
@@ -107,7 +107,7 @@ def _setup(section, network, pinion_radius, coupling):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
     if network is None:
-        return aeroelastic_model(section.without_anchor()), None
+        return open_loop_model(section), None  # a proof mass stays, as in state_matrix
     if not isinstance(network, NetworkAdmittance):
         raise InvalidParameterError(
             f"network must be a models.NetworkAdmittance or None, got {type(network).__name__}")
@@ -142,7 +142,8 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
     omega : array_like, shape (m,)
         Frequencies [rad/s] > 0.
     network : NetworkAdmittance or None
-        The networks on the ports (None: the open loop, flaps free).
+        The networks on the ports (None: the open loop, flaps free; a proof mass is then a
+        tuned mass damper, `models.plant.open_loop_model`).
     pinion_radius, coupling
         As in models.linearize (ignored without a network).
 

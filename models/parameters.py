@@ -32,6 +32,7 @@ __all__ = [
     "INERTIA_CONVENTIONS",
     "DeckParameters",
     "FlapParameters",
+    "ANCHOR_CARRIERS",
     "AnchorParameters",
     "AerodynamicParameters",
     "STRUCTURAL_KEYS",
@@ -147,35 +148,50 @@ class FlapParameters:
             )
 
 
+#: What a network's far-side mass (`AnchorParameters`) hangs from (`AnchorParameters.carried_by`):
+#: "ground", the inertial frame (a compliant foundation, after Limebeer et al.), or "deck",
+#: the deck itself at the network's pivot (a proof mass: a bridge deck has nothing inertial to
+#: push against).
+ANCHOR_CARRIERS = ("ground", "deck")
+
+
 @dataclass(frozen=True)
 class AnchorParameters:
-    """A compliant anchor for each rack network, per metre of span (after Limebeer et al.).
+    """A mass for the far side of each rack network, per metre of span, and what carries it.
 
     Without an anchor (`BridgeSection.anchor` None) each network's far side is fixed in the
     inertial frame, as the paper's Sections 3 and 5 assume. With one, the far side of each
-    port's network is a mass m_a on a spring k_a = m_a omega_a^2 and a damper
-    c_a = 2 zeta_a m_a omega_a to the inertial frame, moving along the rack; both ports get
-    an anchor with these parameters (see `models.plant` for the equations).
+    port's network is a mass m_a, moving along the rack, on a spring k_a = m_a omega_a^2 and a
+    damper c_a = 2 zeta_a m_a omega_a (its suspension) to what `carried_by` names: the inertial
+    frame (a compliant anchor) or the deck at the network's pivot, the flap's hinge line (a
+    proof mass; with no network it is a tuned mass damper, `models.tmd`). Both ports get a
+    mass with these parameters (see `models.plant` for the equations).
 
     Parameters
     ----------
     mass : float
         m_a [kg/m], > 0.
     frequency : float
-        omega_a [rad/s], > 0: the anchor's natural frequency on its own spring.
+        omega_a [rad/s], > 0: the mass's natural frequency on its own suspension with what
+        carries it held still.
     damping_ratio : float
-        zeta_a [-] in [0, 1) (an underdamped anchor).
+        zeta_a [-] in [0, 1) (an underdamped suspension).
+    carried_by : {"ground", "deck"}
+        What the suspension is attached to (`ANCHOR_CARRIERS`); "ground" by default, the
+        compliant anchor this class described before proof masses existed.
 
     Raises
     ------
     InvalidParameterError
-        A field that is not a finite real number in its range; the message names the field
-        (``anchor.mass`` ...). The fields are stored as float.
+        A number field that is not a finite real number in its range, or `carried_by` not one
+        of `ANCHOR_CARRIERS`; the message names the field (``anchor.mass`` ...). The number
+        fields are stored as float.
     """
 
     mass: float
     frequency: float
     damping_ratio: float
+    carried_by: str = "ground"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", check_positive(self.mass, "anchor.mass", unit="kg/m"))
@@ -184,15 +200,25 @@ class AnchorParameters:
         object.__setattr__(self, "damping_ratio",
                            check_interval(self.damping_ratio, "anchor.damping_ratio", 0.0, 1.0,
                                           upper_open=True))
+        if not isinstance(self.carried_by, str) or self.carried_by not in ANCHOR_CARRIERS:
+            raise InvalidParameterError(
+                f"anchor.carried_by must be one of {ANCHOR_CARRIERS}, got "
+                f"{type(self.carried_by).__name__} {self.carried_by!r}")
+
+    @property
+    def is_proof_mass(self) -> bool:
+        """Whether the deck carries the mass (``carried_by == "deck"``): then its suspension
+        connects it to the section even without a network."""
+        return self.carried_by == "deck"
 
     @property
     def stiffness(self) -> float:
-        """k_a = m_a omega_a^2 [N/m per metre of span], the anchor's spring to ground."""
+        """k_a = m_a omega_a^2 [N/m per metre of span], the suspension's spring."""
         return self.mass * self.frequency**2
 
     @property
     def damping(self) -> float:
-        """c_a = 2 zeta_a m_a omega_a [N s/m per metre of span], its damper to ground."""
+        """c_a = 2 zeta_a m_a omega_a [N s/m per metre of span], the suspension's damper."""
         return 2.0 * self.damping_ratio * self.mass * self.frequency
 
 
@@ -280,8 +306,9 @@ class BridgeSection:
     gamma about the TE hinge c_t b.
 
     `anchor` None (the default) grounds the rack networks in the inertial frame, as the
-    paper does; an `AnchorParameters` gives each network its own compliant anchor (only with
-    the "grounded" coupling of `models.plant`).
+    paper does; an `AnchorParameters` gives each network its own mass, on a compliant
+    suspension to the inertial frame or to the deck (a proof mass), only with the "grounded"
+    coupling of `models.plant`.
 
     `aerodynamics` None (the default) is the thin-aerofoil deck of the paper; an
     `AerodynamicParameters` takes the loads due to the deck's own heave and pitch from a
@@ -437,8 +464,9 @@ class BridgeSection:
     def to_json_dict(self) -> dict:
         """``{"deck": {...}, "flaps": {...}[, "anchor": {...}][, "aerodynamics": {...}]}``.
 
-        No "anchor" or "aerodynamics" key when None: omitting them keeps the JSON of a plain
-        section what it was before they existed (saved points are keyed by it). The
+        No "anchor" or "aerodynamics" key when None, and no "carried_by" in "anchor" when it
+        is "ground": omitting them keeps the JSON of a section what it was before they existed
+        (saved points are keyed by it). The
         aerodynamics carry the table inline and the hybrid model's assumption
         (`AerodynamicParameters.to_json_dict`), so every result that records its section
         states it.
@@ -446,6 +474,8 @@ class BridgeSection:
         data = {"deck": dataclasses.asdict(self.deck), "flaps": dataclasses.asdict(self.flaps)}
         if self.anchor is not None:
             data["anchor"] = dataclasses.asdict(self.anchor)
+            if self.anchor.carried_by == "ground":  # as before proof masses existed
+                del data["anchor"]["carried_by"]
         if self.aerodynamics is not None:
             data["aerodynamics"] = self.aerodynamics.to_json_dict()
         return data
@@ -549,7 +579,9 @@ def load_section(path: str | Path) -> BridgeSection:
     Keys are the field names of `DeckParameters`, `FlapParameters` and `AnchorParameters`
     (SI units, see their docstrings); omitted keys of ``[deck]`` and ``[flaps]`` take the
     Akashi-Kaikyo defaults. Without ``[anchor]`` the networks are grounded in the inertial
-    frame; omitted keys of ``[anchor]`` take the values of `default_anchor`.
+    frame; omitted keys of ``[anchor]`` take the values of `default_anchor`, and
+    ``carried_by = "deck"`` hangs each mass from the deck at its network's pivot (a proof mass)
+    instead of from the inertial frame (``"ground"``, the default).
     ``[aerodynamics] flutter_derivatives = "FILE.csv"`` (the path relative to the deck file;
     `models.flutter_derivatives` gives the columns) makes the section a hybrid
     (`AerodynamicParameters`); ``lag_terms = N`` sets its rational fit. Such a deck must give

@@ -45,13 +45,43 @@ G = dy/dq' (`stiffness_with_rack_springs`).
 
 Compliant anchors (`BridgeSection.anchor`, after Limebeer et al. 2011; the paper's Sections 3
 and 5 assume inertial ground; "grounded" coupling only). Each port's network has its far side
-on an anchor of mass m_a per metre of span, held to the inertial frame by a spring
-k_a = m_a omega_a^2 and a damper c_a = 2 zeta_a m_a omega_a. Its displacement x_a (positive in
-the direction of positive rack velocity) is one more coordinate, appended after the
-structural ones as "anchor_le"/"anchor_te"; the air does not act on it. The network senses the
-relative velocity y_rel = y - x_a' and exerts u on the rack and -u on the anchor, so G gains
--1 in the anchor column of its own port and, by virtual work, B_u = G^T still. The anchor's
-own equation is m_a x_a'' + c_a x_a' + k_a x_a = -u.
+on an anchor of mass m_a per metre of span, held by a suspension, a spring
+k_a = m_a omega_a^2 and a damper c_a = 2 zeta_a m_a omega_a, to what carries it
+(`AnchorParameters.carried_by`): the inertial frame ("ground"), or the deck at the network's
+pivot ("deck": a proof mass, the one inertial reference a deck can carry). Its displacement x_a
+(inertial, positive in the direction of positive rack velocity) is one more coordinate,
+appended after the structural ones as "anchor_le"/"anchor_te"; the air does not act on it.
+The network senses the relative velocity y_rel = y - x_a' and exerts u on the rack and -u on
+the anchor, so G gains -1 in the anchor column of its own port and, by virtual work,
+B_u = G^T still.
+
+The equations follow from Lagrange's equations with, per port p (hinge c_p = c_l or c_t),
+
+    T = T_s + m_a x_a'^2 / 2,   V = V_s + k_a e_p^2 / 2,   R = R_s + c_a e_p'^2 / 2,
+    e_p = x_a - z_p,   z_p = h + c_p b alpha   ("deck"),   z_p = 0   ("ground"),
+
+(T_s, V_s, R_s the structure's energies and dissipation function of eqs (1)-(4); z_p the pivot's
+displacement, the deck-side attachment of the rack, which moves with the hinge line and not
+with the flap) and the network's virtual work u^T (G delta q), G including the -1 on x_a. Writing
+d_p = dz_p/dq (e_h + c_p b e_alpha, or 0), they give
+
+    M q'' + (C_s + c_a sum_p s_p s_p^T) q' + (K_s + k_a sum_p s_p s_p^T) q = F_aero + G^T u,
+    s_p = e_{x_a,p} - d_p,
+
+so the anchor's own equation is m_a x_a'' + c_a e_p' + k_a e_p = -u and, on a proof mass, the
+suspension force k_a e_p + c_a e_p' acts on the deck at the pivot (on h, and times c_p b on
+alpha). With no air (U = 0) the energy E = T + V (T with the air's added mass) changes at the
+rate dE/dt = -2 R + u^T y_rel, the second term the networks' power into the section
+(-c |y_rel|^2 for dampers c).
+
+Limits of a proof mass. Soft suspension and a heavy mass (k_a, c_a -> 0, m_a -> inf): x_a''
+-> 0, the mass is an inertial reference, and the loop tends to coupling "grounded" on inertial
+ground (with the mass's own modes tending to s = 0). Rigid suspension (omega_a -> inf at fixed
+m_a): e_p -> 0, so y_rel -> -r beta' and the network's forces on rack and mass cancel on the
+deck: coupling "deck" (a hinge impedance), with the masses m_a added to the deck at the hinge
+lines (and the mass's own modes going to |s| ~ omega_a). Without networks a proof mass is a
+tuned mass damper at the hinge line (`models.tmd`), and a ground anchor is connected to
+nothing on the section (`state_matrix` drops it).
 """
 
 from __future__ import annotations
@@ -74,8 +104,8 @@ from .theodorsen import quartic_realization, theodorsen, theodorsen_quartic
 from .validation import check_frequencies, check_positive
 
 __all__ = ["COUPLINGS", "DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
-           "linearize", "state_matrix", "frequency_response_exact", "dynamic_stiffness",
-           "stiffness_with_rack_springs"]
+           "open_loop_model", "linearize", "state_matrix", "frequency_response_exact",
+           "dynamic_stiffness", "stiffness_with_rack_springs"]
 
 #: Names of the controller couplings (errata E4, and "deck": a hinge impedance).
 COUPLINGS = ("paper", "grounded", "deck")
@@ -124,7 +154,9 @@ class AeroelasticModel:
     anchors : tuple of str
         Anchor coordinates x_a [m], "anchor_<port>" per port, or () on inertial ground.
     mass, damping, stiffness : ndarray (n, n)
-        Structural M, C, K of eqs (1)-(4), block-diagonal with the anchors' m_a, c_a, k_a.
+        Structural M, C, K of eqs (1)-(4) with the anchors' m_a on their diagonal and their
+        suspensions' c_a S^T S, k_a S^T S (module docstring): block-diagonal on ground, coupled
+        to h and alpha through each pivot on a proof mass.
     aero : AeroCoefficients
         Aerodynamic coefficients restricted to `dofs`, zero on the anchors.
     port_velocity : ndarray (p, n)
@@ -209,7 +241,7 @@ def _build_model(section: BridgeSection, pinion_radius: float,
             force[flap, row] = velocity[row, flap]
     else:
         force = velocity.T.copy()  # virtual work: collocated ports
-    mass, damping, stiffness = _structure_with_anchors(section, len(anchors))
+    mass, damping, stiffness = _structure_with_anchors(section, dofs + anchors, ports)
     aero, deck_loads = _aero_on(section, dofs, len(anchors)), None
     if section.aerodynamics is not None:
         deck_loads = tabulated_deck_loads(section.aerodynamics.flutter_derivatives,
@@ -237,31 +269,55 @@ def _with_correction(aero: AeroCoefficients, deck_loads: TabulatedDeckLoads) -> 
     return dataclasses.replace(aero, **{name: corrected(name) for name in added})
 
 
+def _pivot_displacement(section: BridgeSection, coordinates: tuple, port: str) -> np.ndarray:
+    """d_p = dz_p/dq (n,): the displacement of port's pivot, the point c_p b of the hinge line
+    that carries the pinion, along the rack, z_p = h + c_p b alpha."""
+    hinge = {"le": section.le_hinge, "te": section.te_hinge}[port]
+    pivot = np.zeros(len(coordinates))
+    pivot[coordinates.index("h")] = 1.0
+    pivot[coordinates.index("alpha")] = hinge * section.deck.half_chord
+    return pivot
+
+
 def _port_velocity(section: BridgeSection, coordinates: tuple, ports: tuple,
                    pinion_radius: float, coupling: str) -> np.ndarray:
     """G = dy/dq' (p x n): what each port's network senses, for `coupling` (module docstring)."""
-    b = section.deck.half_chord
-    hinges = {"le": section.le_hinge, "te": section.te_hinge}
     velocity = np.zeros((len(ports), len(coordinates)))
     for row, port in enumerate(ports):
         if coupling != "deck":  # the rack moves with the pivot; "deck" senses it relatively
-            velocity[row, coordinates.index("h")] = 1.0
-            velocity[row, coordinates.index("alpha")] = hinges[port] * b
+            velocity[row] = _pivot_displacement(section, coordinates, port)
         velocity[row, coordinates.index(dict(_PORTS)[port])] = -pinion_radius
         if f"anchor_{port}" in coordinates:  # relative to the anchor: y_rel = y - x_a'
             velocity[row, coordinates.index(f"anchor_{port}")] = -1.0
     return velocity
 
 
-def _structure_with_anchors(section: BridgeSection, n_anchors: int):
-    """Structural (M, C, K) of eqs (1)-(4), with n_anchors anchors (m_a, c_a, k_a) appended."""
+def _suspension_stretch(section: BridgeSection, coordinates: tuple, ports: tuple) -> np.ndarray:
+    """S (a x n): row k is s_p = de_p/dq, the stretch of anchor k's suspension per unit q,
+    e_p = x_a - z_p on a proof mass, x_a on ground (module docstring)."""
+    anchors = [port for port in ports if f"anchor_{port}" in coordinates]
+    stretch = np.zeros((len(anchors), len(coordinates)))
+    for row, port in enumerate(anchors):
+        if section.anchor.is_proof_mass:
+            stretch[row] = -_pivot_displacement(section, coordinates, port)
+        stretch[row, coordinates.index(f"anchor_{port}")] = 1.0
+    return stretch
+
+
+def _structure_with_anchors(section: BridgeSection, coordinates: tuple, ports: tuple):
+    """(M, C, K) over `coordinates`: the structure's of eqs (1)-(4) and the anchors', m_a on
+    each anchor's own coordinate, c_a S^T S and k_a S^T S of the suspensions' stretch S."""
     matrices = (mass_matrix(section), damping_matrix(section), stiffness_matrix(section))
+    n_anchors = len(coordinates) - matrices[0].shape[0]
     if not n_anchors:
         return matrices
     anchor = section.anchor
-    per_anchor = (anchor.mass, anchor.damping, anchor.stiffness)
-    return tuple(block_diag(matrix, value * np.eye(n_anchors))
-                 for matrix, value in zip(matrices, per_anchor))
+    mass, damping, stiffness = (block_diag(matrix, np.zeros((n_anchors, n_anchors)))
+                                for matrix in matrices)
+    mass[-n_anchors:, -n_anchors:] = anchor.mass * np.eye(n_anchors)
+    stretch = _suspension_stretch(section, coordinates, ports)
+    return (mass, damping + anchor.damping * stretch.T @ stretch,
+            stiffness + anchor.stiffness * stretch.T @ stretch)
 
 
 def _aero_on(section: BridgeSection, dofs: tuple, n_anchors: int) -> AeroCoefficients:
@@ -382,18 +438,38 @@ def _with_deck_lags(A: np.ndarray, model: AeroelasticModel, U: float,
     return out
 
 
-def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
-    """State matrix A(U) of the uncontrolled section (quartic C), any flap configuration.
+def open_loop_model(section: BridgeSection) -> AeroelasticModel:
+    """The section's model without networks.
 
-    States: the coordinates of `degrees_of_freedom(section)`, their rates, four lag states.
-    Without networks an anchor is connected to nothing on the section, so
-    `BridgeSection.anchor` is ignored here.
+    A ground anchor is connected to nothing on the section until a network is, so it is
+    dropped; a proof mass (``anchor.carried_by == "deck"``) hangs on the deck by its
+    suspension and stays: it is a tuned mass damper at the hinge line (`models.tmd`). The
+    model has the ports of coupling "grounded" then, which nothing without a network uses.
+
+    Raises
+    ------
+    InvalidParameterError
+        Not a BridgeSection.
     """
-    wind_speed = _check_wind_speed(wind_speed)
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
-    return _state_space_matrices(aeroelastic_model(section.without_anchor()), wind_speed)[0]
+    if section.anchor is not None and section.anchor.is_proof_mass:
+        return aeroelastic_model(section, coupling=ANCHOR_COUPLING)
+    return aeroelastic_model(section.without_anchor())
+
+
+def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
+    """State matrix A(U) of the uncontrolled section (quartic C), any flap configuration.
+
+    States: the coordinates of `open_loop_model(section)` (those of
+    `degrees_of_freedom(section)`, then a proof mass's ``anchor_le``/``anchor_te``), their
+    rates, four lag states (and a derivative table's deck lags). Without networks a ground
+    anchor is connected to nothing on the section, so it is ignored here; a proof mass is a
+    tuned mass damper on the deck (`models.tmd`).
+    """
+    wind_speed = _check_wind_speed(wind_speed)
+    return _state_space_matrices(open_loop_model(section), wind_speed)[0]
 
 
 def _mirror_map(real_model: AeroelasticModel,
