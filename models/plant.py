@@ -109,7 +109,8 @@ __all__ = ["COUPLINGS", "DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelasti
 
 #: Names of the controller couplings (errata E4, and "deck": a hinge impedance).
 COUPLINGS = ("paper", "grounded", "deck")
-#: The only coupling with which compliant anchors are defined (their network pushes the deck).
+#: The only coupling with which anchors are defined, compliant or proof masses (their network
+#: pushes the rack, and so the deck at the pivot).
 ANCHOR_COUPLING = "grounded"
 
 #: The paper's optimal pinion radius r [m] (Section 4), used when none is given.
@@ -134,8 +135,9 @@ def _check_options(section: BridgeSection, pinion_radius: float, coupling: str) 
         raise InvalidParameterError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
     if section.anchor is not None and coupling != ANCHOR_COUPLING:
         raise InvalidParameterError(
-            f"anchor: compliant anchors are defined only with coupling {ANCHOR_COUPLING!r} "
-            f"(the network between rack and anchor), found coupling {coupling!r} with "
+            f"anchor: anchors (compliant or proof masses) are defined only with coupling "
+            f"{ANCHOR_COUPLING!r} (the network between rack and anchor), found coupling "
+            f"{coupling!r} with "
             f"anchor {section.anchor!r}")
 
 
