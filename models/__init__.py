@@ -40,8 +40,8 @@ from .structure import degrees_of_freedom, mass_matrix, stiffness_matrix
 from .tabulated_aero import HYBRID_ASSUMPTION, TabulatedDeckLoads, tabulated_deck_loads
 from .theodorsen import (QUARTIC_DENOMINATOR, QUARTIC_NUMERATOR, quartic_realization,
                          theodorsen, theodorsen_quartic)
-from .tmd import (TMD_FLAPS, tmd_critical_speed, tmd_divergence_speed, tmd_model,
-                  tmd_state_matrix)
+from .tmd import (TMD_FLAPS, tmd_critical_speed, tmd_divergence_speed, tmd_flutter_point_exact,
+                  tmd_model, tmd_state_matrix)
 from .thin_aerofoil import TFunctions, YFunctions, t_functions, y_functions
 from .gust import GustLoadFit, fit_gust_loads, gust_loads, sears, section_gust_loads
 from .turbulence import ShapingFilter, TurbulenceParameters, shaping_filter, von_karman_spectrum
@@ -67,7 +67,8 @@ __all__ = [
     "HYBRID_ASSUMPTION", "TabulatedDeckLoads", "tabulated_deck_loads",
     "QUARTIC_DENOMINATOR", "QUARTIC_NUMERATOR", "quartic_realization", "theodorsen",
     "theodorsen_quartic",
-    "TMD_FLAPS", "tmd_critical_speed", "tmd_divergence_speed", "tmd_model", "tmd_state_matrix",
+    "TMD_FLAPS", "tmd_critical_speed", "tmd_divergence_speed", "tmd_flutter_point_exact",
+    "tmd_model", "tmd_state_matrix",
     "TFunctions", "YFunctions", "t_functions", "y_functions",
     "GustLoadFit", "fit_gust_loads", "gust_loads", "sears", "section_gust_loads",
     "ShapingFilter", "TurbulenceParameters", "shaping_filter", "von_karman_spectrum",

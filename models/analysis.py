@@ -445,7 +445,12 @@ def flutter_point_exact(section: BridgeSection, *, initial: FlutterPoint | None 
         table's range (it would rest on the rational fit assumed there).
     """
     start = initial or flutter_point(section)
-    model = open_loop_model(section)  # no network: ground anchors idle, proof masses TMDs
+    # no network: ground anchors idle, proof masses TMDs
+    return _open_loop_flutter_exact(open_loop_model(section), start, xtol=xtol)
+
+
+def _open_loop_flutter_exact(model, start: FlutterPoint, *, xtol: float) -> FlutterPoint:
+    """`flutter_point_exact` of the open loop of `model` (an AeroelasticModel), from `start`."""
     solution = _neutral_point(model, start, xtol=xtol)
     speed, frequency = solution.x
     if not solution.success or speed <= 0.0 or frequency <= 0.0:

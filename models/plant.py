@@ -135,9 +135,9 @@ def _check_options(section: BridgeSection, pinion_radius: float, coupling: str) 
         raise InvalidParameterError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
     if section.anchor is not None and coupling != ANCHOR_COUPLING:
         raise InvalidParameterError(
-            f"anchor: anchors (compliant or proof masses) are defined only with coupling "
-            f"{ANCHOR_COUPLING!r} (the network between rack and anchor), found coupling "
-            f"{coupling!r} with "
+            f"anchor: compliant anchors are defined only with coupling {ANCHOR_COUPLING!r} "
+            f"(the network between rack and anchor, carried by ground or a proof mass on the "
+            f"deck), found coupling {coupling!r} with "
             f"anchor {section.anchor!r}")
 
 

@@ -21,9 +21,10 @@ I_alpha, and the masses hang from the same hinge lines c_l b, c_t b as with free
 
 The critical speeds of either variant follow from the existing analysis: the spectra
 ``np.linalg.eigvals(tmd_state_matrix(section, U, flaps=...))`` in `models.first_unstable_speed`
-(`tmd_critical_speed`), and the static divergence (`tmd_divergence_speed`; a TMD stores no
-energy statically, so free flaps give `models.divergence_speed` and locked flaps the
-flap-locked plate's).
+(`tmd_critical_speed`), its continuation to the exact C(k) (`tmd_flutter_point_exact`, the
+determinant method of `models.flutter_point_exact`), and the static divergence
+(`tmd_divergence_speed`; a TMD stores no energy statically, so free flaps give
+`models.divergence_speed` and locked flaps the flap-locked plate's).
 """
 
 from __future__ import annotations
@@ -33,15 +34,15 @@ import dataclasses
 import numpy as np
 
 from .aero import AeroCoefficients
-from .analysis import (FlutterPoint, _static_divergence_speed, _steady_theodorsen,
-                       first_unstable_speed)
+from .analysis import (CriticalSpeedNotFoundError, FlutterPoint, _open_loop_flutter_exact,
+                       _static_divergence_speed, _steady_theodorsen, first_unstable_speed)
 from .exceptions import InvalidParameterError
 from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_wind_speed, _frozen, _state_space_matrices,
                     open_loop_model)
 
 __all__ = ["TMD_FLAPS", "tmd_model", "tmd_state_matrix", "tmd_critical_speed",
-           "tmd_divergence_speed"]
+           "tmd_divergence_speed", "tmd_flutter_point_exact"]
 
 #: The flap variants of the TMD baseline: the flaps free on their hinges (the proof-mass
 #: loop with Y = 0) or locked to the deck (beta = gamma = 0).
@@ -211,3 +212,41 @@ def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0
         return np.linalg.eigvals(_state_space_matrices(model, wind_speed)[0])
 
     return first_unstable_speed(spectrum, lower=lower, upper=upper, step=step)
+
+
+#: The exact-C iteration's relative step tolerance, as `models.flutter_point_exact`'s default.
+EXACT_XTOL = 1e-12
+
+
+def tmd_flutter_point_exact(section: BridgeSection, *, flaps: str,
+                            initial: FlutterPoint | None = None) -> FlutterPoint:
+    """Flutter speed [m/s] and frequency [rad/s] of the section with its TMDs, exact C(k).
+
+    det Z(j omega; U, C(omega b / U)) = 0 for real (U, omega) on `tmd_model`'s matrices (as
+    `models.flutter_point_exact`; with free flaps it is that function on the proof-mass
+    section), started from `initial` or from `tmd_critical_speed`.
+
+    Parameters
+    ----------
+    section, flaps
+        As in `tmd_model`.
+    initial : FlutterPoint, optional
+        Start (U [m/s], omega [rad/s]) of the iteration.
+
+    Raises
+    ------
+    InvalidParameterError
+        As `tmd_model`.
+    CriticalSpeedNotFoundError
+        The first instability (quartic C) is static divergence, not flutter: see
+        `tmd_divergence_speed`.
+    ModelError, OutsideTableError
+        As `models.flutter_point_exact`.
+    """
+    model = tmd_model(section, flaps=flaps)
+    start = initial or tmd_critical_speed(section, flaps=flaps)
+    if start.frequency <= 0.0:
+        raise CriticalSpeedNotFoundError(
+            f"the TMD's first instability at {start.speed:.6g} m/s is static divergence, not "
+            f"flutter (tmd_divergence_speed gives it)")
+    return _open_loop_flutter_exact(model, start, xtol=EXACT_XTOL)

@@ -21,11 +21,11 @@ from scipy.optimize import linear_sum_assignment
 from spectra import assert_same_spectrum
 
 from models import (ANCHOR_CARRIERS, TMD_FLAPS, AnchorParameters, BridgeSection,
-                    InvalidParameterError, NetworkAdmittance, aero_coefficients,
+                    CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError, NetworkAdmittance, aero_coefficients,
                     closed_loop_poles, closed_loop_stiffness, divergence_speed,
-                    flutter_point, linearize, load_section, mass_matrix, state_matrix,
+                    flutter_point, flutter_point_exact, frequency_response_exact, linearize, load_section, mass_matrix, state_matrix,
                     stiffness_matrix, theodorsen, tmd_critical_speed, tmd_divergence_speed,
-                    tmd_model, tmd_state_matrix)
+                    tmd_flutter_point_exact, tmd_model, tmd_state_matrix)
 from models.buffeting import (buffeting_rms_exact, buffeting_rms_rational,
                               buffeting_state_space)
 from models.plant import aeroelastic_model, dynamic_stiffness
@@ -402,6 +402,45 @@ def test_locked_flaps_are_the_limit_of_stiff_hinges():
     assert errors[0] / errors[1] == pytest.approx(100.0, rel=0.01)
 
 
+def test_tmd_exact_flutter_continues_the_quartic_crossing():
+    """tmd_flutter_point_exact: with free flaps flutter_point_exact of the proof-mass section
+    (the open loop keeps its TMDs); with either, a neutral point of the TMD's exact-C dynamic
+    stiffness near the quartic crossing (measured 57.944 vs 57.948 m/s free, 58.358 vs
+    58.363 m/s locked)."""
+    free = tmd_flutter_point_exact(PROOF_MASSED, flaps="free")
+    # two hybr iterations to xtol 1e-12 from starts 1e-9 apart (two bisections of one crossing)
+    assert free.speed == pytest.approx(flutter_point_exact(PROOF_MASSED).speed, rel=1e-9)
+    for flaps in TMD_FLAPS:
+        quartic = tmd_critical_speed(PROOF_MASSED, flaps=flaps)
+        exact = tmd_flutter_point_exact(PROOF_MASSED, flaps=flaps)
+        # a model difference: the quartic is within 0.5% of C(k), and so is the crossing
+        assert exact.speed == pytest.approx(quartic.speed, rel=0.005)
+        model = tmd_model(PROOF_MASSED, flaps=flaps)
+        c_value = theodorsen(np.array([exact.frequency * model.half_chord / exact.speed]))[0]
+        Z = dynamic_stiffness(model, exact.speed, exact.frequency, c_value)
+        scale = 1.0 / np.sqrt(np.diag(model.stiffness))
+        singular = np.linalg.svd(scale[:, None] * Z * scale[None, :], compute_uv=False)
+        # a root to a relative step 1e-12 of a determinant of slope O(1): ~1e-12, plus eps
+        # (measured 5e-17 and 4e-17)
+        assert singular[-1] < 1e-9 * singular[0]
+
+
+@pytest.mark.parametrize("speed", [8.0, 45.0])
+def test_proof_mass_state_space_equals_frequency_domain_construction(speed):
+    """As tests/models/test_anchor.py for the proof-mass plant: quartic C in both forms."""
+    omega = np.array([0.05, 0.3, 0.6, 0.9, 2.0, 7.0, 30.0, 120.0])
+    plant = linearize(PROOF_MASSED, speed, pinion_radius=R, coupling="grounded")
+    A, B, C = (np.asarray(x) for x in (plant.A, plant.B, plant.C))
+    state_space = np.array([C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B)
+                            for w in omega])
+    direct = frequency_response_exact(PROOF_MASSED, speed, omega, pinion_radius=R,
+                                      coupling="grounded", approximation="quartic")
+    # both backward-stable solves, as in test_anchor: Skeel's componentwise bound is below
+    # 1/300 of this tolerance
+    np.testing.assert_allclose(state_space, direct, rtol=1e-9,
+                               atol=1e-12 * np.abs(direct).max())
+
+
 def test_tmd_divergence_is_the_section_s_or_the_locked_plate_s():
     """A TMD stores no energy statically (x_a = z_p): with free flaps the divergence is the
     bare section's, with locked flaps the flat plate's sqrt(K_alpha / (pi rho b^2 C(0)))
@@ -500,3 +539,9 @@ def test_open_loop_buffeting_of_the_tmd_exact_and_rational_agree():
     # admittance), not rounding: 0.25% and 0.07% here
     np.testing.assert_allclose([rational.heave, rational.pitch], [exact.heave, exact.pitch],
                                rtol=0.02)
+
+
+def test_tmd_exact_flutter_from_a_divergence_is_a_typed_error():
+    with pytest.raises(CriticalSpeedNotFoundError, match=r"static divergence, not flutter"):
+        tmd_flutter_point_exact(PROOF_MASSED, flaps="locked",
+                                initial=FlutterPoint(speed=60.0, frequency=0.0))
