@@ -313,7 +313,8 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
     With "deck" coupling K_r is a hinge spring r^2 K0 on each flap. With an anchor the
     spring K0 runs from the rack to the anchor, held by k_a: the anchor coordinate carries
     no aerodynamic load, so eliminating it statically leaves the rack spring
-    K0 k_a / (K0 + k_a) of the two in series on inertial ground.
+    K0 k_a / (K0 + k_a) of the two in series on inertial ground, or, on a proof mass (k_a to
+    the pivot), between the rack and the pivot: the hinge spring r^2 K0 k_a / (K0 + k_a).
     """
     steady = _steady_theodorsen(approximation)
     if not isinstance(section, BridgeSection):

@@ -148,10 +148,9 @@ class FlapParameters:
             )
 
 
-#: What a network's far-side mass (`AnchorParameters`) hangs from (`AnchorParameters.carried_by`):
-#: "ground", the inertial frame (a compliant foundation, after Limebeer et al.), or "deck",
-#: the deck itself at the network's pivot (a proof mass: a bridge deck has nothing inertial to
-#: push against).
+#: What a network's far-side mass hangs from (`AnchorParameters.carried_by`): "ground", the
+#: inertial frame (a compliant foundation, after Limebeer et al.), or "deck", the deck itself
+#: at the network's pivot (a proof mass: a bridge deck has nothing inertial to push against).
 ANCHOR_CARRIERS = ("ground", "deck")
 
 
@@ -466,10 +465,9 @@ class BridgeSection:
 
         No "anchor" or "aerodynamics" key when None, and no "carried_by" in "anchor" when it
         is "ground": omitting them keeps the JSON of a section what it was before they existed
-        (saved points are keyed by it). The
-        aerodynamics carry the table inline and the hybrid model's assumption
-        (`AerodynamicParameters.to_json_dict`), so every result that records its section
-        states it.
+        (saved points are keyed by it). The aerodynamics carry the table inline and the hybrid
+        model's assumption (`AerodynamicParameters.to_json_dict`), so every result that
+        records its section states it.
         """
         data = {"deck": dataclasses.asdict(self.deck), "flaps": dataclasses.asdict(self.flaps)}
         if self.anchor is not None:

@@ -21,11 +21,12 @@ from scipy.optimize import linear_sum_assignment
 from spectra import assert_same_spectrum
 
 from models import (ANCHOR_CARRIERS, TMD_FLAPS, AnchorParameters, BridgeSection,
-                    CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError, NetworkAdmittance, aero_coefficients,
-                    closed_loop_poles, closed_loop_stiffness, divergence_speed,
-                    flutter_point, flutter_point_exact, frequency_response_exact, linearize, load_section, mass_matrix, state_matrix,
-                    stiffness_matrix, theodorsen, tmd_critical_speed, tmd_divergence_speed,
-                    tmd_flutter_point_exact, tmd_model, tmd_state_matrix)
+                    CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError,
+                    NetworkAdmittance, aero_coefficients, closed_loop_poles,
+                    closed_loop_stiffness, divergence_speed, flutter_point, flutter_point_exact,
+                    frequency_response_exact, linearize, load_section, mass_matrix,
+                    state_matrix, stiffness_matrix, theodorsen, tmd_critical_speed,
+                    tmd_divergence_speed, tmd_flutter_point_exact, tmd_model, tmd_state_matrix)
 from models.buffeting import (buffeting_rms_exact, buffeting_rms_rational,
                               buffeting_state_space)
 from models.plant import aeroelastic_model, dynamic_stiffness
@@ -455,6 +456,27 @@ def test_tmd_divergence_is_the_section_s_or_the_locked_plate_s():
         pytest.approx(plate, rel=1e-9)
 
 
+@pytest.mark.parametrize("K", [1.0e2, 1.0e4, 1.0e6])
+def test_static_rack_spring_on_a_proof_mass_is_a_hinge_spring_in_series(K):
+    """No air acts on the mass, so statically x_a minimises K (y - x_a)^2 / 2 + k_a (x_a -
+    z_p)^2 / 2 (y the rack's displacement): the two springs in series between rack and pivot,
+    y - z_p = -r beta, i.e. the "deck" coupling's hinge spring with K k_a / (K + k_a)."""
+    k_a = PROOF.stiffness
+    proof = divergence_speed(PROOF_MASSED, approximation="exact", rack_stiffness=K,
+                             pinion_radius=R, coupling="grounded")
+    hinge = divergence_speed(BASE, approximation="exact", rack_stiffness=K * k_a / (K + k_a),
+                             pinion_radius=R, coupling="deck")
+    # two static eigenproblems whose entries agree to a few eps, each speed to
+    # eps (cond(K) + kappa ||K^-1 Ks|| / mu) / 2 (test_anchor: < 4e-12); 1e-9 is 250 times that
+    assert proof == pytest.approx(hinge, rel=1e-9)
+    # and the carrier matters: the same spring on a ground anchor gives another speed (0.4%
+    # at K = 100 to 3.6% at 1e6, measured), far beyond the agreement above
+    ground = dataclasses.replace(BASE, anchor=dataclasses.replace(PROOF, carried_by="ground"))
+    other = divergence_speed(ground, approximation="exact", rack_stiffness=K, pinion_radius=R,
+                             coupling="grounded")
+    assert abs(other - proof) > 1e-6 * proof
+
+
 def test_den_hartog_fixed_points_of_the_heave_tmd():
     """The symmetric deck (equal flaps: S_alpha = 0 and c_l = -c_t, so heave and the masses'
     common motion decouple from pitch) with locked flaps at U = 0: heave of mass
@@ -520,7 +542,8 @@ def test_bad_tmd_wind_speed_is_named():
 def test_open_loop_buffeting_keeps_the_tmds():
     """With no network the buffeting models keep the proof masses (as state_matrix does), and
     the TMDs change the response (the paper's deck at 45 m/s, rational model: pitch RMS
-    0.0433 -> 0.0248 rad, heave 1.31 -> 1.19 m). The paper's deck shares its gust-load fit with tests/models/test_buffeting."""
+    0.0433 -> 0.0248 rad, heave 1.31 -> 1.19 m). The paper's deck shares its gust-load fit
+    with tests/models/test_buffeting.py."""
     section = dataclasses.replace(BridgeSection(), anchor=PROOF)
     tmd = buffeting_rms_rational(section, 45.0)
     bare = buffeting_rms_rational(BridgeSection(), 45.0)
