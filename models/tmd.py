@@ -5,8 +5,9 @@ it is also the standard passive flutter countermeasure, a tuned mass damper (TMD
 baseline of a proof-mass design (`AnchorParameters.carried_by` "deck", `models.plant`) is
 the same masses on the same suspensions at the same hinge lines with no network, so that a
 flap design's loop u = -Y y with Y = 0 is the TMD with its flaps free. With the flaps locked to
-the deck instead (the deck a flat plate carrying the flaps' mass), the TMD does not depend on
-the flap hinges at all; both variants are offered, and the better of the two is the baseline.
+the deck instead (the deck a flat plate carrying the flaps' mass), the free flaps' own
+dynamics, which may help or hurt, are gone; both variants are offered, and the better of the
+two is the baseline.
 
 Flaps "free": `models.plant.open_loop_model` of the section without its ports, i.e. the
 proof-mass plant's matrices with no network (its state matrix is `linearize`'s A exactly).
@@ -15,9 +16,9 @@ Flaps "locked": the constraint beta = gamma = 0 (the flaps move with the deck). 
 T the columns of the identity kept (h, alpha and the masses' x_a), Lagrange's equations of the
 constrained system have T^T M T, T^T C T, T^T K T and the loads T^T F_aero(T q_r): the rows
 and columns of the flap coordinates removed from every matrix, the aerodynamic ones included
-(the flap's circulation and downwash terms on h and alpha stay, with beta = gamma = 0: thin
-aerofoil theory for the whole chord as one plate). The flaps' mass stays in m, S_alpha and
-I_alpha, and the masses hang from the same hinge lines c_l b, c_t b as with free flaps.
+(what remains, the loads on h and alpha due to h and alpha, is thin-aerofoil theory of the
+whole chord as one flat plate). The flaps' mass stays in m, S_alpha and I_alpha, and the
+masses hang from the same hinge lines c_l b, c_t b as with free flaps.
 
 The critical speeds of either variant follow from the existing analysis: the spectra
 ``np.linalg.eigvals(tmd_state_matrix(section, U, flaps=...))`` in `models.first_unstable_speed`
@@ -34,8 +35,9 @@ import dataclasses
 import numpy as np
 
 from .aero import AeroCoefficients
-from .analysis import (CriticalSpeedNotFoundError, FlutterPoint, _open_loop_flutter_exact,
-                       _static_divergence_speed, _steady_theodorsen, first_unstable_speed)
+from .analysis import (FLUTTER_SEARCH_FACTOR, CriticalSpeedNotFoundError, FlutterPoint,
+                       _open_loop_flutter_exact, _static_divergence_speed, _steady_theodorsen,
+                       first_unstable_speed)
 from .exceptions import InvalidParameterError
 from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_wind_speed, _frozen, _state_space_matrices,
@@ -50,12 +52,6 @@ TMD_FLAPS = ("free", "locked")
 
 #: The flap coordinates that locking removes.
 _FLAP_COORDINATES = ("beta", "gamma")
-
-#: The end of `tmd_critical_speed`'s sweep when none is given, as a multiple of the TMD's own
-#: static divergence speed (as `models.analysis.FLUTTER_SEARCH_FACTOR` for the bare section;
-#: a TMD does not move the divergence, and every crossing up to it is found).
-SEARCH_FACTOR = 2.0
-
 
 def _check_section(section) -> BridgeSection:
     if not isinstance(section, BridgeSection):
@@ -193,8 +189,9 @@ def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0
     section, flaps
         As in `tmd_model`.
     lower, upper, step : float
-        Sweep range and resolution [m/s]; ``upper`` None: `SEARCH_FACTOR` times
-        `tmd_divergence_speed` (quartic).
+        Sweep range and resolution [m/s]; ``upper`` None:
+        `models.analysis.FLUTTER_SEARCH_FACTOR` times `tmd_divergence_speed` (quartic), as
+        `models.flutter_search_upper` for the bare section.
 
     Raises
     ------
@@ -205,7 +202,7 @@ def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0
     """
     model = tmd_model(section, flaps=flaps)
     if upper is None:
-        upper = SEARCH_FACTOR * _static_divergence_speed(
+        upper = FLUTTER_SEARCH_FACTOR * _static_divergence_speed(
             model, np.array(model.stiffness), _steady_theodorsen("quartic"))
 
     def spectrum(wind_speed):
