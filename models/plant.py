@@ -154,7 +154,8 @@ class AeroelasticModel:
     ports : tuple of str
         Controller ports present, "le" and/or "te".
     anchors : tuple of str
-        Anchor coordinates x_a [m], "anchor_<port>" per port, or () on inertial ground.
+        Anchor coordinates x_a [m], "anchor_<port>" per flap's port, or () on inertial
+        ground (`models.tmd`'s models keep them with no ports).
     mass, damping, stiffness : ndarray (n, n)
         Structural M, C, K of eqs (1)-(4) with the anchors' m_a on their diagonal and their
         suspensions' c_a S^T S, k_a S^T S (module docstring): block-diagonal on ground, coupled
@@ -547,7 +548,8 @@ def linearize(section: BridgeSection, wind_speed: float, *,
     ----------
     section : BridgeSection
         Must have at least one flap (otherwise there is no port; use `state_matrix`). With
-        `section.anchor` set, one anchor per port (coupling "grounded" only).
+        `section.anchor` set, one anchor per port (coupling "grounded" only), on ground or a
+        proof mass on the deck (module docstring).
     wind_speed : float
         U [m/s] > 0.
     pinion_radius : float
