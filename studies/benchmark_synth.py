@@ -23,7 +23,8 @@ Three parts, each its own run (not timed tests: the numbers depend on the machin
 
 Usage: ``python -m studies.benchmark_synth --out DIR [--family F] [--profile | --compare]
 [--quick] [-v]``; DIR/result.json is studies.records.CostResult (its JSON Schema in
-DIR/schema.json).
+DIR/schema.json), DIR/table.md its table in markdown (:func:`markdown_tables`, from the
+result alone), which the README quotes (``python -m studies.readme_tables --from DIR``).
 """
 
 from __future__ import annotations
@@ -81,6 +82,28 @@ class Config:
     geometries: tuple = COMPARE_GEOMETRIES
 
 
+#: The parts of the benchmark: the record's field each one fills, and its option.
+PARTS = {"cases": "", "profiles": " --profile", "comparisons": " --compare"}
+
+
+def part_config(part: str, *, quick: bool = False, family: str = "siso") -> Config:
+    """The configuration of one part's run (``part`` a key of PARTS), as ``main`` runs it."""
+    if part == "comparisons":
+        return (Config(orders=(1,), slsqp_starts=2, geometries=COMPARE_GEOMETRIES[:1],
+                       gamma_rtol=COMPARE_GAMMA_RTOL, max_iter=COMPARE_MAX_ITER) if quick else
+                Config(orders=(1, 2), gamma_rtol=COMPARE_GAMMA_RTOL, max_iter=COMPARE_MAX_ITER))
+    if part == "profiles":
+        return Config()
+    return (Config(n_plants=(2, 4), orders=(1, 2), family=family) if quick
+            else Config(family=family))
+
+
+def part_command(part: str, family: str = "siso") -> str:
+    """The command of one part's full run, as the README names it."""
+    option = f" --family {family}" if part == "cases" and family != "siso" else PARTS[part]
+    return f"python -m studies.benchmark_synth --out DIR{option}"
+
+
 def cost_result(cfg: Config, **parts) -> CostResult:
     """The record of one part of the benchmark (``parts``: cases, profiles or comparisons)
     run with ``cfg``."""
@@ -116,7 +139,7 @@ def run(cfg: Config) -> CostResult:
 
 #: The designs of ``--profile``: (name, order, symmetric).
 PROFILE_CASES = (("order 1, symmetric", 1, True), ("order 2, symmetric", 2, True),
-                 ("order 1, independent", 1, False))
+                 ("order 1, independent channels", 1, False))
 
 
 def run_profile(cfg: Config, cases=PROFILE_CASES) -> CostResult:
@@ -200,6 +223,42 @@ def report(result: CostResult) -> str:
     return "\n".join(lines)
 
 
+#: The markdown file of the run's table, beside result.json.
+TABLE_FILE = "table.md"
+
+
+def _markdown(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
+    lines = [header, ("---",) * len(header), *rows]
+    return "\n".join("| " + " | ".join(cells) + " |" for cells in lines)
+
+
+def markdown_tables(result: CostResult) -> dict[str, str]:
+    """{part: its markdown table} for every part (a key of PARTS) that the result holds."""
+    tables = {}
+    if result.cases:
+        tables["cases"] = _markdown(
+            ("plants", "order", "iterations", "converged", "index", "total [s]",
+             "mean iteration [s]"),
+            [(str(c.n_plants), str(c.order), str(c.iterations), "yes" if c.converged else "no",
+              f"{c.index:.6f}", f"{c.total_time:.2f}",
+              f"{sum(c.iteration_times) / len(c.iteration_times):.2f}" if c.iteration_times
+              else "-") for c in result.cases])
+    if result.profiles:
+        tables["profiles"] = _markdown(
+            ("design", "wall [s]", "index", "convex steps", "in Clarabel [s]"),
+            [(p.case, f"{p.total_time:.2f}", f"{p.index:.6f}", str(len(p.solver_iterations)),
+              f"{p.timings['step_solve']:.2f}") for p in result.profiles])
+    if result.comparisons:
+        tables["comparisons"] = _markdown(
+            ("chord [m]", "r [m]", "order", "loop index", "loop [s]", "loop to 0.1% [s]",
+             "SLSQP index", "SLSQP [s]", "SLSQP to 0.1% [s]", "ratio"),
+            [(str(c.flap_chord), str(c.pinion_radius), str(c.order), f"{c.loop_index:.6f}",
+              f"{c.loop_time:.2f}", _seconds(c.loop_time_to_target), f"{c.slsqp_index:.6f}",
+              f"{c.slsqp_time:.1f}", _seconds(c.slsqp_time_to_target),
+              "-" if c.speed_up is None else f"{c.speed_up:.1f}") for c in result.comparisons])
+    return tables
+
+
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
@@ -213,19 +272,15 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     if args.compare:
-        result = run_compare(Config(orders=(1,), slsqp_starts=2, geometries=COMPARE_GEOMETRIES[:1],
-                                    gamma_rtol=COMPARE_GAMMA_RTOL, max_iter=COMPARE_MAX_ITER)
-                             if args.quick else
-                             Config(orders=(1, 2), gamma_rtol=COMPARE_GAMMA_RTOL,
-                                    max_iter=COMPARE_MAX_ITER))
+        result = run_compare(part_config("comparisons", quick=args.quick))
     elif args.profile:
-        result = run_profile(Config())
+        result = run_profile(part_config("profiles"))
     else:
-        result = run(Config(n_plants=(2, 4), orders=(1, 2), family=args.family) if args.quick
-                     else Config(family=args.family))
+        result = run(part_config("cases", quick=args.quick, family=args.family))
     print(report(result))
     out = Path(args.out)
     write_result(out, result)
+    (out / TABLE_FILE).write_text("\n\n".join(markdown_tables(result).values()) + "\n")
     write_json_atomic(out / "meta.json", run_metadata(result.config.model_dump(),
                                                       solver={"name": "CLARABEL",
                                                               **CLARABEL_SETTINGS}))

@@ -7,7 +7,7 @@ found.
 """
 
 __all__ = ["StudyError", "InvalidConfigError", "InfeasibleSpecificationError",
-           "InvalidResultError", "NoDesignFoundError"]
+           "InvalidResultError", "InvalidDocumentError", "NoDesignFoundError"]
 
 
 class StudyError(Exception):
@@ -26,6 +26,12 @@ class InfeasibleSpecificationError(StudyError, ValueError):
 class InvalidResultError(StudyError, ValueError):
     """A result file (e.g. a result.json) that does not match its record type
     (studies.records.io.read_result); the message names the file and the field."""
+
+
+class InvalidDocumentError(StudyError, ValueError):
+    """A document that a tool writes into (the README's generated tables,
+    studies.readme_tables) lacks the block it needs or has it twice; the message names the
+    file and the block."""
 
 
 class NoDesignFoundError(StudyError, ValueError):

@@ -18,6 +18,10 @@ def test_quick_benchmark_writes_every_case(tmp_path, capsys):
     typed = read_result(CostResult, tmp_path / "result.json")
     assert json.loads(typed.model_dump_json()) == result
     assert (tmp_path / "schema.json").exists()
+    # DIR/table.md is the markdown of the result read back: a header, a rule, one row a case.
+    table = benchmark_synth.markdown_tables(typed)["cases"]
+    assert (tmp_path / benchmark_synth.TABLE_FILE).read_text() == table + "\n"
+    assert len(table.splitlines()) == 2 + len(result["cases"])
 
 
 def test_profile_parts_add_up_to_no_more_than_the_design_time():
