@@ -17,11 +17,10 @@ quotes the full runs.
 
 from __future__ import annotations
 
-import argparse
 import re
 from pathlib import Path
 
-from studies.common import cli
+from studies.common import _Parser, cli
 from studies.exceptions import InvalidDocumentError, InvalidResultError
 
 from . import benchmark_synth
@@ -108,10 +107,10 @@ def tables_of(result: CostResult, source: str = "the result") -> dict[str, str]:
 
 @cli
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--from", dest="source", type=Path, required=True,
+    parser = _Parser(description=__doc__.splitlines()[0])  # errors in one line, status 2
+    parser.add_argument("--from", dest="source", metavar="DIR", type=Path, required=True,
                         help="the output directory of a studies.benchmark_synth run")
-    parser.add_argument("--readme", type=Path, default=Path("README.md"),
+    parser.add_argument("--readme", metavar="FILE", type=Path, default=Path("README.md"),
                         help="the file to update (default: README.md here)")
     args = parser.parse_args(argv)
     path = args.source / RESULT_FILE
