@@ -81,14 +81,26 @@ def replace_blocks(text: str, tables: dict[str, str], name: str = "the README") 
     return _BLOCK.sub(fill, text)
 
 
+def _full_run_rows(part: str, cfg) -> int:
+    """The number of rows of a part's full run with configuration ``cfg``."""
+    if part == "profiles":
+        return len(benchmark_synth.PROFILE_CASES)
+    if part == "comparisons":
+        return len(cfg.geometries) * len(cfg.orders)
+    sizes = [n for n in cfg.n_plants
+             if cfg.family != "bridge" or n <= len(benchmark_synth.PAPER_SPEEDS)]
+    return len(sizes) * len(cfg.orders)
+
+
 def tables_of(result: CostResult, source: str = "the result") -> dict[str, str]:
     """{command: table} of every part the result holds, checked to be that command's full run.
 
     Raises
     ------
     InvalidResultError
-        The result's configuration is not the full run's of a part it holds (``source``
-        names the file).
+        The result's configuration or its number of rows is not the full run's of a part it
+        holds (``source`` names the file): a ``--quick`` run, or the main job's cost record
+        (its symmetric profiles only).
     """
     tables = {}
     for part, table in benchmark_synth.markdown_tables(result).items():
@@ -101,6 +113,10 @@ def tables_of(result: CostResult, source: str = "the result") -> dict[str, str]:
                 raise InvalidResultError(
                     f"{source}: config.{field}: expected {expected!r}, the full run of "
                     f"`{command}` that the README quotes, found {found!r} (a --quick run?)")
+        rows, expected_rows = len(getattr(result, part)), _full_run_rows(part, full)
+        if rows != expected_rows:
+            raise InvalidResultError(f"{source}: {part}: expected the {expected_rows} rows of "
+                                     f"`{command}`, found {rows}")
         tables[command] = table
     return tables
 

@@ -85,6 +85,19 @@ def test_tool_refuses_a_quick_run(tmp_path, capsys):
     assert readme.read_text() == README.read_text()
 
 
+def test_tool_refuses_a_record_with_other_rows(tmp_path, capsys):
+    """The main job's cost record holds the symmetric profiles only."""
+    readme = tmp_path / "README.md"
+    readme.write_text(README.read_text())
+    full = _full_result("profiles")
+    write_result(tmp_path, benchmark_synth.cost_result(benchmark_synth.part_config("profiles"),
+                                                       profiles=full.profiles[:2]))
+    assert readme_tables.main(["--from", str(tmp_path), "--readme", str(readme)]) == 2
+    assert "profiles: expected the 3 rows of `python -m studies.benchmark_synth --out DIR " \
+           "--profile`, found 2" in capsys.readouterr().err
+    assert readme.read_text() == README.read_text()
+
+
 def test_tool_errors_name_the_file_and_the_block(tmp_path, capsys):
     readme = tmp_path / "README.md"
     readme.write_text("# no blocks here\n")
