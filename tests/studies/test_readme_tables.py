@@ -1,0 +1,114 @@
+"""The README's benchmark tables have the generated tables' shape, and studies.readme_tables
+replaces exactly their blocks from a result (records built here: the tool formats numbers,
+it does not compute them)."""
+
+from pathlib import Path
+
+import pytest
+
+from studies import benchmark_synth, readme_tables
+from studies.exceptions import InvalidDocumentError
+from studies.records import Comparison, CostResult, Profile, write_result
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def _full_result(part: str) -> CostResult:
+    """A record of the rows that part's full run gives (its keys), with made-up numbers."""
+    cfg = benchmark_synth.part_config(part)
+    if part == "profiles":
+        rows = [Profile(case=case, index=1.5, total_time=2.0, timings={"step_solve": 1.0},
+                        solver_iterations=(30,) * 3)
+                for case, order, _ in benchmark_synth.PROFILE_CASES]
+    else:
+        rows = [Comparison(flap_chord=chord, pinion_radius=radius, order=order,
+                           loop_index=1.4, loop_time=1.0, loop_time_to_target=0.5,
+                           slsqp_index=1.4, slsqp_time=30.0, slsqp_time_to_target=1.5)
+                for chord, radius in cfg.geometries for order in cfg.orders]
+    return benchmark_synth.cost_result(cfg, **{part: rows})
+
+
+#: The leading columns that name a row: the design; the geometry and the order.
+KEY_COLUMNS = {"profiles": 1, "comparisons": 3}
+
+
+def _cells(table: str) -> list[list[str]]:
+    return [[c.strip() for c in line.strip().strip("|").split("|")] for line in table.splitlines()]
+
+
+@pytest.mark.parametrize("part", ["profiles", "comparisons"])
+def test_readme_table_has_the_generated_columns_and_rows(part):
+    """Same header, same rows (by their keys) and as many cells as the full run's table."""
+    command = benchmark_synth.part_command(part)
+    quoted = _cells(readme_tables.generated_blocks(README.read_text())[command])
+    generated = _cells(benchmark_synth.markdown_tables(_full_result(part))[part])
+    assert quoted[:2] == generated[:2]
+    keys = KEY_COLUMNS[part]
+    assert [row[:keys] for row in quoted[2:]] == [row[:keys] for row in generated[2:]]
+    assert {len(row) for row in quoted} == {len(generated[0])}
+
+
+def test_readme_has_no_other_generated_block():
+    commands = {benchmark_synth.part_command(p) for p in benchmark_synth.PARTS}
+    assert set(readme_tables.generated_blocks(README.read_text())) <= commands
+
+
+def test_tool_replaces_the_block_of_the_result_and_nothing_else(tmp_path):
+    readme = tmp_path / "README.md"
+    original = README.read_text()
+    readme.write_text(original)
+    result = _full_result("profiles")
+    write_result(tmp_path / "run", result)
+    assert readme_tables.main(["--from", str(tmp_path / "run"), "--readme", str(readme)]) == 0
+    text = readme.read_text()
+    command = benchmark_synth.part_command("profiles")
+    blocks, before = readme_tables.generated_blocks(text), readme_tables.generated_blocks(original)
+    assert blocks[command] == benchmark_synth.markdown_tables(result)["profiles"]
+    assert blocks[command] != before[command]
+    assert {c: b for c, b in blocks.items() if c != command} == {
+        c: b for c, b in before.items() if c != command}
+    # Outside the blocks the file is unchanged: put the old blocks back and compare.
+    assert readme_tables.replace_blocks(text, {command: before[command]}) == original
+    assert readme_tables.main(["--from", str(tmp_path / "run"), "--readme", str(readme)]) == 0
+    assert readme.read_text() == text
+
+
+def test_tool_refuses_a_quick_run(tmp_path, capsys):
+    readme = tmp_path / "README.md"
+    readme.write_text(README.read_text())
+    cfg = benchmark_synth.part_config("comparisons", quick=True)
+    row = _full_result("comparisons").comparisons[0]
+    write_result(tmp_path, benchmark_synth.cost_result(cfg, comparisons=(row,)))
+    assert readme_tables.main(["--from", str(tmp_path), "--readme", str(readme)]) == 2
+    error = capsys.readouterr().err
+    assert "config.orders: expected (1, 2)" in error and "--compare" in error
+    assert readme.read_text() == README.read_text()
+
+
+def test_tool_refuses_a_record_with_other_rows(tmp_path, capsys):
+    """The main job's cost record holds the symmetric profiles only."""
+    readme = tmp_path / "README.md"
+    readme.write_text(README.read_text())
+    full = _full_result("profiles")
+    write_result(tmp_path, benchmark_synth.cost_result(benchmark_synth.part_config("profiles"),
+                                                       profiles=full.profiles[:2]))
+    assert readme_tables.main(["--from", str(tmp_path), "--readme", str(readme)]) == 2
+    assert "profiles: expected the 3 rows of `python -m studies.benchmark_synth --out DIR " \
+           "--profile`, found 2" in capsys.readouterr().err
+    assert readme.read_text() == README.read_text()
+
+
+def test_tool_errors_name_the_file_and_the_block(tmp_path, capsys):
+    readme = tmp_path / "README.md"
+    readme.write_text("# no blocks here\n")
+    write_result(tmp_path / "run", _full_result("profiles"))
+    assert readme_tables.main(["--from", str(tmp_path / "run"), "--readme", str(readme)]) == 2
+    assert "README.md: expected a block '<!-- generated by: python -m " in capsys.readouterr().err
+    assert readme_tables.main(["--from", str(tmp_path / "none"), "--readme", str(readme)]) == 2
+    assert "result.json" in capsys.readouterr().err
+    with pytest.raises(InvalidDocumentError, match="occurs twice"):
+        block = "<!-- generated by: x -->\n|a|\n<!-- end generated -->\n"
+        readme_tables.generated_blocks(2 * block)
+    with pytest.raises(InvalidDocumentError, match="1 begin comments and 0 complete"):
+        readme_tables.generated_blocks("<!-- generated by: x -->\n|a|\n")
+
