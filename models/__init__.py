@@ -30,8 +30,9 @@ from .flutter_derivatives import (FlutterDerivativeTable, flat_plate_derivatives
 from .parameters import (INERTIA_CONVENTIONS, AerodynamicParameters, AnchorParameters,
                          BridgeSection, DeckParameters, FlapParameters, default_anchor,
                          load_section)
-from .plant import (COUPLINGS, DEFAULT_PINION_RADIUS, frequency_response_exact, linearize,
-                    state_matrix, stiffness_with_rack_springs)
+from .plant import (COUPLINGS, DEFAULT_PINION_RADIUS, WIND_DEGREE, PlantCoefficients,
+                    frequency_response_exact, linearize, plant_coefficients, state_matrix,
+                    state_matrix_coefficients, stiffness_with_rack_springs)
 from .rational_fit import RogerFit, fit_roger
 from .structure import degrees_of_freedom, mass_matrix, stiffness_matrix
 from .tabulated_aero import HYBRID_ASSUMPTION, TabulatedDeckLoads, tabulated_deck_loads
@@ -55,6 +56,7 @@ __all__ = [
     "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters", "BridgeSection",
     "DeckParameters", "FlapParameters", "default_anchor", "load_section",
     "COUPLINGS", "DEFAULT_PINION_RADIUS", "frequency_response_exact", "linearize",
+    "WIND_DEGREE", "PlantCoefficients", "plant_coefficients", "state_matrix_coefficients",
     "state_matrix", "stiffness_with_rack_springs",
     "RogerFit", "fit_roger",
     "degrees_of_freedom", "mass_matrix", "stiffness_matrix",

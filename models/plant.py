@@ -75,7 +75,8 @@ from .validation import check_frequencies, check_positive
 
 __all__ = ["COUPLINGS", "DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
            "linearize", "state_matrix", "frequency_response_exact", "dynamic_stiffness",
-           "stiffness_with_rack_springs"]
+           "stiffness_with_rack_springs", "PlantCoefficients", "plant_coefficients",
+           "state_matrix_coefficients", "WIND_DEGREE"]
 
 #: Names of the controller couplings (errata E4, and "deck": a hinge impedance).
 COUPLINGS = ("paper", "grounded", "deck")
@@ -322,64 +323,94 @@ def stiffness_with_rack_springs(model: AeroelasticModel, springs) -> np.ndarray:
     return model.stiffness + model.port_force @ np.diag(springs) @ model.port_velocity
 
 
-def _state_space_matrices(model: AeroelasticModel, wind_speed: float):
-    """(A, B, C) of the first-order form x = (q, q', lag states) at wind speed U."""
+#: The degree of the state matrix in the wind speed U with a rational C: A(U) = A_0 + U A_1
+#: + U^2 A_2 (`_state_space_coefficients`).
+WIND_DEGREE = 2
+
+
+def _state_space_coefficients(model: AeroelasticModel):
+    """((A_0, A_1, A_2), B, C) of the first-order form x = (q, q', lag states):
+    A(U) = A_0 + U A_1 + U^2 A_2 exactly, B and C independent of U.
+
+    The powers of U come from the assembly, block by block: the structure (M, C, K) and the
+    kinematics q' = q' carry U^0; the aerodynamic damping U D_a, the circulation U w acting
+    on the downwash rate r^T q' and on the lag output, and the lags' own dynamics
+    (U / b) A_lag (Table 1: the quartic is a function of s b / U) carry U^1; the aerodynamic
+    stiffness U^2 K_a, the circulation U w on the downwash U d^T q (eq. (6)) and the lags'
+    input (U / b) B_lag U d^T q carry U^2. The inverse of the total mass M + M_a does not
+    depend on U, so each block row keeps its power.
+    """
     n, p = len(model.coordinates), len(model.ports)
-    U, b, aero = wind_speed, model.half_chord, model.aero
+    b, aero = model.half_chord, model.aero
     lag_a, lag_b, lag_c, lag_d = (np.atleast_2d(m) for m in quartic_realization())
     n_lag = lag_a.shape[0]
     lag_b = lag_b.reshape(n_lag, 1)
     lag_c = lag_c.reshape(1, n_lag)
     lag_d = float(np.asarray(lag_d).ravel()[0])
-    # Q = r^T q' + U d^T q (eq. (6)); C Q = lag_c x_a + lag_d Q.
-    q_of_pos = U * aero.downwash_displacement.reshape(1, n)
-    q_of_vel = aero.downwash_rate.reshape(1, n)
-    w = U * aero.circulation.reshape(n, 1)
-    total_mass = model.mass + aero.mass
-    force_pos = -(model.stiffness + U**2 * aero.stiffness) + lag_d * w @ q_of_pos
-    force_vel = -(model.damping + U * aero.damping) + lag_d * w @ q_of_vel
-    force_lag = w @ lag_c
-    inv_mass = np.linalg.inv(total_mass)
-    rate = U / b  # the quartic is a function of s_hat = s b / U (Table 1)
-    A = np.zeros((2 * n + n_lag, 2 * n + n_lag))
-    A[:n, n:2 * n] = np.eye(n)
-    A[n:2 * n, :n] = inv_mass @ force_pos
-    A[n:2 * n, n:2 * n] = inv_mass @ force_vel
-    A[n:2 * n, 2 * n:] = inv_mass @ force_lag
-    A[2 * n:, :n] = rate * lag_b @ q_of_pos
-    A[2 * n:, n:2 * n] = rate * lag_b @ q_of_vel
-    A[2 * n:, 2 * n:] = rate * lag_a
+    # Q = r^T q' + U d^T q (eq. (6)); C Q = lag_c x_a + lag_d Q; loads U w (C Q).
+    d = aero.downwash_displacement.reshape(1, n)
+    r = aero.downwash_rate.reshape(1, n)
+    w = aero.circulation.reshape(n, 1)
+    inv_mass = np.linalg.inv(model.mass + aero.mass)
+    size = 2 * n + n_lag
+    A0, A1, A2 = (np.zeros((size, size)) for _ in range(WIND_DEGREE + 1))
+    pos, vel, lag = slice(0, n), slice(n, 2 * n), slice(2 * n, size)
+    A0[pos, vel] = np.eye(n)
+    A0[vel, pos] = -inv_mass @ model.stiffness
+    A2[vel, pos] = inv_mass @ (-aero.stiffness + lag_d * w @ d)
+    A0[vel, vel] = -inv_mass @ model.damping
+    A1[vel, vel] = inv_mass @ (-aero.damping + lag_d * w @ r)
+    A1[vel, lag] = inv_mass @ (w @ lag_c)
+    A2[lag, pos] = lag_b @ d / b
+    A1[lag, vel] = lag_b @ r / b
+    A1[lag, lag] = lag_a / b
+    A = (A0, A1, A2)
     if model.deck_loads is not None:
-        A = _with_deck_lags(A, model, U, inv_mass)
-    B = np.zeros((A.shape[0], p))
-    B[n:2 * n, :] = inv_mass @ model.port_force
-    C = np.zeros((p, A.shape[0]))
-    C[:, n:2 * n] = model.port_velocity
+        A = _with_deck_lags(A, model, inv_mass)
+    B = np.zeros((A[0].shape[0], p))
+    B[vel, :] = inv_mass @ model.port_force
+    C = np.zeros((p, A[0].shape[0]))
+    C[:, vel] = model.port_velocity
     return A, B, C
 
 
-def _with_deck_lags(A: np.ndarray, model: AeroelasticModel, U: float,
-                    inv_mass: np.ndarray) -> np.ndarray:
-    """A with the Roger lags of the deck block appended (`models.tabulated_aero`, eq. (T)).
+def _with_deck_lags(A: tuple, model: AeroelasticModel, inv_mass: np.ndarray) -> tuple:
+    """The coefficients A_k with the Roger lags of the deck block appended
+    (`models.tabulated_aero`, eq. (T)).
 
-    Lag l has two states x_l (on h and alpha): x_l' = (h', alpha') - (U/b) gamma_l x_l, and
-    loads U^2 gain_l x_l on the h and alpha rows.
+    Lag l has two states x_l (on h and alpha): x_l' = (h', alpha') - (U/b) gamma_l x_l
+    (U^0 and U^1), and loads U^2 gain_l x_l on the h and alpha rows (U^2).
     """
     n = len(model.coordinates)
     loads = model.deck_loads
     gains = loads.lag_gains()
-    extra = 2 * gains.shape[0]
-    start = A.shape[0]
-    out = np.zeros((start + extra, start + extra))
-    out[:start, :start] = A
+    start = A[0].shape[0]
+    size = start + 2 * gains.shape[0]
+    out = tuple(np.zeros((size, size)) for _ in A)
+    for k, Ak in enumerate(A):
+        out[k][:start, :start] = Ak
     for l, (gamma, gain) in enumerate(zip(loads.fit.lags, gains)):
         rows = slice(start + 2 * l, start + 2 * l + 2)
         force = np.zeros((n, 2))
-        force[:2] = U**2 * gain
-        out[n:2 * n, rows] = inv_mass @ force
-        out[rows, n:n + 2] = np.eye(2)
-        out[rows, rows] = -(U / model.half_chord) * gamma * np.eye(2)
+        force[:2] = gain
+        out[2][n:2 * n, rows] = inv_mass @ force
+        out[0][rows, n:n + 2] = np.eye(2)
+        out[1][rows, rows] = -(gamma / model.half_chord) * np.eye(2)
     return out
+
+
+def _evaluate(coefficients, wind_speed: float) -> np.ndarray:
+    """sum_k U^k A_k (Horner)."""
+    out = np.zeros_like(coefficients[-1])
+    for Ak in reversed(coefficients):
+        out = out * wind_speed + Ak
+    return out
+
+
+def _state_space_matrices(model: AeroelasticModel, wind_speed: float):
+    """(A, B, C) of the first-order form x = (q, q', lag states) at wind speed U."""
+    A, B, C = _state_space_coefficients(model)
+    return _evaluate(A, wind_speed), B, C
 
 
 def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
@@ -435,29 +466,113 @@ def _with_springs(model: AeroelasticModel, springs) -> AeroelasticModel:
     return dataclasses.replace(model, stiffness=stiffness_with_rack_springs(model, springs))
 
 
-def _plant_matrices(section: BridgeSection, wind_speed: float, pinion_radius: float,
-                    coupling: str, reverse_wind: bool, springs=None):
-    """(A, B, C, model) of the plant in the real coordinates, rack springs included.
+def _plant_coefficients(section: BridgeSection, pinion_radius: float, coupling: str,
+                        reverse_wind: bool, springs=None):
+    """((A_0, A_1, A_2), B, C, model) of the plant in the real coordinates, rack springs
+    included: A(U) = sum_k U^k A_k (`_state_space_coefficients`).
 
     No validation beyond the model's. `springs` (p,) [N/m], per real port, or None.
     """
     model = _ported_model(section, pinion_radius, coupling)
     if not reverse_wind:
-        return (*_state_space_matrices(_with_springs(model, springs), wind_speed), model)
+        return (*_state_space_coefficients(_with_springs(model, springs)), model)
     mirrored = aeroelastic_model(section.mirrored(), pinion_radius=pinion_radius,
                                  coupling=coupling)
     T, Pi = _mirror_map(model, mirrored)
     mirror_springs = None if springs is None else Pi @ np.asarray(springs, dtype=float)
-    A, B, C = _state_space_matrices(_with_springs(mirrored, mirror_springs), wind_speed)
+    A, B, C = _state_space_coefficients(_with_springs(mirrored, mirror_springs))
     n = T.shape[0]
-    Tx = np.eye(A.shape[0])
+    Tx = np.eye(A[0].shape[0])
     Tx[:n, :n] = T
     Tx[n:2 * n, n:2 * n] = T
     if mirrored.deck_loads is not None:  # each deck lag pair maps as (h, alpha)
-        for start in range(A.shape[0] - 2 * mirrored.deck_loads.lag_terms, A.shape[0], 2):
+        for start in range(Tx.shape[0] - 2 * mirrored.deck_loads.lag_terms, Tx.shape[0], 2):
             Tx[start:start + 2, start:start + 2] = T[:2, :2]
     # x_mirror = Tx x and u_mirror = Pi u, y = Pi^T y_mirror (T, Pi orthogonal).
-    return Tx.T @ A @ Tx, Tx.T @ B @ Pi, Pi.T @ C @ Tx, model
+    return tuple(Tx.T @ Ak @ Tx for Ak in A), Tx.T @ B @ Pi, Pi.T @ C @ Tx, model
+
+
+def _plant_matrices(section: BridgeSection, wind_speed: float, pinion_radius: float,
+                    coupling: str, reverse_wind: bool, springs=None):
+    """(A, B, C, model) of the plant at wind speed U (`_plant_coefficients` evaluated)."""
+    A, B, C, model = _plant_coefficients(section, pinion_radius, coupling, reverse_wind,
+                                         springs)
+    return _evaluate(A, wind_speed), B, C, model
+
+
+@dataclass(frozen=True)
+class PlantCoefficients:
+    """The plant of `linearize` as an exact polynomial in the wind speed U (quartic C):
+    x' = (A_0 + U A_1 + U^2 A_2) x + B u, y = C x.
+
+    Attributes
+    ----------
+    A : tuple of ndarray, each (N, N)
+        A_0 [1/s], A_1 [1/m], A_2 [s/m^2], ascending in U [m/s]; from the assembly
+        (`_state_space_coefficients`), not fitted.
+    B : ndarray (N, p)
+        Independent of U.
+    C : ndarray (p, N)
+        Independent of U: the rack velocities.
+    displacement : ndarray (p, N)
+        C_d, the rack displacements: y = d/dt (C_d x), C_d A(U) = C and C_d B = 0 for every
+        U (C's velocity block moved onto the positions). A spring to ground acts on it.
+    """
+
+    A: tuple
+    B: np.ndarray
+    C: np.ndarray
+    displacement: np.ndarray
+
+    def state_matrix(self, wind_speed: float) -> np.ndarray:
+        """A(U) = sum_k U^k A_k at wind speed U [m/s]."""
+        return _evaluate(self.A, float(wind_speed))
+
+
+def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT_PINION_RADIUS,
+                       coupling: str = "paper", reverse_wind: bool = False) -> PlantCoefficients:
+    """The plant of `linearize` with its state matrix as exact polynomial coefficients in U.
+
+    ``linearize(section, U, ...)`` has state matrix ``plant_coefficients(section, ...)
+    .state_matrix(U)`` and the same B, C for every U > 0: both come from the one assembly.
+
+    Parameters
+    ----------
+    section, pinion_radius, coupling, reverse_wind
+        As in `linearize`.
+
+    Returns
+    -------
+    PlantCoefficients
+
+    Raises
+    ------
+    InvalidParameterError
+        As `linearize` (no flap, a bad pinion radius, coupling or reverse_wind).
+    """
+    if not isinstance(section, BridgeSection):
+        raise InvalidParameterError(
+            f"section must be a BridgeSection, got {type(section).__name__}")
+    reverse_wind = _check_reverse_wind(reverse_wind)
+    A, B, C, model = _plant_coefficients(section, pinion_radius, coupling, reverse_wind)
+    n = len(model.coordinates)
+    displacement = np.zeros_like(C)
+    displacement[:, :n] = C[:, n:2 * n]     # C = [0, G, 0]: y = G q' = d/dt (G q)
+    return PlantCoefficients(A=tuple(_frozen(Ak) for Ak in A), B=_frozen(B), C=_frozen(C),
+                             displacement=_frozen(displacement))
+
+
+def state_matrix_coefficients(section: BridgeSection) -> tuple:
+    """(A_0, A_1, A_2) with `state_matrix(section, U)` = A_0 + U A_1 + U^2 A_2 for every U.
+
+    The uncontrolled section (quartic C), any flap configuration, anchors ignored as in
+    `state_matrix`.
+    """
+    if not isinstance(section, BridgeSection):
+        raise InvalidParameterError(
+            f"section must be a BridgeSection, got {type(section).__name__}")
+    A, _, _ = _state_space_coefficients(aeroelastic_model(section.without_anchor()))
+    return tuple(_frozen(Ak) for Ak in A)
 
 
 def linearize(section: BridgeSection, wind_speed: float, *,

@@ -1,0 +1,89 @@
+"""models.plant_coefficients / state_matrix_coefficients: A(U) = A_0 + U A_1 + U^2 A_2 exactly.
+
+`linearize` itself is checked against the independent dynamic-stiffness construction
+(tests/models/test_plant.py, rtol 1e-9); here the coefficients are checked against
+`linearize` and `state_matrix` on every kind of deck: thin aerofoil, with a derivative table
+(Roger lags), with compliant anchors, each coupling, either wind direction.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from models import (BridgeSection, InvalidParameterError, WIND_DEGREE, linearize, load_section,
+                    plant_coefficients, state_matrix, state_matrix_coefficients)
+
+DECKS = Path(__file__).resolve().parents[2] / "decks"
+SPEEDS = (0.7, 13.3, 51.2, 120.0)
+EPS = np.finfo(float).eps
+
+
+def _cases():
+    akashi = BridgeSection().with_flaps(leading_edge_chord=1.1, trailing_edge_chord=1.9)
+    tabulated = load_section(str(DECKS / "greatbelt_tabulated.toml"))
+    anchored = load_section(str(DECKS / "akashi_anchored.toml"))
+    for coupling in ("paper", "grounded", "deck"):
+        for reverse in (False, True):
+            yield akashi, coupling, reverse
+            yield tabulated, coupling, reverse
+    yield anchored, "grounded", False
+    yield anchored, "grounded", True
+
+
+def _assert_sum_equals(coefficients, matrix, speed):
+    """sum U^k A_k, summed term by term (not by the Horner scheme the model uses), equals
+    ``matrix``: each entry of a sum of WIND_DEGREE + 1 rounded terms is within
+    (WIND_DEGREE + 2) eps sum_k U^k |A_k| of the exact sum, for either way of summing."""
+    terms = [speed**k * A for k, A in enumerate(coefficients)]
+    bound = (WIND_DEGREE + 2) * EPS * sum(np.abs(t) for t in terms)
+    assert np.all(np.abs(sum(terms) - matrix) <= bound)
+
+
+@pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1]}-{c[2]}")
+def test_coefficients_give_the_plant_of_linearize(case):
+    section, coupling, reverse = case
+    poly = plant_coefficients(section, pinion_radius=0.6, coupling=coupling,
+                              reverse_wind=reverse)
+    assert len(poly.A) == WIND_DEGREE + 1
+    for speed in SPEEDS:
+        plant = linearize(section, speed, pinion_radius=0.6, coupling=coupling,
+                          reverse_wind=reverse)
+        _assert_sum_equals(poly.A, np.asarray(plant.A), speed)
+        # B and C are the same arrays at every speed, from the same assembly
+        np.testing.assert_array_equal(poly.B, np.asarray(plant.B))
+        np.testing.assert_array_equal(poly.C, np.asarray(plant.C))
+
+
+@pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1]}-{c[2]}")
+def test_displacement_is_the_integral_of_the_output(case):
+    """C_d A(U) = C and C_d B = 0: y is the rate of C_d x, at every U."""
+    section, coupling, reverse = case
+    poly = plant_coefficients(section, pinion_radius=0.6, coupling=coupling,
+                              reverse_wind=reverse)
+    # C_d selects position states, C_d A(U) picks the velocity rows' identity block exactly
+    # (products with 0 and 1 only), so equality holds to the last bit
+    for speed in SPEEDS:
+        np.testing.assert_array_equal(poly.displacement @ poly.state_matrix(speed), poly.C)
+    np.testing.assert_array_equal(poly.displacement @ poly.B, 0.0)
+
+
+@pytest.mark.parametrize("section", [BridgeSection(), BridgeSection().without_flaps(),
+                                     load_section(str(DECKS / "greatbelt_tabulated.toml"))],
+                         ids=["akashi", "bare", "tabulated"])
+def test_open_loop_coefficients_give_state_matrix(section):
+    coefficients = state_matrix_coefficients(section)
+    for speed in SPEEDS:
+        _assert_sum_equals(coefficients, state_matrix(section, speed), speed)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: plant_coefficients("deck"), "section must be a BridgeSection"),
+    (lambda: plant_coefficients(BridgeSection(), coupling="glued"), "coupling must be one of"),
+    (lambda: plant_coefficients(BridgeSection(), reverse_wind=1), "reverse_wind must be a bool"),
+    (lambda: plant_coefficients(BridgeSection().without_flaps()), "no controller port"),
+    (lambda: state_matrix_coefficients(None), "section must be a BridgeSection"),
+])
+def test_bad_input(call, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        call()
