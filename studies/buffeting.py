@@ -30,7 +30,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
 from models import (BridgeSection, CriticalSpeedNotFoundError, InvalidParameterError,
-                    divergence_speed, flutter_point, flutter_point_exact)
+                    divergence_speed, flutter_point_exact, flutter_search_upper)
 from models.buffeting import (buffeting_frequency_response, buffeting_rms_exact,
                               buffeting_rms_rational, buffeting_state_space,
                               simulate_buffeting)
@@ -38,7 +38,7 @@ from models.turbulence import TurbulenceParameters, von_karman_spectrum
 
 from .common import add_speeds_argument, base_parser, cli, configure_logging, write_study
 from .designs import (PAPER_DESIGN, base_section, closed_loop_critical_speed, design_section,
-                      lag_compensator, network_admittance)
+                      lag_compensator, network_admittance, open_loop_flutter)
 from .records import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingTolerance,
                       ComparisonRow, Conventions, DesignSpectra, DesignStudyResult, HeavePitch,
                       HeavePitchInterval, RmsTable, SimulatedDesign, Simulation, Spectra,
@@ -135,12 +135,10 @@ def _lower(*speeds):
 
 
 def _open_loop_critical(section: BridgeSection) -> float | None:
-    try:
-        quartic = flutter_point(section)
-        exact = flutter_point_exact(section, initial=quartic).speed
-        flutter = _lower(quartic.speed, exact)
-    except CriticalSpeedNotFoundError:
-        flutter = None
+    quartic = open_loop_flutter(section, upper=flutter_search_upper(section))
+    flutter = None
+    if quartic is not None:
+        flutter = _lower(quartic.speed, flutter_point_exact(section, initial=quartic).speed)
     divergence = []
     for approximation in ("quartic", "exact"):
         try:

@@ -4,9 +4,12 @@ A design is a passive compensator K = diag(Y_l, Y_t) (synth.PassiveCompensator, 
 N s/m) on a section with both flap chords equal to `flap_chord` and pinions of radius
 `pinion_radius`. It closes the loop u = -K y on the rack-force -> rack-velocity plant of
 models.linearize. The evaluation reports the paper's index (11) over U_i = 4, 9, ..., 69 m/s by
-exact norms, closed-loop stability, the closed-loop critical speed (first instability on a wind
-sweep, bisected, up to `sweep_end`: a deck-derived speed past the loop's static divergence),
-the same with the wind from the other side, and with the exact C(k).
+exact norms, closed-loop stability, the closed-loop critical speed (the first instability by
+the exact crossing test of synth.find_crossings on the loop's state matrix, a polynomial in U
+with the quartic C, up to `sweep_end`: a deck-derived speed past the loop's static
+divergence), the same with the wind from the other side, and with the exact C(k) (the
+neutral point det Z_cl = 0 iterated from the quartic crossing:
+models.closed_loop_critical_speed_exact).
 """
 
 from __future__ import annotations
@@ -20,10 +23,10 @@ from scipy.optimize import minimize_scalar
 from models.plant import aeroelastic_model
 from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, NetworkAdmittance,
                     UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
-                    default_anchor,
-                    closed_loop_sensitivity_peak, divergence_speed, first_unstable_speed,
-                    linearize, load_section,
+                    default_anchor, closed_loop_sensitivity_peak, divergence_speed, is_stable,
+                    linearize, load_section, plant_coefficients, state_matrix_coefficients,
                     track_eigenvalues)
+from synth import PolynomialPlant, closed_loop_coefficients, find_crossings
 from synth.compensator import PassiveCompensator
 from synth.family import PlantFamily
 from synth.norms import STABILITY_BOUNDARY, closed_loop_poles, sensitivity_norms
@@ -35,8 +38,9 @@ __all__ = ["PAPER_SPEEDS", "PAPER_DESIGN", "lag_compensator", "base_section", "C
            "Evaluation", "evaluate", "closed_loop_critical_speed", "closed_loop_locus",
            "first_order_network", "network_admittance", "design_speeds", "quick_speeds",
            "is_paper_deck", "support_shares", "max_spring_for_share",
-           "closed_loop_flutter_speed", "divergence_or_none", "critical_point",
-           "continuous_index", "sweep_end", "SWEEP", "SWEEP_DIVERGENCE_FACTOR"]
+           "closed_loop_flutter_speed", "divergence_or_none", "first_instability",
+           "loop_coefficients", "open_loop_flutter", "continuous_index", "sweep_end",
+           "SEARCH_LOWER", "OPEN_LOOP_LOWER", "SWEEP_DIVERGENCE_FACTOR"]
 
 #: The wind speeds U_i of the paper's index (11): 4 to 69 m/s in steps of 5 (Section 4).
 PAPER_SPEEDS = tuple(float(u) for u in range(4, 70, 5))
@@ -45,17 +49,20 @@ PAPER_SPEEDS = tuple(float(u) for u in range(4, 70, 5))
 PAPER_DESIGN = {"k": 20936.0141, "z0": 1.2639, "p0": 0.2687, "pinion_radius": 0.4868,
                 "flap_chord": 1.5579, "index": 1.4937}
 
-#: The closed-loop wind sweep that locates a critical speed [m/s]: from the lowest U_i, in
-#: steps fine enough not to step over a stable window; where it ends follows from the deck
-#: and the network (`sweep_end`), not from a fixed speed.
-SWEEP = {"lower": 4.0, "step": 0.5}
+#: Where every closed-loop critical-speed search starts [m/s]: the paper's lowest U_i. Where
+#: it ends follows from the deck and the network (`sweep_end`), not from a fixed speed; in
+#: between, the crossing test (`first_instability`) finds every crossing, with no step.
+SEARCH_LOWER = 4.0
+#: Where the open-loop flutter search starts [m/s] (models.flutter_point's default).
+OPEN_LOOP_LOWER = 1.0
 
-#: A sweep ends at this multiple of the static divergence speed of the loop (`sweep_end`).
+#: A critical-speed search ends at this multiple of the static divergence speed of the loop
+#: (`sweep_end`; the name is from the sweeps the crossing test replaced).
 #: A network acts statically only through its springs to ground, so at that speed (the
 #: deck's own with the network's springs, quartic C) a real closed-loop pole crosses 0 (the
 #: product of the poles, det A, changes sign with the static stiffness) and the loop is
-#: unstable just past it: a sweep for the first instability of any kind stops there at the
-#: latest. The margin beyond is for the sweeps of the oscillatory poles alone
+#: unstable just past it: a search for the first instability of any kind stops there at the
+#: latest. The margin beyond is for the searches of the oscillatory poles alone
 #: (`closed_loop_flutter_speed`), which may cross above divergence: 1.75 ends at 120.8 m/s
 #: on the paper's deck, where the sweep used to end at a fixed 120 m/s.
 SWEEP_DIVERGENCE_FACTOR = 1.75
@@ -133,7 +140,7 @@ def plant_family(section: BridgeSection, speeds, pinion_radius: float, coupling:
 
 
 def sweep_end(section: BridgeSection, springs, pinion_radius: float, coupling: str) -> float:
-    """Where the critical-speed sweeps of a loop end [m/s]: SWEEP_DIVERGENCE_FACTOR times the
+    """Where the critical-speed searches of a loop end [m/s]: SWEEP_DIVERGENCE_FACTOR times the
     static divergence speed of ``section`` with rack springs ``springs`` (quartic C;
     models.divergence_speed), or of its bare deck if the loop never diverges.
 
@@ -156,45 +163,131 @@ def sweep_end(section: BridgeSection, springs, pinion_radius: float, coupling: s
     return SWEEP_DIVERGENCE_FACTOR * speed
 
 
-def critical_point(spectrum, *, upper: float) -> FlutterPoint | None:
-    """First unstable speed of ``spectrum`` (U -> eigenvalues) on the sweep SWEEP from 4 m/s
-    to ``upper`` [m/s] (e.g. `sweep_end`): None if stable up to ``upper``, frequency nan if
-    unstable already at the lowest speed."""
-    try:
-        return first_unstable_speed(spectrum, upper=upper, **SWEEP)
-    except UnstableAtLowerSpeedError:
-        return FlutterPoint(speed=SWEEP["lower"], frequency=math.nan)
-    except CriticalSpeedNotFoundError:
-        return None
+def first_instability(coefficients, *, upper: float, lower: float = SEARCH_LOWER,
+                      oscillatory: bool = False) -> FlutterPoint | None:
+    """The first speed in [lower, upper] [m/s] at which A(U) = sum_k U^k A_k is unstable,
+    by the guardian-map crossing test (synth.find_crossings), with no sweep.
+
+    Parameters
+    ----------
+    coefficients : sequence of ndarray
+        A_0, A_1, ... of the loop's state matrix in U (quartic C: models.plant_coefficients,
+        closed by `loop_coefficients`).
+    upper : float
+        The search's end (e.g. `sweep_end`).
+    lower : float
+        Its start; stability there is decided by the eigenvalues of A(lower)
+        (models.is_stable).
+    oscillatory : bool
+        Only a complex pair crossing into the right half-plane counts (flutter; a real
+        eigenvalue through 0 is ignored), as for the flutter speed of a loop that diverges
+        first.
+
+    Returns
+    -------
+    models.FlutterPoint or None
+        The crossing's speed and frequency (0 for a divergence: a real eigenvalue through 0);
+        frequency nan, speed ``lower``, if A(lower) is unstable (``oscillatory``: only when
+        a complex pair is unstable there); None if stable up to ``upper``.
+
+    Notes
+    -----
+    Every eigenvalue crossing of the imaginary axis in the interval is a real root of
+    det A(U) (divergence) or of the bialternate sum 2 A(U) (.) I (flutter), two polynomial
+    eigenproblems solved once (Saydy, Tits & Abed 1990; synth.crossing). Between two
+    successive crossings the stability cannot change, so the first instability is the
+    first crossing after which A(U) is unstable at the midpoint of the piece up to the next
+    crossing (eigenvalues), however narrow the stable window before it. A tangency (an
+    eigenvalue that touches the axis and turns back) is not an instability.
+    """
+    if not _stable_at(coefficients, lower, oscillatory):
+        return FlutterPoint(speed=float(lower), frequency=math.nan)
+    result = find_crossings(list(coefficients), (float(lower), float(upper)))
+    # The pieces between crossings decide, by the eigenvalues at their midpoints: a crossing
+    # located off its true place (synth.crossing accepts a Newton end point whose real part
+    # is below VERIFY_RTOL ||A||) only adds a cut between two pieces of the same stability.
+    for crossing in result.crossings:
+        following = [c.parameter for c in result.crossings if c.parameter > crossing.parameter]
+        end = following[0] if following else float(upper)
+        if (end > crossing.parameter
+                and not _stable_at(coefficients, 0.5 * (crossing.parameter + end), oscillatory)
+                and not (oscillatory and crossing.kind != "flutter")):
+            return FlutterPoint(speed=float(crossing.parameter),
+                                frequency=float(crossing.frequency))
+    return None
+
+
+def _stable_at(coefficients, speed: float, oscillatory: bool) -> bool:
+    """models.is_stable of A(speed); with ``oscillatory``, of its complex eigenvalues only
+    (LAPACK's real solver returns |Im| = 0 exactly for a real one)."""
+    values = np.linalg.eigvals(_horner(coefficients, speed))
+    return is_stable(values[values.imag != 0.0] if oscillatory else values)
+
+
+def _horner(coefficients, speed: float) -> np.ndarray:
+    out = np.zeros_like(coefficients[-1])
+    for A in reversed(coefficients):
+        out = out * speed + A
+    return out
+
+
+def loop_coefficients(section, comp: PassiveCompensator, pinion_radius: float, coupling: str,
+                      *, reverse_wind: bool = False) -> tuple[np.ndarray, ...]:
+    """The closed loop u = -K(s) y of ``comp`` on the plant of models.linearize (quartic C)
+    as exact coefficients of its state matrix in U: A_cl(U) = A_0 + U A_1 + U^2 A_2.
+
+    The plant's coefficients come from the model's assembly (models.plant_coefficients);
+    the loop adds a constant to A_0 (synth.closed_loop_coefficients; springs to ground act
+    on the rack displacement, without an integrator state, as in synth.closed_loop_poles).
+    """
+    poly = plant_coefficients(section, pinion_radius=pinion_radius, coupling=coupling,
+                              reverse_wind=reverse_wind)
+    plant = PolynomialPlant(A=poly.A, B=poly.B, C=poly.C, D=np.zeros((poly.C.shape[0],) * 2),
+                            displacement=poly.displacement, interval=(0.0, math.inf))
+    return closed_loop_coefficients(plant, comp)
 
 
 def closed_loop_critical_speed(section, comp, pinion_radius, coupling, *, reverse_wind=False):
     """First wind speed at which the closed loop (quartic C) is unstable, or None if none up
     to `sweep_end` (which the closed loop of a network with a static divergence always
-    reaches first).
+    reaches first): `first_instability` of `loop_coefficients`, from SEARCH_LOWER.
 
-    A loop already unstable at the lowest sweep speed gives that speed with frequency nan.
-    The sweep's end is the forward wind's: with the wind from the other side the deck is
+    A loop already unstable at SEARCH_LOWER gives that speed with frequency nan.
+    The search's end is the forward wind's: with the wind from the other side the deck is
     mirrored, which leaves the divergence of equal flaps with equal springs unchanged.
     """
-    def spectrum(u):
-        return closed_loop_poles(linearize(section, u, pinion_radius=pinion_radius,
-                                           coupling=coupling, reverse_wind=reverse_wind), comp)
-    return critical_point(spectrum, upper=sweep_end(section, comp.springs, pinion_radius,
-                                                    coupling))
+    return first_instability(
+        loop_coefficients(section, comp, pinion_radius, coupling, reverse_wind=reverse_wind),
+        upper=sweep_end(section, comp.springs, pinion_radius, coupling))
 
 
 def closed_loop_flutter_speed(section, comp, pinion_radius, coupling) -> float | None:
-    """First wind speed [m/s] at which an oscillatory closed-loop mode (quartic C) is unstable,
-    or None if none up to `sweep_end`: the critical-speed sweep on the complex poles only
-    (real ones, |Im| = 0 exactly from LAPACK's real eigensolver, are divergence)."""
-    def spectrum(u):
-        poles = closed_loop_poles(linearize(section, u, pinion_radius=pinion_radius,
-                                            coupling=coupling), comp)
-        return poles[poles.imag != 0.0]
-    point = critical_point(spectrum, upper=sweep_end(section, comp.springs, pinion_radius,
-                                                     coupling))
+    """First wind speed [m/s] at which an oscillatory closed-loop mode (quartic C) becomes
+    unstable, or None if none up to `sweep_end`: `first_instability` with
+    ``oscillatory=True`` (a divergence before it is passed over)."""
+    point = first_instability(loop_coefficients(section, comp, pinion_radius, coupling),
+                              upper=sweep_end(section, comp.springs, pinion_radius, coupling),
+                              oscillatory=True)
     return None if point is None else point.speed
+
+
+def open_loop_flutter(section: BridgeSection, *, upper: float,
+                      lower: float = OPEN_LOOP_LOWER) -> FlutterPoint | None:
+    """The lowest speed [m/s] in [lower, upper] at which an oscillatory mode of the
+    uncontrolled section (quartic C, models.state_matrix) becomes unstable, with its
+    frequency; None if none does (`first_instability` with ``oscillatory=True`` on
+    models.state_matrix_coefficients).
+
+    Raises
+    ------
+    models.UnstableAtLowerSpeedError
+        A complex pair is already unstable at ``lower``.
+    """
+    point = first_instability(state_matrix_coefficients(section), upper=upper, lower=lower,
+                              oscillatory=True)
+    if point is not None and math.isnan(point.frequency):
+        raise UnstableAtLowerSpeedError(f"already unstable at the lower speed {lower} m/s")
+    return point
 
 
 def divergence_or_none(section, *, approximation: str, rack_stiffness, pinion_radius: float,

@@ -27,12 +27,13 @@ the deck's top default design speed: the largest ``--speed-margin`` of the desig
 (their plant set with a margin, U_i and U_m, is the frontier's at U_top = U_m).
 
 For each frontier design the result records its index, its closed-loop first instability
-(``critical``: quartic C, swept from 4 m/s to its ``searched_up_to``, studies.designs.
-sweep_end; kind divergence if the crossing eigenvalue is real, flutter otherwise), its
+(``critical``: quartic C, the first instability from 4 m/s to its ``searched_up_to``
+(studies.designs.sweep_end) by the exact crossing test, studies.designs.first_instability;
+kind divergence if the crossing eigenvalue is real, flutter otherwise), its
 springs (``spring_stiffness``) and their
 support shares. Beside it, the same springs as a plain support, with the network's dampers
 removed (Y = K/s on both racks): its first unstable speed (``support_only``, quartic C,
-models.closed_loop_poles swept on the same range and bisected), the highest U_top at which that
+the same crossing test on the same range), the highest U_top at which that
 support alone is stable at every design speed; the difference is what the network adds.
 Under the paper's torque-only coupling ("paper", "paper") the frontier without springs is
 computed too, with the open-loop divergence speed of the deck with each row's rack spring,
@@ -67,7 +68,7 @@ from pathlib import Path
 
 from joblib import Parallel, delayed
 
-from models import NetworkAdmittance, closed_loop_poles, divergence_speed
+from models import divergence_speed
 from synth.compensator import PassiveCompensator
 from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.exceptions import InvalidInputError, NoDesignError, SynthError
@@ -76,9 +77,9 @@ from synth.geometry import NO_DESIGN, TOOL_FAILURE
 from .common import (add_sweep_arguments, base_parser, cli, configure_logging, positive_integer,
                      positive_number, progress_bar, sweep_backend, write_study)
 from .designs import (SPEED_START, SPEED_STEP, Conventions, base_section,
-                      closed_loop_critical_speed, critical_point, design_section,
+                      closed_loop_critical_speed, design_section, first_instability,
                       design_speeds, divergence_or_none, max_spring_for_share, plant_family,
-                      support_shares, sweep_end)
+                      loop_coefficients, support_shares, sweep_end)
 from .records import (CriticalPoint, FrontierResult, FrontierRow, FrontierTrial,
                       PaperCouplingFrontier, QuarticSpringRow, SupportShares, TopSpeedSearch)
 
@@ -351,10 +352,11 @@ def _search(cfg: Config, start: float, highest: float, specs: list[_RowSpec],
     return brackets
 
 
-def _spring_network(springs) -> NetworkAdmittance:
-    """Y_j = K_j / s on every rack: springs to ground and nothing else."""
-    return NetworkAdmittance(num=tuple((float(k),) for k in springs),
-                             den=tuple((1.0, 0.0) for _ in springs))
+def _spring_network(springs) -> PassiveCompensator:
+    """Y_j = K_j / s on every rack: springs to ground and nothing else (Y_j = 0 for K_j = 0,
+    the common factor s cancelled by PassiveCompensator)."""
+    return PassiveCompensator(num=tuple((float(k),) for k in springs),
+                              den=tuple((1.0, 0.0) for _ in springs))
 
 
 def _static_divergence(section, springs, pinion_radius, coupling) -> float:
@@ -390,9 +392,7 @@ def _row(cfg: Config, spec: _RowSpec, bracket: _Bracket, top_speed: float) -> Fr
     support = springs if spec.springs and design is not None else bound
     network = _spring_network(support)
     end = sweep_end(section, support, radius, coupling)
-    alone = critical_point(lambda u: closed_loop_poles(section, network, u,
-                                                        pinion_radius=radius,
-                                                        coupling=coupling), upper=end)
+    alone = first_instability(loop_coefficients(section, network, radius, coupling), upper=end)
     reached = None if bracket.ok is None else bracket.speed(bracket.ok)
     return FrontierRow(
         share=float(spec.share), max_spring_stiffness=spec.max_spring,

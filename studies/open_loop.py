@@ -27,14 +27,13 @@ from pathlib import Path
 
 import numpy as np
 
-from models import (BridgeSection, CriticalSpeedNotFoundError, UnstableAtLowerSpeedError,
-                    divergence_speed, eigenvalues_vs_wind, flutter_point, flutter_point_exact,
+from models import (BridgeSection, divergence_speed, eigenvalues_vs_wind, flutter_point_exact,
                     flutter_search_upper, theodorsen, theodorsen_quartic)
 from models.plant import aeroelastic_model
 from models.tabulated_aero import HYBRID_ASSUMPTION
 
 from .common import base_parser, cli, configure_logging, write_study
-from .designs import base_section
+from .designs import base_section, open_loop_flutter
 from .records import (CriticalSpeeds, FlutterReducedVelocity, Locus, OpenLoopResult,
                       TabulatedAerodynamics)
 
@@ -47,9 +46,10 @@ class Config:
 
     deck_file : optional TOML deck (models.load_section); None = Akashi-Kaikyo defaults.
     locus_start, locus_stop, locus_step : the root-locus sweep [m/s] (Fig. 6: 30 -> 80).
-    search_upper, search_step : end and resolution of the flutter sweep before bisection
-        [m/s]; search_upper None: twice each configuration's static divergence speed
-        (models.flutter_search_upper), so that the end follows from the deck.
+    search_upper : end of the flutter search [m/s] (the exact crossing test,
+        studies.designs.open_loop_flutter, from 1 m/s); None: twice each configuration's
+        static divergence speed (models.flutter_search_upper), so that the end follows
+        from the deck.
     """
 
     deck_file: str | None = None
@@ -57,7 +57,6 @@ class Config:
     locus_stop: float = 80.0
     locus_step: float = 0.25
     search_upper: float | None = None
-    search_step: float = 0.5
     fit_points: int = 4001
 
     def section(self) -> BridgeSection:
@@ -78,11 +77,8 @@ def critical_speeds(section: BridgeSection, cfg: Config) -> CriticalSpeeds:
                "divergence_speed_exact": float(divergence_speed(section,
                                                                 approximation="exact")),
                "flutter_searched_up_to": float(upper)}
-    try:
-        quartic = flutter_point(section, upper=upper, step=cfg.search_step)
-    except UnstableAtLowerSpeedError:   # a CriticalSpeedNotFoundError, but not "none found"
-        raise
-    except CriticalSpeedNotFoundError:
+    quartic = open_loop_flutter(section, upper=upper)
+    if quartic is None:
         logger.info("no flutter up to %.4g m/s", upper)
         return CriticalSpeeds(flutter_speed=None, flutter_frequency=None,
                               flutter_speed_exact=None, flutter_frequency_exact=None,

@@ -62,7 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models import divergence_speed, is_stable, linearize
+from models import divergence_speed, is_stable, plant_coefficients
 from synth import (PassiveCompensator, PassiveDesign, disk_margin, guaranteed_margins,
                    sensitivity_lower_bound, sensitivity_upper_estimate, synthesize)
 from synth.exceptions import NotStabilizingError, SolverFailedError
@@ -73,8 +73,8 @@ from . import passive_design
 from .common import (PointStore, base_parser, check_support_share, cli, configure_logging,
                      positive_integer, progress_bar, write_study)
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
-                      closed_loop_critical_speed, critical_point, design_section,
-                      divergence_or_none, lag_compensator, plant_family, sweep_end)
+                      closed_loop_critical_speed, design_section, divergence_or_none,
+                      first_instability, lag_compensator, plant_family, sweep_end)
 from .exceptions import InvalidConfigError
 from .records import (AddedPlant, BracketRow, CertificateSummary, DesignEntry, DesignNorms,
                       DesignStudyResult, Diagnostics, Geometry, GuaranteedMargins, MarginRow,
@@ -309,8 +309,8 @@ def _evaluate_sample(base, parameters, designs, speeds) -> dict:
         section, diverge, below, plants = _below_divergence(sampled, chord, radius, speeds,
                                                             conventions, springs)
         if comp is None:
-            point = critical_point(lambda u: np.linalg.eigvals(np.asarray(linearize(
-                section, u, pinion_radius=radius, coupling=conventions.coupling).A)),
+            point = first_instability(plant_coefficients(
+                section, pinion_radius=radius, coupling=conventions.coupling).A,
                 upper=sweep_end(section, None, radius, conventions.coupling))
             index = 1.0 if all(is_stable(np.linalg.eigvals(np.asarray(p.A)))
                                for p in plants) else math.inf

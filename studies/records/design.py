@@ -104,7 +104,7 @@ class SpringSummary(Record):
     divergence_speed_exact: Finite | None = Field(description="the same with the exact C")
     flutter_speed: Finite | None = Field(
         description="the first oscillatory instability of the closed loop on the "
-                    "critical-speed sweep [m/s]; null: none up to the sweep's end (the "
+                    "critical-speed search [m/s]; null: none up to the search's end (the "
                     "design's evaluation.critical.searched_up_to)")
     top_speed: Finite = Field(description="the highest design speed U_i of this design [m/s]")
     evidence: Feasibility | None = Field(
@@ -151,7 +151,7 @@ class DesignEntry(Record):
     @property
     def stability_margin(self) -> float | None:
         """The closed-loop critical speed minus max U_i [m/s]; None: no critical speed up
-        to the sweep's top."""
+        to the search's top."""
         speed = self.evaluation.critical.speed
         return None if speed is None else speed - max(self.evaluation.wind_speeds)
 

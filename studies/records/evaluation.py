@@ -13,8 +13,8 @@ from .base import Finite, FloatOrInf, Record
 __all__ = ["CriticalKind", "DIVERGENCE_FREQUENCY", "critical_kind", "CriticalPoint",
            "SpeedNorm", "Reverse", "ExactTheodorsen", "ContinuousIndex", "Evaluation"]
 
-#: What a loop's first instability on a wind sweep is: a static divergence (frequency 0),
-#: a flutter (frequency > 0), unstable already at the sweep's lowest speed, "none" (stable
+#: What a loop's first instability on a wind-speed search is: a static divergence (frequency 0),
+#: a flutter (frequency > 0), unstable already at the search's lowest speed, "none" (stable
 #: up to ``searched_up_to``), or "not_found" (exact C(k) only: no exact-C neutral point
 #: near the quartic crossing, which is not a proof of stability).
 CriticalKind = Literal["divergence", "flutter", "unstable_at_lowest", "none", "not_found"]
@@ -25,11 +25,11 @@ DIVERGENCE_FREQUENCY = 1e-6
 
 
 def critical_kind(point) -> CriticalKind:
-    """What the first instability ``point`` of a sweep is (a models.FlutterPoint, or None:
-    stable up to the sweep's end).
+    """What the first instability ``point`` of a search is (a models.FlutterPoint, or None:
+    stable up to the search's end).
 
-    A point with a nan frequency is the sweep's "unstable at the lowest speed"
-    (studies.designs.critical_point); one with a nan speed is an exact-C search that found
+    A point with a nan frequency is the search's "unstable at the lowest speed"
+    (studies.designs.first_instability); one with a nan speed is an exact-C search that found
     no neutral point (models.closed_loop_critical_speed_exact).
     """
     if point is None:
@@ -50,13 +50,13 @@ class CriticalPoint(Record):
 
     kind: CriticalKind = Field(description="what the instability is (CriticalKind)")
     speed: Finite | None = Field(
-        description="the first unstable wind speed [m/s] (the sweep's lowest speed for "
+        description="the first unstable wind speed [m/s] (the search's lowest speed for "
                     "unstable_at_lowest); null exactly when kind is none or not_found")
     frequency: Finite | None = Field(
         description="|Im lambda| of the crossing there [rad/s] (0 for divergence); null "
                     "exactly when kind is none, not_found or unstable_at_lowest")
     searched_up_to: Finite = Field(
-        description="where the wind sweep ends [m/s] (studies.designs.sweep_end): with kind "
+        description="where the critical-speed search ends [m/s] (studies.designs.sweep_end): with kind "
                     "none the loop is stable up to here")
 
     @model_validator(mode="after")
@@ -74,7 +74,7 @@ class CriticalPoint(Record):
 
     @classmethod
     def of(cls, point, searched_up_to: float) -> CriticalPoint:
-        """From a models.FlutterPoint of a sweep (or None: stable up to ``searched_up_to``),
+        """From a models.FlutterPoint of a search (or None: stable up to ``searched_up_to``),
         classified by `critical_kind`."""
         kind = critical_kind(point)
         speed = None if kind in ("none", "not_found") else float(point.speed)
@@ -101,8 +101,8 @@ class Reverse(Record):
                                           "U_i")
     critical_speed: Finite | None = Field(
         description="the closed loop's first unstable wind speed (quartic C) [m/s] (the "
-                    "sweep's lowest speed if unstable there); null: none up to the "
-                    "evaluation's critical.searched_up_to (the same sweep's end)")
+                    "search's lowest speed if unstable there); null: none up to the "
+                    "evaluation's critical.searched_up_to (the same search's end)")
 
 
 class ExactTheodorsen(Record):

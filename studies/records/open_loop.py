@@ -28,7 +28,7 @@ class CriticalSpeeds(Record):
                                                                "null as flutter_speed")
     flutter_speed_agreement: Finite | None = Field(
         description="|flutter_speed / flutter_speed_exact - 1| [-]; null as flutter_speed")
-    flutter_searched_up_to: Finite = Field(description="where the flutter sweep ended [m/s]")
+    flutter_searched_up_to: Finite = Field(description="where the flutter search ended [m/s]")
     divergence_speed: FloatOrInf = Field(description="quartic C [m/s]; null: inf, none")
     divergence_speed_exact: FloatOrInf = Field(description="exact C(k) [m/s]; null: inf, "
                                                            "none")

@@ -128,7 +128,7 @@ class MonteCarloDesign(Record):
     conventions: Conventions
     critical_speed_quantiles: Quantiles = Field(
         description="of the closed-loop critical speed [m/s] (inf: no instability up to the "
-                    "sweep's end, studies.designs.sweep_end of the sample's section)")
+                    "search's end, studies.designs.sweep_end of the sample's section)")
     index_quantiles: Quantiles = Field(
         description="of the index over the design speeds below each sample's own free-flap "
                     "divergence speed (with springs: its divergence speed with them) [-] "
