@@ -5,6 +5,13 @@ divergence is a real eigenvalue crossing zero, i.e. the static stiffness K + U^2
 becoming singular. Both are located by bisection (errata E5: the paper reads them off plots).
 The quartic C of Table 1 is used for the eigenvalues; `flutter_point_exact` solves the
 neutral-stability condition det Z(j omega) = 0 with the exact C(k) instead.
+
+The sweeps here (`flutter_point`, `first_unstable_speed`) step over an instability window
+narrower than their step. The critical speeds the studies report come instead from the exact
+crossing test on the state matrix as a polynomial in U (`models.plant_coefficients`,
+studies.designs.first_instability, which models cannot import: it uses synth); the sweeps
+stay as the independent cross-check of the tests and as `flutter_point_exact`'s default start.
+`divergence_speed` is exact: an eigenproblem of the static stiffness, no sweep.
 """
 
 from __future__ import annotations

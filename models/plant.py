@@ -332,6 +332,11 @@ def _state_space_coefficients(model: AeroelasticModel):
     """((A_0, A_1, A_2), B, C) of the first-order form x = (q, q', lag states):
     A(U) = A_0 + U A_1 + U^2 A_2 exactly, B and C independent of U.
 
+    The same assembly as `_state_space_matrices`, block by block, written in powers of U.
+    `linearize` keeps that one, so that every result computed from its plants stays the
+    same to the last bit (the design loop amplifies a change of 2e-16 in the plant to 5e-5
+    in a design's coefficients); the tests compare the two at several speeds.
+
     The powers of U come from the assembly, block by block: the structure (M, C, K) and the
     kinematics q' = q' carry U^0; the aerodynamic damping U D_a, the circulation U w acting
     on the downwash rate r^T q' and on the lag output, and the lags' own dynamics
@@ -366,7 +371,7 @@ def _state_space_coefficients(model: AeroelasticModel):
     A1[lag, lag] = lag_a / b
     A = (A0, A1, A2)
     if model.deck_loads is not None:
-        A = _with_deck_lags(A, model, inv_mass)
+        A = _deck_lag_coefficients(A, model, inv_mass)
     B = np.zeros((A[0].shape[0], p))
     B[vel, :] = inv_mass @ model.port_force
     C = np.zeros((p, A[0].shape[0]))
@@ -374,9 +379,9 @@ def _state_space_coefficients(model: AeroelasticModel):
     return A, B, C
 
 
-def _with_deck_lags(A: tuple, model: AeroelasticModel, inv_mass: np.ndarray) -> tuple:
+def _deck_lag_coefficients(A: tuple, model: AeroelasticModel, inv_mass: np.ndarray) -> tuple:
     """The coefficients A_k with the Roger lags of the deck block appended
-    (`models.tabulated_aero`, eq. (T)).
+    (`models.tabulated_aero`, eq. (T); as `_with_deck_lags`, in powers of U).
 
     Lag l has two states x_l (on h and alpha): x_l' = (h', alpha') - (U/b) gamma_l x_l
     (U^0 and U^1), and loads U^2 gain_l x_l on the h and alpha rows (U^2).
@@ -409,8 +414,62 @@ def _evaluate(coefficients, wind_speed: float) -> np.ndarray:
 
 def _state_space_matrices(model: AeroelasticModel, wind_speed: float):
     """(A, B, C) of the first-order form x = (q, q', lag states) at wind speed U."""
-    A, B, C = _state_space_coefficients(model)
-    return _evaluate(A, wind_speed), B, C
+    n, p = len(model.coordinates), len(model.ports)
+    U, b, aero = wind_speed, model.half_chord, model.aero
+    lag_a, lag_b, lag_c, lag_d = (np.atleast_2d(m) for m in quartic_realization())
+    n_lag = lag_a.shape[0]
+    lag_b = lag_b.reshape(n_lag, 1)
+    lag_c = lag_c.reshape(1, n_lag)
+    lag_d = float(np.asarray(lag_d).ravel()[0])
+    # Q = r^T q' + U d^T q (eq. (6)); C Q = lag_c x_a + lag_d Q.
+    q_of_pos = U * aero.downwash_displacement.reshape(1, n)
+    q_of_vel = aero.downwash_rate.reshape(1, n)
+    w = U * aero.circulation.reshape(n, 1)
+    total_mass = model.mass + aero.mass
+    force_pos = -(model.stiffness + U**2 * aero.stiffness) + lag_d * w @ q_of_pos
+    force_vel = -(model.damping + U * aero.damping) + lag_d * w @ q_of_vel
+    force_lag = w @ lag_c
+    inv_mass = np.linalg.inv(total_mass)
+    rate = U / b  # the quartic is a function of s_hat = s b / U (Table 1)
+    A = np.zeros((2 * n + n_lag, 2 * n + n_lag))
+    A[:n, n:2 * n] = np.eye(n)
+    A[n:2 * n, :n] = inv_mass @ force_pos
+    A[n:2 * n, n:2 * n] = inv_mass @ force_vel
+    A[n:2 * n, 2 * n:] = inv_mass @ force_lag
+    A[2 * n:, :n] = rate * lag_b @ q_of_pos
+    A[2 * n:, n:2 * n] = rate * lag_b @ q_of_vel
+    A[2 * n:, 2 * n:] = rate * lag_a
+    if model.deck_loads is not None:
+        A = _with_deck_lags(A, model, U, inv_mass)
+    B = np.zeros((A.shape[0], p))
+    B[n:2 * n, :] = inv_mass @ model.port_force
+    C = np.zeros((p, A.shape[0]))
+    C[:, n:2 * n] = model.port_velocity
+    return A, B, C
+
+
+def _with_deck_lags(A: np.ndarray, model: AeroelasticModel, U: float,
+                    inv_mass: np.ndarray) -> np.ndarray:
+    """A with the Roger lags of the deck block appended (`models.tabulated_aero`, eq. (T)).
+
+    Lag l has two states x_l (on h and alpha): x_l' = (h', alpha') - (U/b) gamma_l x_l, and
+    loads U^2 gain_l x_l on the h and alpha rows.
+    """
+    n = len(model.coordinates)
+    loads = model.deck_loads
+    gains = loads.lag_gains()
+    extra = 2 * gains.shape[0]
+    start = A.shape[0]
+    out = np.zeros((start + extra, start + extra))
+    out[:start, :start] = A
+    for l, (gamma, gain) in enumerate(zip(loads.fit.lags, gains)):
+        rows = slice(start + 2 * l, start + 2 * l + 2)
+        force = np.zeros((n, 2))
+        force[:2] = U**2 * gain
+        out[n:2 * n, rows] = inv_mass @ force
+        out[rows, n:n + 2] = np.eye(2)
+        out[rows, rows] = -(U / model.half_chord) * gamma * np.eye(2)
+    return out
 
 
 def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
@@ -466,38 +525,55 @@ def _with_springs(model: AeroelasticModel, springs) -> AeroelasticModel:
     return dataclasses.replace(model, stiffness=stiffness_with_rack_springs(model, springs))
 
 
-def _plant_coefficients(section: BridgeSection, pinion_radius: float, coupling: str,
-                        reverse_wind: bool, springs=None):
-    """((A_0, A_1, A_2), B, C, model) of the plant in the real coordinates, rack springs
-    included: A(U) = sum_k U^k A_k (`_state_space_coefficients`).
+def _mirrored(section: BridgeSection, pinion_radius: float, coupling: str, springs):
+    """(mirrored model with its springs, T, Pi): the wind from the other side is the
+    mirrored deck, its coordinates q_mirror = T q and ports u_mirror = Pi u."""
+    model = _ported_model(section, pinion_radius, coupling)
+    mirrored = aeroelastic_model(section.mirrored(), pinion_radius=pinion_radius,
+                                 coupling=coupling)
+    T, Pi = _mirror_map(model, mirrored)
+    mirror_springs = None if springs is None else Pi @ np.asarray(springs, dtype=float)
+    return _with_springs(mirrored, mirror_springs), T, Pi
+
+
+def _state_map(T: np.ndarray, mirrored: AeroelasticModel, size: int) -> np.ndarray:
+    """Tx with x_mirror = Tx x over the `size` states (T orthogonal, so Tx is)."""
+    n = T.shape[0]
+    Tx = np.eye(size)
+    Tx[:n, :n] = T
+    Tx[n:2 * n, n:2 * n] = T
+    if mirrored.deck_loads is not None:  # each deck lag pair maps as (h, alpha)
+        for start in range(size - 2 * mirrored.deck_loads.lag_terms, size, 2):
+            Tx[start:start + 2, start:start + 2] = T[:2, :2]
+    return Tx
+
+
+def _plant_matrices(section: BridgeSection, wind_speed: float, pinion_radius: float,
+                    coupling: str, reverse_wind: bool, springs=None):
+    """(A, B, C, model) of the plant in the real coordinates, rack springs included.
 
     No validation beyond the model's. `springs` (p,) [N/m], per real port, or None.
     """
     model = _ported_model(section, pinion_radius, coupling)
     if not reverse_wind:
-        return (*_state_space_coefficients(_with_springs(model, springs)), model)
-    mirrored = aeroelastic_model(section.mirrored(), pinion_radius=pinion_radius,
-                                 coupling=coupling)
-    T, Pi = _mirror_map(model, mirrored)
-    mirror_springs = None if springs is None else Pi @ np.asarray(springs, dtype=float)
-    A, B, C = _state_space_coefficients(_with_springs(mirrored, mirror_springs))
-    n = T.shape[0]
-    Tx = np.eye(A[0].shape[0])
-    Tx[:n, :n] = T
-    Tx[n:2 * n, n:2 * n] = T
-    if mirrored.deck_loads is not None:  # each deck lag pair maps as (h, alpha)
-        for start in range(Tx.shape[0] - 2 * mirrored.deck_loads.lag_terms, Tx.shape[0], 2):
-            Tx[start:start + 2, start:start + 2] = T[:2, :2]
+        return (*_state_space_matrices(_with_springs(model, springs), wind_speed), model)
+    mirrored, T, Pi = _mirrored(section, pinion_radius, coupling, springs)
+    A, B, C = _state_space_matrices(mirrored, wind_speed)
+    Tx = _state_map(T, mirrored, A.shape[0])
     # x_mirror = Tx x and u_mirror = Pi u, y = Pi^T y_mirror (T, Pi orthogonal).
+    return Tx.T @ A @ Tx, Tx.T @ B @ Pi, Pi.T @ C @ Tx, model
+
+
+def _plant_coefficients(section: BridgeSection, pinion_radius: float, coupling: str,
+                        reverse_wind: bool):
+    """((A_0, A_1, A_2), B, C, model): `_plant_matrices` (no springs) in powers of U."""
+    model = _ported_model(section, pinion_radius, coupling)
+    if not reverse_wind:
+        return (*_state_space_coefficients(model), model)
+    mirrored, T, Pi = _mirrored(section, pinion_radius, coupling, None)
+    A, B, C = _state_space_coefficients(mirrored)
+    Tx = _state_map(T, mirrored, B.shape[0])
     return tuple(Tx.T @ Ak @ Tx for Ak in A), Tx.T @ B @ Pi, Pi.T @ C @ Tx, model
-
-
-def _plant_matrices(section: BridgeSection, wind_speed: float, pinion_radius: float,
-                    coupling: str, reverse_wind: bool, springs=None):
-    """(A, B, C, model) of the plant at wind speed U (`_plant_coefficients` evaluated)."""
-    A, B, C, model = _plant_coefficients(section, pinion_radius, coupling, reverse_wind,
-                                         springs)
-    return _evaluate(A, wind_speed), B, C, model
 
 
 @dataclass(frozen=True)
@@ -509,7 +585,7 @@ class PlantCoefficients:
     ----------
     A : tuple of ndarray, each (N, N)
         A_0 [1/s], A_1 [1/m], A_2 [s/m^2], ascending in U [m/s]; from the assembly
-        (`_state_space_coefficients`), not fitted.
+        (`_state_space_coefficients`), not fitted from samples.
     B : ndarray (N, p)
         Independent of U.
     C : ndarray (p, N)
@@ -534,7 +610,8 @@ def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT
     """The plant of `linearize` with its state matrix as exact polynomial coefficients in U.
 
     ``linearize(section, U, ...)`` has state matrix ``plant_coefficients(section, ...)
-    .state_matrix(U)`` and the same B, C for every U > 0: both come from the one assembly.
+    .state_matrix(U)`` (to rounding: the same assembly in powers of U,
+    `_state_space_coefficients`) and the same B, C for every U > 0.
 
     Parameters
     ----------

@@ -365,7 +365,18 @@ def _index(section, comp, pinion_radius, coupling, speeds, reverse_wind=False):
 
 def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: float,
              coupling: str, *, speeds=PAPER_SPEEDS, exact: bool = True) -> Evaluation:
-    """Evaluate `comp` on `section` (see the module docstring)."""
+    """Evaluate `comp` on `section` (see the module docstring).
+
+    The quartic-C critical speeds (forward and reverse wind) are `closed_loop_critical_speed`:
+    the exact crossing test, no sweep. The exact C(k) gives the loop no finite state space,
+    hence no polynomial in U and no crossing test: its critical speed is the neutral point
+    det Z_cl(j omega; U) = 0 iterated from the quartic crossing
+    (models.closed_loop_critical_speed_exact) and accepted only within 5% of it in speed and
+    frequency (models.closed_loop.EXACT_SPEED_RTOL). The bracket holds because the quartic is within 0.0022 of
+    C(k) (Table 1's fit), which moves a crossing of the paper's deck by 0.004 m/s (flutter)
+    to 0.14 m/s (divergence, C(0) = 0.99592 against 1), far inside 5%. An exact-C
+    instability with no quartic crossing within 5% is not searched for.
+    """
     index, rows = _index(section, comp, pinion_radius, coupling, speeds)
     critical = closed_loop_critical_speed(section, comp, pinion_radius, coupling)
     end = sweep_end(section, comp.springs, pinion_radius, coupling)

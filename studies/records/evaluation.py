@@ -13,10 +13,10 @@ from .base import Finite, FloatOrInf, Record
 __all__ = ["CriticalKind", "DIVERGENCE_FREQUENCY", "critical_kind", "CriticalPoint",
            "SpeedNorm", "Reverse", "ExactTheodorsen", "ContinuousIndex", "Evaluation"]
 
-#: What a loop's first instability on a wind-speed search is: a static divergence (frequency 0),
-#: a flutter (frequency > 0), unstable already at the search's lowest speed, "none" (stable
-#: up to ``searched_up_to``), or "not_found" (exact C(k) only: no exact-C neutral point
-#: near the quartic crossing, which is not a proof of stability).
+#: What a loop's first instability in a wind-speed search is: a static divergence
+#: (frequency 0), a flutter (frequency > 0), unstable already at the search's lowest speed,
+#: "none" (stable up to ``searched_up_to``), or "not_found" (exact C(k) only: no exact-C
+#: neutral point near the quartic crossing, which is not a proof of stability).
 CriticalKind = Literal["divergence", "flutter", "unstable_at_lowest", "none", "not_found"]
 
 #: A crossing with |Im lambda| at most this [rad/s] is a static divergence: the crossing
@@ -56,8 +56,8 @@ class CriticalPoint(Record):
         description="|Im lambda| of the crossing there [rad/s] (0 for divergence); null "
                     "exactly when kind is none, not_found or unstable_at_lowest")
     searched_up_to: Finite = Field(
-        description="where the critical-speed search ends [m/s] (studies.designs.sweep_end): with kind "
-                    "none the loop is stable up to here")
+        description="where the critical-speed search ends [m/s] (studies.designs."
+                    "sweep_end): with kind none the loop is stable up to here")
 
     @model_validator(mode="after")
     def _consistent(self) -> CriticalPoint:

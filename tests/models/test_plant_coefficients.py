@@ -1,9 +1,10 @@
 """models.plant_coefficients / state_matrix_coefficients: A(U) = A_0 + U A_1 + U^2 A_2 exactly.
 
-`linearize` itself is checked against the independent dynamic-stiffness construction
-(tests/models/test_plant.py, rtol 1e-9); here the coefficients are checked against
-`linearize` and `state_matrix` on every kind of deck: thin aerofoil, with a derivative table
-(Roger lags), with compliant anchors, each coupling, either wind direction.
+The coefficients are a second assembly of the plant, in powers of U; here they are checked
+against today's one-speed assembly (`linearize`, `state_matrix`, itself checked against the
+dynamic-stiffness construction in tests/models/test_plant.py) at several speeds, on every
+kind of deck: thin aerofoil, with a derivative table (Roger lags), with compliant anchors,
+each coupling, either wind direction.
 """
 
 from pathlib import Path
@@ -13,6 +14,7 @@ import pytest
 
 from models import (BridgeSection, InvalidParameterError, WIND_DEGREE, linearize, load_section,
                     plant_coefficients, state_matrix, state_matrix_coefficients)
+from models.plant import aeroelastic_model
 
 DECKS = Path(__file__).resolve().parents[2] / "decks"
 SPEEDS = (0.7, 13.3, 51.2, 120.0)
@@ -31,13 +33,22 @@ def _cases():
     yield anchored, "grounded", True
 
 
-def _assert_sum_equals(coefficients, matrix, speed):
-    """sum U^k A_k, summed term by term (not by the Horner scheme the model uses), equals
-    ``matrix``: each entry of a sum of WIND_DEGREE + 1 rounded terms is within
-    (WIND_DEGREE + 2) eps sum_k U^k |A_k| of the exact sum, for either way of summing."""
-    terms = [speed**k * A for k, A in enumerate(coefficients)]
-    bound = (WIND_DEGREE + 2) * EPS * sum(np.abs(t) for t in terms)
-    assert np.all(np.abs(sum(terms) - matrix) <= bound)
+def _assert_sum_equals(coefficients, matrix, speed, model):
+    """sum U^k A_k equals ``matrix``, the one-speed assembly of the same model, to rounding.
+
+    Both assemblies form the velocity rows as (M + M_a)^-1 times a short sum of load terms;
+    each such product is within (n + 3) eps ||(M + M_a)^-1|| ||F|| <= (n + 3) eps
+    cond(M + M_a) ||A-row|| (Frobenius norms) of the exact one, and the sum of the
+    WIND_DEGREE + 1 terms adds eps sum_k U^k ||A_k||. Twice that (two assemblies) bounds the
+    difference on any IEEE-754 machine. With cond(M + M_a) ~ 8e4 (deck beside flaps) it is
+    ~3e-10 relative: 1e6 times the difference seen here, and a wrong power of U in any
+    block misses by a relative 1e-2 or more."""
+    n = len(model.coordinates)
+    total_mass = model.mass + model.aero.mass
+    size = sum(speed**k * np.linalg.norm(A) for k, A in enumerate(coefficients))
+    bound = 2 * (n + 3 + 1) * EPS * np.linalg.cond(total_mass, "fro") * size
+    assert np.linalg.norm(sum(speed**k * A for k, A in enumerate(coefficients)) - matrix) \
+        <= bound
 
 
 @pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1]}-{c[2]}")
@@ -49,7 +60,8 @@ def test_coefficients_give_the_plant_of_linearize(case):
     for speed in SPEEDS:
         plant = linearize(section, speed, pinion_radius=0.6, coupling=coupling,
                           reverse_wind=reverse)
-        _assert_sum_equals(poly.A, np.asarray(plant.A), speed)
+        _assert_sum_equals(poly.A, np.asarray(plant.A), speed,
+                           aeroelastic_model(section, pinion_radius=0.6, coupling=coupling))
         # B and C are the same arrays at every speed, from the same assembly
         np.testing.assert_array_equal(poly.B, np.asarray(plant.B))
         np.testing.assert_array_equal(poly.C, np.asarray(plant.C))
@@ -74,7 +86,8 @@ def test_displacement_is_the_integral_of_the_output(case):
 def test_open_loop_coefficients_give_state_matrix(section):
     coefficients = state_matrix_coefficients(section)
     for speed in SPEEDS:
-        _assert_sum_equals(coefficients, state_matrix(section, speed), speed)
+        _assert_sum_equals(coefficients, state_matrix(section, speed), speed,
+                           aeroelastic_model(section.without_anchor()))
 
 
 @pytest.mark.parametrize("call, match", [
