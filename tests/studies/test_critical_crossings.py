@@ -9,6 +9,7 @@ instability window narrower than the 0.5 m/s step of the sweep it replaced.
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -21,7 +22,9 @@ from studies.designs import (PAPER_DESIGN, SEARCH_LOWER, Conventions, base_secti
                              closed_loop_critical_speed, closed_loop_flutter_speed,
                              design_section, first_instability,
                              lag_compensator, loop_coefficients, open_loop_flutter, sweep_end)
-from synth import find_crossings
+from studies.records import CriticalPoint, DesignEntry
+from studies.records.evaluation import critical_kind
+from synth import PassiveCompensator, find_crossings
 from synth.norms import closed_loop_poles
 
 #: The scan's step [m/s] (issue 20: the re-check that found 61.8 m/s where a coarse scan
@@ -82,84 +85,115 @@ def _assert_agrees(point, scanned):
         assert point.frequency == pytest.approx(frequency, rel=1e-6, abs=1e-9)
 
 
-def _designs(result):
-    """(label, compensator, pinion radius, chord, conventions, evaluation) of every design
-    of a quick main job: the paper's baseline and its variants, each bound's design and each
-    variant of both design studies."""
-    baseline = result.baseline
-    yield ("baseline", baseline.compensator, baseline.pinion_radius, baseline.flap_chord,
-           baseline.conventions, baseline.evaluation)
-    for variant in baseline.variants:
-        yield (f"baseline {variant.key.label}", baseline.compensator, baseline.pinion_radius,
-               baseline.flap_chord, variant.key.conventions, variant.evaluation)
+@dataclass(frozen=True)
+class Loop:
+    """A loop of the main job and the quartic-C critical speeds its results report."""
+
+    label: str
+    comp: PassiveCompensator
+    radius: float
+    section: BridgeSection
+    coupling: str
+    critical: CriticalPoint
+    reverse: float | None | str = "not reported"
+
+
+def _loops(result):
+    """Every loop of a quick main job whose critical speed it reports: the paper's baseline,
+    each bound's design of both design studies (with their variants, if any), each frontier
+    row's design and its springs alone."""
+    base = base_section(None)
+    evaluated = [("baseline", result.baseline)]
+    evaluated += [(f"baseline {v.key.label}", v) for v in result.baseline.variants]
     for study in (result.first_order, result.second_order):
-        entries = [(f"order {study.order} r <= {e.pinion_radius_bound:g}", e)
-                   for e in study.by_radius_bound]
-        entries += [(f"order {study.order} {v.key.label}", v.outcome) for v in study.variants
-                    if hasattr(v.outcome, "compensator")]
-        for label, entry in entries:
-            yield (label, entry.compensator, entry.pinion_radius, entry.flap_chord,
-                   entry.conventions, entry.evaluation)
+        evaluated += [(f"order {study.order} r <= {e.pinion_radius_bound:g}", e)
+                      for e in study.by_radius_bound]
+        evaluated += [(f"order {study.order} {v.key.label}", v.outcome) for v in study.variants
+                      if isinstance(v.outcome, DesignEntry)]
+    for label, entry in evaluated:
+        compensator = getattr(entry, "compensator", result.baseline.compensator)
+        conventions = (entry.key.conventions if hasattr(entry, "key") else entry.conventions)
+        radius = getattr(entry, "pinion_radius", result.baseline.pinion_radius)
+        chord = getattr(entry, "flap_chord", result.baseline.flap_chord)
+        evaluation = entry.evaluation
+        yield Loop(label, compensator, radius, design_section(base, chord, conventions),
+                   conventions.coupling, evaluation.critical, evaluation.reverse.critical_speed)
+    frontier = result.frontier
+    rows = [(frontier.conventions, "no springs", frontier.no_springs)]
+    rows += [(frontier.conventions, f"share {row.share:g}", row) for row in frontier.by_share]
+    if frontier.paper_coupling is not None:
+        rows.append((frontier.paper_coupling.conventions, "paper coupling",
+                     frontier.paper_coupling.no_springs))
+    for conventions, label, row in rows:
+        section = design_section(base, frontier.flap_chord, conventions)
+        if row.compensator is not None:
+            yield Loop(f"frontier {label}", row.compensator, frontier.pinion_radius, section,
+                       conventions.coupling, row.critical)
+        springs = PassiveCompensator(
+            num=tuple((k,) for k in row.support_only_spring_stiffness),
+            den=tuple((1.0, 0.0) for _ in row.support_only_spring_stiffness))
+        yield Loop(f"frontier {label} springs alone", springs, frontier.pinion_radius, section,
+                   conventions.coupling, row.support_only)
 
 
 @pytest.fixture(scope="module")
-def designs(main_job_quick_result):
-    found = list(_designs(main_job_quick_result))
-    assert len(found) >= 6   # the baseline and at least the two bounds of each design study
+def loops(main_job_quick_result):
+    found = list(_loops(main_job_quick_result))
+    # the baseline, two bounds of each design study, and frontier rows with their springs
+    assert len(found) >= 9
+    assert any(any(loop.comp.springs) for loop in found)
     return found
 
 
-def test_every_design_s_critical_speeds_agree_with_a_fine_scan(designs):
-    """The critical speed each evaluation reports, forward and reverse wind, is the first
-    instability a 0.02 m/s scan of the same loop finds (bisected): none is missed between
-    the scan's points, and none is invented."""
-    base = base_section(None)
-    for label, comp, radius, chord, conventions, evaluation in designs:
-        section = design_section(base, chord, conventions)
-        end = sweep_end(section, comp.springs, radius, conventions.coupling)
-        assert evaluation.critical.searched_up_to == end, label
-        for reverse in (False, True):
-            coefficients = loop_coefficients(section, comp, radius, conventions.coupling,
-                                              reverse_wind=reverse)
+def test_every_reported_critical_speed_agrees_with_a_fine_scan(loops):
+    """The critical speed the main job reports for each loop, forward and (where reported)
+    reverse wind, is the first instability a 0.02 m/s scan of the same loop finds
+    (bisected): none is missed between the scan's points, and none is invented."""
+    for loop in loops:
+        end = sweep_end(loop.section, loop.comp.springs, loop.radius, loop.coupling)
+        assert loop.critical.searched_up_to == end, loop.label
+        directions = [False] + ([True] if loop.reverse != "not reported" else [])
+        for reverse in directions:
+            coefficients = loop_coefficients(loop.section, loop.comp, loop.radius,
+                                              loop.coupling, reverse_wind=reverse)
             scanned = _scan(coefficients, SEARCH_LOWER, end)
-            point = closed_loop_critical_speed(section, comp, radius, conventions.coupling,
-                                               reverse_wind=reverse)
+            point = closed_loop_critical_speed(loop.section, loop.comp, loop.radius,
+                                               loop.coupling, reverse_wind=reverse)
             _assert_agrees(point, scanned)
-            reported = (evaluation.reverse.critical_speed if reverse
-                        else evaluation.critical.speed)
-            assert reported == (None if point is None else point.speed), label
+            reported = loop.reverse if reverse else loop.critical.speed
+            assert reported == (None if point is None else point.speed), loop.label
+            if not reverse:
+                assert loop.critical.kind == critical_kind(point), loop.label
 
 
-def test_the_crossing_is_a_crossing_of_the_plant_of_linearize(designs):
-    """Just below the crossing the loop of models.linearize closed by synth (not the
-    polynomial) is stable, just above it unstable: 1e-6 relative is far beyond the
+def test_the_crossing_is_a_crossing_of_the_plant_of_linearize(loops):
+    """Just below the reported crossing the loop of models.linearize closed by synth (not
+    the polynomial) is stable, just above it unstable: 1e-6 relative is far beyond the
     crossing's accuracy (AGREEMENT_RTOL) and far below the scan's step."""
-    base = base_section(None)
-    for label, comp, radius, chord, conventions, evaluation in designs:
-        if evaluation.critical.kind not in ("flutter", "divergence"):
+    for loop in loops:
+        if loop.critical.kind not in ("flutter", "divergence"):
             continue
-        section = design_section(base, chord, conventions)
-        speed = evaluation.critical.speed
+        speed = loop.critical.speed
 
         def abscissa(u):
-            plant = linearize(section, u, pinion_radius=radius, coupling=conventions.coupling)
-            return closed_loop_poles(plant, comp).real.max()
-        assert abscissa(speed * (1 - 1e-6)) < 0.0 < abscissa(speed * (1 + 1e-6)), label
+            plant = linearize(loop.section, u, pinion_radius=loop.radius,
+                              coupling=loop.coupling)
+            return closed_loop_poles(plant, loop.comp).real.max()
+        assert abscissa(speed * (1 - 1e-6)) < 0.0 < abscissa(speed * (1 + 1e-6)), loop.label
 
 
-def test_spring_designs_flutter_speed_agrees_with_a_scan_of_the_complex_poles(designs):
-    base = base_section(None)
-    springy = [d for d in designs if any(d[1].springs)]
-    for label, comp, radius, chord, conventions, evaluation in springy:
-        section = design_section(base, chord, conventions)
-        end = sweep_end(section, comp.springs, radius, conventions.coupling)
-        scanned = _scan(loop_coefficients(section, comp, radius, conventions.coupling),
+def test_flutter_speeds_agree_with_a_scan_of_the_complex_poles(loops):
+    """closed_loop_flutter_speed (the first oscillatory instability, a divergence passed
+    over; reported for designs with springs) against the scan of the complex poles alone."""
+    for loop in (loop for loop in loops if any(loop.comp.springs)):
+        end = sweep_end(loop.section, loop.comp.springs, loop.radius, loop.coupling)
+        scanned = _scan(loop_coefficients(loop.section, loop.comp, loop.radius, loop.coupling),
                         SEARCH_LOWER, end, oscillatory=True)
-        speed = closed_loop_flutter_speed(section, comp, radius, conventions.coupling)
+        speed = closed_loop_flutter_speed(loop.section, loop.comp, loop.radius, loop.coupling)
         if scanned is None:
-            assert speed is None, label
+            assert speed is None, loop.label
         else:
-            assert speed == pytest.approx(scanned[0], rel=AGREEMENT_RTOL), label
+            assert speed == pytest.approx(scanned[0], rel=AGREEMENT_RTOL), loop.label
 
 
 @pytest.mark.parametrize("section", [BridgeSection(), BridgeSection().without_flaps()],
