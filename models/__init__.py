@@ -33,8 +33,9 @@ from .parameters import (ANCHOR_CARRIERS, INERTIA_CONVENTIONS, AerodynamicParame
                          AnchorParameters,
                          BridgeSection, DeckParameters, FlapParameters, default_anchor,
                          load_section)
-from .plant import (COUPLINGS, DEFAULT_PINION_RADIUS, frequency_response_exact, linearize,
-                    open_loop_model, state_matrix, stiffness_with_rack_springs)
+from .plant import (COUPLINGS, DEFAULT_PINION_RADIUS, WIND_DEGREE, PlantCoefficients,
+                    frequency_response_exact, linearize, open_loop_model, plant_coefficients,
+                    state_matrix, state_matrix_coefficients, stiffness_with_rack_springs)
 from .rational_fit import RogerFit, fit_roger
 from .structure import degrees_of_freedom, mass_matrix, stiffness_matrix
 from .tabulated_aero import HYBRID_ASSUMPTION, TabulatedDeckLoads, tabulated_deck_loads
@@ -61,7 +62,8 @@ __all__ = [
     "BridgeSection",
     "DeckParameters", "FlapParameters", "default_anchor", "load_section",
     "COUPLINGS", "DEFAULT_PINION_RADIUS", "frequency_response_exact", "linearize",
-    "open_loop_model", "state_matrix", "stiffness_with_rack_springs",
+    "WIND_DEGREE", "PlantCoefficients", "open_loop_model", "plant_coefficients",
+    "state_matrix_coefficients", "state_matrix", "stiffness_with_rack_springs",
     "RogerFit", "fit_roger",
     "degrees_of_freedom", "mass_matrix", "stiffness_matrix",
     "HYBRID_ASSUMPTION", "TabulatedDeckLoads", "tabulated_deck_loads",
