@@ -13,6 +13,8 @@ A deck may give the aerodynamics of its own motion as a table of Scanlan's flutt
 (`flutter_derivatives`, `AerodynamicParameters`): the section is then a hybrid, the table for
 the deck's loads due to heave and pitch, thin-aerofoil theory for the flap terms
 (`tabulated_aero`, its Roger fit `rational_fit` for the state space).
+Decks are read from TOML files (`load_section`); the example decks ship as package data in
+models/decks/ and are named by their stems (`shipped_decks`, `load_deck`, `deck_path`).
 """
 
 from .aero import AeroCoefficients, aero_coefficients, aero_matrix
@@ -25,6 +27,7 @@ from .closed_loop import (NetworkAdmittance, closed_loop_critical_speed_exact, c
                           closed_loop_sensitivity_peak, closed_loop_stiffness)
 from .exceptions import (InvalidFlutterDerivativesError, InvalidParameterError, ModelError,
                          OutsideTableError)
+from .deck_files import deck_path, load_deck, shipped_decks
 from .flutter_derivatives import (FlutterDerivativeTable, flat_plate_derivatives,
                                   flat_plate_table, read_flutter_derivatives)
 from .parameters import (INERTIA_CONVENTIONS, AerodynamicParameters, AnchorParameters,
@@ -50,6 +53,7 @@ __all__ = [
     "NetworkAdmittance", "closed_loop_critical_speed_exact", "closed_loop_poles",
     "closed_loop_sensitivity_peak", "closed_loop_stiffness",
     "InvalidFlutterDerivativesError", "InvalidParameterError", "ModelError", "OutsideTableError",
+    "deck_path", "load_deck", "shipped_decks",
     "FlutterDerivativeTable", "flat_plate_derivatives", "flat_plate_table",
     "read_flutter_derivatives",
     "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters", "BridgeSection",

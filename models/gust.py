@@ -254,8 +254,8 @@ def section_gust_loads(section: BridgeSection, wind_speed: float, omega, *,
 # ---------------------------------------------------------------------------------------------
 # Rational fit of the leading-edge-referred gust-load vector (vector fitting, common poles).
 
-#: Reduced frequencies of the fit: the structural and flap modes of the decks in decks/ at
-#: 5-70 m/s lie at k = omega b / U <= ~ 90, but the von Karman spectrum there is ~1e-3 of its
+#: Reduced frequencies of the fit: the structural and flap modes of the shipped decks
+#: (models/decks/) at 5-70 m/s lie at k = omega b / U <= ~ 90, but the von Karman spectrum there is ~1e-3 of its
 #: value at the flutter modes; the fit is made on k <= FIT_MAX_K (the band that carries the
 #: response, checked by the RMS comparison of models.buffeting) and rolls off above it.
 FIT_MAX_K = 12.0

@@ -1,6 +1,6 @@
 """Buffeting study: the response of the deck to vertical turbulence, flaps free and with networks.
 
-    python -m studies.buffeting --out DIR [--deck FILE] [--intensity I] [--length-scale L]
+    python -m studies.buffeting --out DIR [--deck NAME|FILE] [--intensity I] [--length-scale L]
                                 [--speeds LIST] [--designs RESULT.json ...] [--quick] [-v]
 
 Configurations: the open loop (flaps free, no networks), the paper's lag design (paper
@@ -36,7 +36,8 @@ from models.buffeting import (buffeting_frequency_response, buffeting_rms_exact,
                               simulate_buffeting)
 from models.turbulence import TurbulenceParameters, von_karman_spectrum
 
-from .common import add_speeds_argument, base_parser, cli, configure_logging, write_study
+from .common import (add_deck_argument, add_speeds_argument, base_parser, cli, configure_logging,
+                     write_study)
 from .designs import (PAPER_DESIGN, base_section, closed_loop_critical_speed, design_section,
                       lag_compensator, network_admittance)
 from .records import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingTolerance,
@@ -64,7 +65,7 @@ SIMULATED = (("heave", 0), ("pitch", 1))
 class Config:
     """Every knob of the study (defaults: the issue's set-up).
 
-    deck_file: TOML deck (None: Akashi-Kaikyo); intensity, length_scale: von Karman I_w [-]
+    deck_file: deck name or file (None: Akashi-Kaikyo); intensity, length_scale: von Karman I_w [-]
     and L_w [m] (models.turbulence defaults); speeds: None = 5, 10, ... below the highest
     critical speed; designs: design-study result.json paths; spectra_speed, simulation_speed
     [m/s]; duration, time_step [s] and seed of the simulation (its sample RMS are known to
@@ -569,7 +570,7 @@ def _simulation_sentence(sim: Simulation) -> str:
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
-    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_deck_argument(parser)
     parser.add_argument("--intensity", type=float, default=TurbulenceParameters().intensity,
                         help="vertical turbulence intensity I_w (default 0.05)")
     parser.add_argument("--length-scale", type=float,

@@ -149,6 +149,30 @@ def add_speeds_argument(parser: argparse.ArgumentParser) -> None:
                              "static divergence speed")
 
 
+class _DeckAction(argparse.Action):
+    """``--deck``: kept as given once models.deck_path finds it (a shipped deck's name or an
+    existing file), else the parser's one-line error naming the option and the shipped decks."""
+
+    def __call__(self, parser, namespace, value, option_string=None):
+        from models import InvalidParameterError, deck_path
+
+        try:
+            deck_path(value, argument=option_string)
+        except InvalidParameterError as error:
+            parser.error(str(error))
+        setattr(namespace, self.dest, value)
+
+
+def add_deck_argument(parser: argparse.ArgumentParser) -> None:
+    """``--deck``: a shipped deck's name (models.shipped_decks) or a TOML deck file; default
+    the Akashi-Kaikyo deck of the paper (the built-in defaults)."""
+    from models import shipped_decks
+
+    parser.add_argument("--deck", action=_DeckAction, default=None, metavar="NAME|FILE",
+                        help=f"a shipped deck ({', '.join(shipped_decks())}) or a TOML deck "
+                             f"file; default the paper's Akashi-Kaikyo deck")
+
+
 def _package_errors() -> tuple:
     """The packages' typed errors (a result file that does not match its type is a
     StudyError: studies.exceptions.InvalidResultError)."""
@@ -262,11 +286,11 @@ def write_study(directory: Path, result, plot, config, **extra) -> list:
 def _aerodynamics_statement(config) -> str | None:
     """The hybrid model's assumption if the study's deck (``config.deck_file``) has a
     flutter-derivative table, else None."""
-    from models import load_section
+    from models import load_deck
     from models.tabulated_aero import HYBRID_ASSUMPTION
 
     deck_file = getattr(config, "deck_file", None)
-    if not deck_file or load_section(deck_file).aerodynamics is None:
+    if not deck_file or load_deck(deck_file).aerodynamics is None:
         return None
     return HYBRID_ASSUMPTION
 
@@ -280,7 +304,8 @@ def configure_logging(verbosity: int) -> None:
 # Sweeps on a dask.distributed cluster: the studies' joblib sweeps run there instead of in
 # local processes when a scheduler address is given (joblib's dask backend).
 
-__all__ += ["add_sweep_arguments", "sweep_backend", "exit_status", "check_support_share"]
+__all__ += ["add_deck_argument", "add_sweep_arguments", "sweep_backend", "exit_status",
+            "check_support_share"]
 
 #: Seconds to wait for a dask scheduler to answer: enough for one across a network, short
 #: enough that a wrong address fails at once (dask's own default is 30 s).

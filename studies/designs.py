@@ -22,7 +22,7 @@ from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, Net
                     UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
                     default_anchor,
                     closed_loop_sensitivity_peak, divergence_speed, first_unstable_speed,
-                    linearize, load_section,
+                    linearize, load_deck,
                     track_eigenvalues)
 from synth.compensator import PassiveCompensator
 from synth.family import PlantFamily
@@ -68,8 +68,9 @@ def lag_compensator(k: float = PAPER_DESIGN["k"], z0: float = PAPER_DESIGN["z0"]
 
 
 def base_section(deck_file: str | None) -> BridgeSection:
-    """The deck of a TOML file, or the Akashi-Kaikyo default when none is given."""
-    return load_section(deck_file) if deck_file else BridgeSection()
+    """The deck named by `deck_file` (a shipped deck's name or a TOML file: models.load_deck),
+    or the Akashi-Kaikyo default when none is given."""
+    return load_deck(deck_file) if deck_file else BridgeSection()
 
 
 def is_paper_deck(section: BridgeSection) -> bool:

@@ -1,6 +1,6 @@
 """Our symmetric first-order passive design, geometry searched and refined.
 
-    python -m studies.first_order --out DIR [--quick] [--deck FILE.toml] [--speed-margin M] [-v]
+    python -m studies.first_order --out DIR [--quick] [--deck NAME|FILE] [--speed-margin M] [-v]
 
 Y(s) = (x1 s + x0)/(s + d0) on both flaps, positive real by certificate; see
 studies.passive_design for what is searched, evaluated and written. With --speed-margin M

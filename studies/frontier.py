@@ -1,6 +1,6 @@
 """The flutter-speed frontier: the highest top design speed a certified passive network reaches.
 
-    python -m studies.frontier --out DIR [--deck FILE] [--quick] [--order N]
+    python -m studies.frontier --out DIR [--deck NAME|FILE] [--quick] [--order N]
                                [--flap-chord C] [--pinion-radius R] [--jobs N] [-v]
 
 At one geometry (both flap chords ``flap_chord``, pinions of radius ``pinion_radius``) and
@@ -73,8 +73,8 @@ from synth.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.exceptions import InvalidInputError, NoDesignError, SynthError
 from synth.geometry import NO_DESIGN, TOOL_FAILURE
 
-from .common import (add_sweep_arguments, base_parser, cli, configure_logging, positive_integer,
-                     positive_number, progress_bar, sweep_backend, write_study)
+from .common import (add_deck_argument, add_sweep_arguments, base_parser, cli, configure_logging,
+                     positive_integer, positive_number, progress_bar, sweep_backend, write_study)
 from .designs import (SPEED_START, SPEED_STEP, Conventions, base_section,
                       closed_loop_critical_speed, critical_point, design_section,
                       design_speeds, divergence_or_none, max_spring_for_share, plant_family,
@@ -102,7 +102,8 @@ SPEED_TOL = 1e-9
 class Config:
     """Every knob of the frontier.
 
-    deck_file : optional TOML deck (models.load_section); None = Akashi-Kaikyo defaults.
+    deck_file : optional shipped deck name or TOML file (models.load_deck); None = Akashi-Kaikyo
+        defaults.
     flap_chord, pinion_radius : the geometry [m] (default: the paper's chord and the
         headline bound r = 1 m; the main job passes its headline design's geometry).
     order : compensator order per channel (with springs it counts the pole at s = 0:
@@ -522,7 +523,7 @@ def _format_margin(row: FrontierRow) -> str:
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
-    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_deck_argument(parser)
     parser.add_argument("--order", type=positive_integer, default=1,
                         help="compensator order per channel (default 1)")
     parser.add_argument("--flap-chord", type=positive_number("m"), default=Config.flap_chord,

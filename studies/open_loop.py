@@ -1,6 +1,6 @@
 """Open-loop study: flutter and divergence of the uncontrolled section (paper Fig. 6).
 
-    python -m studies.open_loop [--deck FILE.toml] --out DIR
+    python -m studies.open_loop [--deck NAME|FILE] --out DIR
 
 writes DIR/result.json (studies.records.OpenLoopResult, its JSON Schema in DIR/schema.json)
 with two objects, ``bare_deck`` (flaps absent) and ``free_flaps`` (flaps present, no
@@ -33,7 +33,7 @@ from models import (BridgeSection, CriticalSpeedNotFoundError, UnstableAtLowerSp
 from models.plant import aeroelastic_model
 from models.tabulated_aero import HYBRID_ASSUMPTION
 
-from .common import base_parser, cli, configure_logging, write_study
+from .common import add_deck_argument, base_parser, cli, configure_logging, write_study
 from .designs import base_section
 from .records import (CriticalSpeeds, FlutterReducedVelocity, Locus, OpenLoopResult,
                       TabulatedAerodynamics)
@@ -45,7 +45,8 @@ logger = logging.getLogger(__name__)
 class Config:
     """Every knob of the study; defaults reproduce the paper's Fig. 6 set-up.
 
-    deck_file : optional TOML deck (models.load_section); None = Akashi-Kaikyo defaults.
+    deck_file : optional shipped deck name or TOML file (models.load_deck); None = Akashi-Kaikyo
+        defaults.
     locus_start, locus_stop, locus_step : the root-locus sweep [m/s] (Fig. 6: 30 -> 80).
     search_upper, search_step : end and resolution of the flutter sweep before bisection
         [m/s]; search_upper None: twice each configuration's static divergence speed
@@ -162,7 +163,7 @@ def plot(result: OpenLoopResult, out: Path) -> list[Path]:
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
-    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_deck_argument(parser)
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     cfg = quick_config(args.deck) if args.quick else Config(deck_file=args.deck)

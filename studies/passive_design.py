@@ -54,7 +54,7 @@ from synth.network_elements import UNITS
 from synth.norms import sensitivity_response
 from synth.serialization import number_or
 
-from .common import PointStore, check_support_share
+from .common import PointStore, add_deck_argument, check_support_share
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_flutter_speed, continuous_index, design_section,
                       design_speeds,
@@ -1137,7 +1137,7 @@ def main(argv, *, order: int) -> int:
     from .records import read_result
 
     parser = base_parser(f"Symmetric order-{order} passive design with the geometry searched")
-    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_deck_argument(parser)
     parser.add_argument("--seed-from", type=Path, default=None,
                         help="result.json of a lower-order study whose designs seed this one")
     add_speeds_argument(parser)

@@ -1,6 +1,6 @@
 """The main job: reproduce the paper's design study, then beat it, in one command.
 
-    python -m studies.reproduce --out DIR [--quick] [--deck FILE.toml] [--device-spacing L] [-v]
+    python -m studies.reproduce --out DIR [--quick] [--deck NAME|FILE] [--device-spacing L] [-v]
 
 Runs studies.open_loop, studies.baseline, studies.first_order and studies.second_order into
 DIR/<study>/ (each with its own result.json, figures and meta.json; the design studies keep
@@ -40,7 +40,7 @@ from synth.network_elements import KINDS, network_from_json_dict
 
 from . import (baseline, benchmark_synth, buffeting, frontier, open_loop, passive_design,
                robustness)
-from .common import (add_device_spacing_argument, add_speeds_argument,
+from .common import (add_deck_argument, add_device_spacing_argument, add_speeds_argument,
                      add_support_share_argument, add_sweep_arguments, base_parser, cli,
                      configure_logging,
                      progress_bar,
@@ -59,10 +59,11 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Config:
-    """quick: the reduced studies; deck_file: a TOML deck (None: the paper's Akashi-Kaikyo
-    deck); speeds: the design speeds U_i [m/s] (None: the deck's, studies.designs.
-    design_speeds); n_jobs: local processes of the design sweeps; max_support_share: the
-    bound on the pitch support share of the designs with springs to ground; device_spacing:
+    """quick: the reduced studies; deck_file: a shipped deck's name or a TOML deck file
+    (models.load_deck; None: the paper's Akashi-Kaikyo deck); speeds: the design speeds U_i
+    [m/s] (None: the deck's, studies.designs.design_speeds); n_jobs: local processes of the
+    design sweeps; max_support_share: the bound on the pitch support share of the designs
+    with springs to ground; device_spacing:
     the span L [m] between two devices, for the per-device element values of the report's
     networks (`network_per_device`; passed on to the design studies' configs)."""
 
@@ -946,7 +947,7 @@ def _peak_memory_mb() -> float:
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
-    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_deck_argument(parser)
     add_speeds_argument(parser)
     add_support_share_argument(parser)
     add_device_spacing_argument(parser)

@@ -1,6 +1,6 @@
 """How good a passive network can be, and how robust it is (issue 11, items 1-4 and 6).
 
-    python -m studies.robustness --out DIR [--samples N] [--seed S] [--quick] [--deck FILE]
+    python -m studies.robustness --out DIR [--samples N] [--seed S] [--quick] [--deck NAME|FILE]
         [--geometry-from FIRST_ORDER/result.json] [-v]
 
 At the headline first-order geometry (flap chord 1.5180 m, r = 1.0 m, paper conventions, the
@@ -70,8 +70,8 @@ from synth.limits import rhp_poles, rhp_zeros
 from synth.norms import sensitivity_norms
 
 from . import passive_design
-from .common import (PointStore, base_parser, check_support_share, cli, configure_logging,
-                     positive_integer, progress_bar, write_study)
+from .common import (PointStore, add_deck_argument, base_parser, check_support_share, cli,
+                     configure_logging, positive_integer, progress_bar, write_study)
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_critical_speed, critical_point, design_section,
                       divergence_or_none, lag_compensator, plant_family, sweep_end)
@@ -758,7 +758,7 @@ def main(argv=None) -> int:
     parser.add_argument("--samples", type=positive_integer, default=None,
                         help="Monte Carlo samples (default 1000; 8 with --quick)")
     parser.add_argument("--seed", type=_seed, default=0, help="seed of the samples (default 0)")
-    parser.add_argument("--deck", default=None, help="deck TOML file (default Akashi-Kaikyo)")
+    add_deck_argument(parser)
     parser.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     parser.add_argument("--geometry-from", type=Path, default=None, metavar="RESULT.json",
                         help="a first-order design study's result.json (e.g. DIR/first_order/"

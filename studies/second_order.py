@@ -1,6 +1,6 @@
 """Our symmetric second-order (biquadratic) passive design, geometry searched and refined.
 
-    python -m studies.second_order --out DIR [--quick] [--deck FILE.toml]
+    python -m studies.second_order --out DIR [--quick] [--deck NAME|FILE]
         [--seed-from FIRST_ORDER_DIR/result.json] [--speed-margin M] [-v]
 
 Y(s) = (x2 s^2 + x1 s + x0)/(s^2 + d1 s + d0) on both flaps, positive real by certificate; see

@@ -9,7 +9,6 @@ a rack spring; the two constructions of the plant agree; reversed wind is the mi
 
 import dataclasses
 import math
-from pathlib import Path
 
 import control
 import numpy as np
@@ -20,10 +19,9 @@ from spectra import assert_same_spectrum
 from models import (AnchorParameters, BridgeSection, InvalidParameterError, NetworkAdmittance,
                     closed_loop_poles, closed_loop_sensitivity_peak, closed_loop_stiffness,
                     default_anchor, divergence_speed, frequency_response_exact, linearize,
-                    load_section)
+                    load_deck, load_section)
 from models.plant import aeroelastic_model
 
-DECKS = Path(__file__).resolve().parents[2] / "decks"
 BASE = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
 ANCHOR = AnchorParameters(mass=2500.0, frequency=0.6, damping_ratio=0.05)
 ANCHORED = dataclasses.replace(BASE, anchor=ANCHOR)
@@ -88,10 +86,10 @@ def test_json_round_trip_and_old_json():
 
 
 def test_deck_file_round_trip(tmp_path):
-    section = load_section(DECKS / "akashi_anchored.toml")
+    section = load_deck("akashi_anchored")
     assert section == BridgeSection(anchor=default_anchor(BridgeSection()))
     assert BridgeSection.from_json_dict(section.to_json_dict()) == section
-    assert load_section(DECKS / "akashi.toml").anchor is None
+    assert load_deck("akashi").anchor is None
     partial = tmp_path / "partial.toml"
     partial.write_text("[deck]\nmass = 40000.0\n[anchor]\ndamping_ratio = 0.1\n")
     # omitted anchor keys take default_anchor of the section read: 4000 kg/m, omega_h

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
 
+from models import deck_path
 from models.aero import aero_coefficients, aero_matrix
 from models.exceptions import InvalidFlutterDerivativesError, OutsideTableError
 from models.flutter_derivatives import (DERIVATIVE_NAMES, FLUTTER_DERIVATIVE_COLUMNS,
@@ -15,7 +16,6 @@ from models.flutter_derivatives import (DERIVATIVE_NAMES, FLUTTER_DERIVATIVE_COL
                                         matrix_derivatives, read_flutter_derivatives)
 from models.theodorsen import theodorsen
 
-DECKS = Path(__file__).resolve().parents[2] / "decks"
 
 
 @pytest.mark.parametrize("wind_speed, omega", [(30.0, 0.7), (60.0, 2.0), (10.0, 5.0),
@@ -68,9 +68,10 @@ def test_matrix_derivatives_inverts_deck_motion_matrix():
 
 
 def test_shipped_example_table_is_the_flat_plate_to_its_printed_digits():
-    """decks/greatbelt_tabulated.csv is labelled flat-plate data; every value is the closed
+    """The shipped greatbelt_tabulated.csv is labelled flat-plate data; every value is the closed
     form at its row's V_r, to the 10 significant digits printed."""
-    table = read_flutter_derivatives(DECKS / "greatbelt_tabulated.csv")
+    table = read_flutter_derivatives(deck_path("greatbelt_tabulated").parent
+                                     / "greatbelt_tabulated.csv")
     expected = flat_plate_derivatives(table.reduced_velocity)
     # 10 significant digits printed: 5e-10 relative, and an absolute floor near zero crossings
     np.testing.assert_allclose(table.values, expected, rtol=1e-9,

@@ -5,12 +5,11 @@ from pathlib import Path
 
 import pytest
 
-from models import BridgeSection, load_section
+from models import BridgeSection, load_deck, load_section
 from models.exceptions import InvalidFlutterDerivativesError, InvalidParameterError
 from models.flutter_derivatives import FLUTTER_DERIVATIVE_COLUMNS, flat_plate_derivatives
 from models.tabulated_aero import DEFAULT_LAG_TERMS
 
-DECKS = Path(__file__).resolve().parents[2] / "decks"
 
 STRUCTURE = """[deck]
 half_chord = 15.5
@@ -31,17 +30,17 @@ def _csv(path: Path, rows=6) -> Path:
 
 def test_example_deck_loads_from_any_directory(tmp_path, monkeypatch):
     """The CSV path is relative to the deck file, not to the working directory; the example's
-    structure and flaps are those of decks/greatbelt.toml."""
+    structure and flaps are those of the shipped greatbelt deck."""
     monkeypatch.chdir(tmp_path)
-    section = load_section(DECKS / "greatbelt_tabulated.toml")
-    plain = load_section(DECKS / "greatbelt.toml")
+    section = load_deck("greatbelt_tabulated")
+    plain = load_deck("greatbelt")
     assert section.aerodynamics is not None and section.aerodynamics.lag_terms == 1
     assert len(section.aerodynamics.flutter_derivatives.reduced_velocity) == 40
     assert dataclasses.replace(section, aerodynamics=None) == plain
 
 
 def test_variants_keep_the_table():
-    section = load_section(DECKS / "greatbelt_tabulated.toml")
+    section = load_deck("greatbelt_tabulated")
     for variant in (section.without_flaps(), section.mirrored(),
                     section.with_flaps(leading_edge_chord=1.0),
                     section.with_deck(pitch_damping_ratio=0.01)):
@@ -49,7 +48,7 @@ def test_variants_keep_the_table():
 
 
 def test_json_carries_the_table_inline(tmp_path):
-    section = load_section(DECKS / "greatbelt_tabulated.toml")
+    section = load_deck("greatbelt_tabulated")
     again = BridgeSection.from_json_dict(section.to_json_dict())
     assert again == section and again.aerodynamics.flutter_derivatives.source.endswith(
         "greatbelt_tabulated.csv")

@@ -2,12 +2,14 @@
 the value, exit status 2 and no traceback; -v or --debug shows the traceback instead."""
 
 import json
+import re
 import subprocess
 import sys
 
 import pytest
 
-from studies import baseline, benchmark_synth, first_order, open_loop, reproduce, second_order
+from studies import (baseline, benchmark_synth, buffeting, first_order, frontier, open_loop,
+                     reproduce, robustness, second_order)
 
 DECKS = {
     "toml_syntax": ("[deck\nmass = 1\n", r"is not valid TOML"),
@@ -31,10 +33,24 @@ def test_bad_deck_files_are_one_line(tmp_path, one_error_line, name, study):
     one_error_line(match)
 
 
-def test_missing_deck_file(tmp_path, one_error_line):
-    missing = tmp_path / "missing.toml"
-    assert reproduce.main(["--deck", str(missing), "--out", str(tmp_path / "o"), "--quick"]) == 2
-    one_error_line(r"missing\.toml.*cannot be read")
+#: Every study CLI that takes --deck (tests/studies/test_shipped_decks.py finds them all).
+DECK_STUDIES = [open_loop, first_order, second_order, frontier, buffeting, robustness, reproduce]
+
+
+@pytest.mark.parametrize("study", DECK_STUDIES, ids=lambda module: module.__name__)
+@pytest.mark.parametrize("deck", ["missing.toml", "greatbeltt", "GreatBelt", "."])
+def test_a_deck_that_is_neither_shipped_nor_a_file_is_one_line(tmp_path, monkeypatch,
+                                                               one_error_line, study, deck):
+    """A missing file, a misspelt name (names are exact) or a directory: the parser's error,
+    before any work, names the option, every shipped deck and what it was given."""
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_:
+        study.main(["--deck", deck, "--out", "o", "--quick"])
+    assert exit_.value.code == 2
+    one_error_line(r"^error: --deck: expected a shipped deck \(akashi, akashi_anchored, "
+                   r"greatbelt, greatbelt_tabulated\) or the path of an existing deck file, "
+                   rf"got '{re.escape(deck)}'$")
+    assert not (tmp_path / "o").exists()
 
 
 def test_missing_and_mismatched_seed_files(tmp_path, one_error_line):

@@ -1,28 +1,23 @@
 """studies/designs.py: the default design speeds of any deck, and which deck is the paper's."""
 
-from pathlib import Path
-
 import numpy as np
 
 import pytest
 
-from models import BridgeSection, divergence_speed, load_section
+from models import BridgeSection, divergence_speed, load_deck
 from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                              design_section, design_speeds, is_paper_deck, lag_compensator,
                              quick_speeds)
 from synth.norms import HINF_RTOL
-
-DECKS = Path(__file__).resolve().parents[2] / "decks"
-
 
 def test_the_paper_deck_gets_the_papers_speeds():
     # Section 4: U_i = 4, 9, ..., 69 m/s (bare-deck divergence 69.47 m/s)
     assert design_speeds(BridgeSection()) == tuple(float(u) for u in range(4, 70, 5))
 
 
-@pytest.mark.parametrize("deck", ["akashi.toml", "greatbelt.toml"])
+@pytest.mark.parametrize("deck", ["akashi", "greatbelt"])
 def test_speeds_stop_just_below_the_bare_deck_divergence(deck):
-    section = load_section(str(DECKS / deck))
+    section = load_deck(deck)
     speeds = design_speeds(section)
     top = divergence_speed(section.without_flaps())
     assert speeds[0] == 4.0 and all(b - a == 5.0 for a, b in zip(speeds, speeds[1:]))
@@ -40,8 +35,8 @@ def test_quick_speeds_keep_both_ends():
 
 def test_only_the_papers_parameters_are_the_paper_deck():
     assert is_paper_deck(BridgeSection())
-    assert is_paper_deck(load_section(str(DECKS / "akashi.toml")))
-    assert not is_paper_deck(load_section(str(DECKS / "greatbelt.toml")))
+    assert is_paper_deck(load_deck("akashi"))
+    assert not is_paper_deck(load_deck("greatbelt"))
     assert not is_paper_deck(BridgeSection().with_flaps(leading_edge_chord=1.0))
 
 

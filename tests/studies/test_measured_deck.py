@@ -1,23 +1,20 @@
-"""The studies on a deck with a flutter-derivative table (decks/greatbelt_tabulated.toml)."""
+"""The studies on a deck with a flutter-derivative table (the shipped greatbelt_tabulated)."""
 
 import json
-from pathlib import Path
-
 import pytest
 
-from models import load_section
+from models import deck_path, load_deck, load_section
 from models.tabulated_aero import HYBRID_ASSUMPTION
 from studies import first_order, open_loop
 from studies.records import DesignStudyResult, OpenLoopResult, read_result
 
-DECKS = Path(__file__).resolve().parents[2] / "decks"
-EXAMPLE = DECKS / "greatbelt_tabulated.toml"
+EXAMPLE = deck_path("greatbelt_tabulated")
 
 
 @pytest.fixture(scope="module")
 def open_loop_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("open_loop_tabulated")
-    assert open_loop.main(["--out", str(out), "--quick", "--deck", str(EXAMPLE)]) == 0
+    assert open_loop.main(["--out", str(out), "--quick", "--deck", "greatbelt_tabulated"]) == 0
     return (json.loads((out / "result.json").read_text()),
             json.loads((out / "meta.json").read_text()))
 
@@ -38,9 +35,9 @@ def test_open_loop_states_the_hybrid_assumption_and_the_fit(open_loop_run):
 
 def test_example_deck_reproduces_its_thin_aerofoil_twin(open_loop_run):
     """The example's table is the flat plate's, so both of its flutter speeds are those of
-    decks/greatbelt.toml (thin-aerofoil, the same structure) to the issue's 0.3%."""
+    the shipped greatbelt (thin-aerofoil, the same structure) to the issue's 0.3%."""
     result, _ = open_loop_run
-    plain = open_loop.critical_speeds(load_section(DECKS / "greatbelt.toml").without_flaps(),
+    plain = open_loop.critical_speeds(load_deck("greatbelt").without_flaps(),
                                       open_loop.quick_config())
     bare = result["bare_deck"]
     # the table's PCHIP and fit errors (< 2e-3 of each derivative's scale) bound the change
@@ -50,7 +47,7 @@ def test_example_deck_reproduces_its_thin_aerofoil_twin(open_loop_run):
 
 
 def test_a_bad_table_is_one_error_line(tmp_path, one_error_line):
-    csv = (DECKS / "greatbelt_tabulated.csv").read_text().splitlines()
+    csv = (EXAMPLE.parent / "greatbelt_tabulated.csv").read_text().splitlines()
     header = next(i for i, line in enumerate(csv) if not line.startswith("#"))
     fields = csv[header + 2].split(",")
     fields[1] = "nan"
@@ -66,7 +63,7 @@ def test_a_bad_table_is_one_error_line(tmp_path, one_error_line):
 def test_first_order_design_on_the_example_deck(tmp_path, open_loop_run):
     """The README's design command: a certified design whose closed-loop critical speed lies
     above the open-loop flutter speed of the deck with free flaps."""
-    assert first_order.main(["--out", str(tmp_path), "--quick", "--deck", str(EXAMPLE)]) == 0
+    assert first_order.main(["--out", str(tmp_path), "--quick", "--deck", "greatbelt_tabulated"]) == 0
     headline = read_result(DesignStudyResult, tmp_path / "result.json").headline
     meta = json.loads((tmp_path / "meta.json").read_text())
     assert meta["aerodynamics"] == HYBRID_ASSUMPTION
@@ -83,4 +80,4 @@ def test_main_job_report_states_the_table_and_the_assumption():
     sentence = _aerodynamics_sentence(load_section(EXAMPLE))
     assert "greatbelt_tabulated.csv (40 rows, reduced velocity 1..24; 1 Roger lag)" in sentence
     assert HYBRID_ASSUMPTION in sentence
-    assert _aerodynamics_sentence(load_section(DECKS / "greatbelt.toml")) == ""
+    assert _aerodynamics_sentence(load_deck("greatbelt")) == ""

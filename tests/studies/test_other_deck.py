@@ -1,20 +1,15 @@
 """Any deck end to end: the Great Belt-like example deck designs for its own speeds."""
 
 import json
-from pathlib import Path
-
 import pytest
 
-from models import divergence_speed, load_section
+from models import divergence_speed, load_deck
 from studies import reproduce
-
-DECK = Path(__file__).resolve().parents[2] / "decks" / "greatbelt.toml"
-
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("greatbelt")
-    assert reproduce.main(["--out", str(out), "--quick", "--deck", str(DECK)]) == 0
+    assert reproduce.main(["--out", str(out), "--quick", "--deck", "greatbelt"]) == 0
     return out, (out / "report.md").read_text()
 
 
@@ -22,7 +17,7 @@ def test_designs_reach_the_decks_own_top_speed(run):
     """Its bare-deck divergence is 90.65 m/s: U_i run to 89 m/s (not the paper's 69), and
     every design is stable there."""
     out, text = run
-    top = divergence_speed(load_section(str(DECK)).without_flaps())
+    top = divergence_speed(load_deck("greatbelt").without_flaps())
     assert 89.0 < top < 94.0
     for study in ("first_order", "second_order"):
         result = json.loads((out / study / "result.json").read_text())
@@ -37,7 +32,7 @@ def test_designs_reach_the_decks_own_top_speed(run):
 
 def test_the_report_names_the_deck_and_makes_no_paper_comparison(run):
     _, text = run
-    assert text.startswith(f"# bridgeflap report: deck {DECK}")
+    assert text.startswith("# bridgeflap report: deck greatbelt")
     assert "half_chord': 15.5" in text
     assert "Design speeds U_i: 4, 9, 14" in text and "89 m/s (4, 9, ... below the bare deck" in text
     assert "Paper versus ours" not in text and "1.4937" not in text

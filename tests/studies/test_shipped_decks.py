@@ -1,4 +1,4 @@
-"""Every shipped deck (decks/*.toml, so a deck added later is included) through every study
+"""Every shipped deck (models.shipped_decks, so a deck added later is included) through every study
 CLI that takes ``--deck`` (found from the CLIs' own --help, so a study added later is
 included too), in its quick form where it has one (issue 18 item 7: the README's anchored
 deck ended in an error).
@@ -21,8 +21,9 @@ from pathlib import Path
 import pytest
 
 import studies
+from models import shipped_decks
 
-DECKS = sorted((Path(__file__).resolve().parents[2] / "decks").glob("*.toml"))
+DECKS = shipped_decks()
 
 #: The studies whose CLI takes --deck, with the options of their quick smoke run, and
 #: whether that run is cheap enough for the default suite.
@@ -57,7 +58,7 @@ def test_the_smoke_runs_cover_every_cli_that_takes_a_deck(capsys):
         if "--deck" in capsys.readouterr().out:
             takes_deck.add(name)
     assert takes_deck == set(SMOKE)
-    assert len(DECKS) >= 4 and all(deck.suffix == ".toml" for deck in DECKS)
+    assert set(DECKS) >= {"akashi", "akashi_anchored", "greatbelt", "greatbelt_tabulated"}
 
 
 def _cases():
@@ -65,14 +66,14 @@ def _cases():
         for deck in DECKS:
             # a slow run took up to 170 s on a loaded 2-core machine: its own timeout
             marks = [pytest.mark.slow, pytest.mark.timeout(900)] if slow else []
-            yield pytest.param(name, options, deck, marks=marks, id=f"{name}-{deck.stem}")
+            yield pytest.param(name, options, deck, marks=marks, id=f"{name}-{deck}")
 
 
 @pytest.mark.parametrize("name, options, deck", list(_cases()))
 def test_every_shipped_deck_runs_through_every_study(tmp_path, name, options, deck):
     out = tmp_path / "out"
     module = importlib.import_module(f"studies.{name}")
-    assert module.main(["--quick", "--deck", str(deck), "--out", str(out), *options]) == 0
+    assert module.main(["--quick", "--deck", deck, "--out", str(out), *options]) == 0
     results = [out / "result.json"] if name != "reproduce" else [
         out / study / "result.json" for study in ("open_loop", "baseline", "first_order",
                                                   "second_order", "frontier", "buffeting",
