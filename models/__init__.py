@@ -4,7 +4,8 @@ Physics only: deck parameters -> a linear plant per wind speed (python-control S
 The plant's inputs are the forces u of the two rack-and-pinion networks, its outputs the rack
 velocities y that the networks sense, and a network of admittance Y closes the loop as
 u = -Y(s) y (a plain damper, Y = c > 0, adds damping). This is the convention of `synth`.
-`closed_loop` holds the loop closed by networks given as plain coefficients (NetworkAdmittance),
+`closed_loop` holds the loop closed by networks given as a python-control LTI object and
+springs to ground (NetworkAdmittance),
 with the exact C(k): dynamic stiffness, critical speed and sensitivity peak, and the
 quartic-C closed-loop eigenvalues (`closed_loop_poles`, springs to ground as rack stiffness).
 Networks can be grounded three ways (`COUPLINGS`: "paper", "grounded", "deck") and, with

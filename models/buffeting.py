@@ -150,7 +150,7 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
     -------
     dict of ndarray
         "coordinates" (m, n) [m or rad per m/s] over `model.coordinates`; "stroke", "velocity",
-        "force" (m, p) per network [m, m/s, N/m per m/s]; "admittance" (m, p) Y(j omega).
+        "force" (m, p) per network [m, m/s, N/m per m/s]; "admittance" (m, p, p) K(j omega).
     """
     model, network = _setup(section, network, pinion_radius, coupling)
     U = check_positive(wind_speed, "wind_speed", unit="m/s")
@@ -160,16 +160,18 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
     loads = _padded_gust(section, model, U, omega)
     C = np.atleast_1d(theodorsen(omega * model.half_chord / U))
     p = len(model.ports) if network is not None else 0
-    Y = network.frequency_response(omega) if network is not None else np.zeros((omega.size, 0))
+    Y = (network.frequency_response(omega) if network is not None
+         else np.zeros((omega.size, 0, 0)))
     q = np.empty((omega.size, len(model.coordinates)), dtype=complex)
     for i, (w, c) in enumerate(zip(omega, C)):
         Z = dynamic_stiffness(model, U, w, c)
         if p:
-            Z = Z + 1j * w * model.port_force @ np.diag(Y[i]) @ model.port_velocity
+            Z = Z + 1j * w * model.port_force @ Y[i] @ model.port_velocity
         q[i] = np.linalg.solve(Z, loads[i])
     stroke = q @ model.port_velocity.T if p else np.zeros((omega.size, 0), dtype=complex)
     velocity = 1j * omega[:, None] * stroke
-    return {"coordinates": q, "stroke": stroke, "velocity": velocity, "force": Y * velocity,
+    force = np.einsum("kij,kj->ki", Y, velocity)   # u = K(j omega) y at each frequency
+    return {"coordinates": q, "stroke": stroke, "velocity": velocity, "force": force,
             "admittance": Y, "coordinate_names": model.coordinates, "ports": model.ports[:p]}
 
 
@@ -201,13 +203,13 @@ def buffeting_state_space(section: BridgeSection, wind_speed: float,
     Dg_n = np.zeros((n, 1))
     Cg_n[:len(keep)], Dg_n[:len(keep)] = Cg[keep], Dg[keep]
     if network is not None:
-        springs = network.static_stiffness()
+        springs = np.array(network.springs)
         plant = linearize(section, U, pinion_radius=pinion_radius, coupling=coupling)
         Ap, Bp, Cp = (np.asarray(m) for m in (plant.A, plant.B, plant.C))
         G = model.port_velocity
         Ap = Ap.copy()
         Ap[:, :n] -= Bp @ np.diag(springs) @ G  # u = -K G q: the springs on the racks
-        A0, B0, C0, D0 = _network_state_space(network.without_springs())
+        A0, B0, C0, D0 = _network_state_space(network)
     else:
         Ap = state_matrix(section, U)
         Bp = np.zeros((Ap.shape[0], 0))
@@ -347,7 +349,8 @@ def buffeting_rms_exact(section: BridgeSection, wind_speed: float,
 
     variances = {key: integral(np.abs(response[key]) ** 2)
                  for key in ("coordinates", "stroke", "force")}
-    power = integral(np.real(response["admittance"]) * np.abs(response["velocity"]) ** 2)
+    # each network's mean power Re(conj(v_j) u_j), Re Y_j |v_j|^2 for separate networks
+    power = integral(np.real(np.conj(response["velocity"]) * response["force"]))
     return _summary(model, network, variances, power)
 
 

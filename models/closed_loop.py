@@ -2,9 +2,10 @@
 
 The networks close the loop u = -K(s) y of `models.plant` (module docstring there): y are the
 rack velocities [m/s], u the forces the networks exert on the racks [N per metre of span], and
-K(s) = diag(Y_l(s), Y_t(s)) their admittances [N s/m]. The networks are plain data here (per
-channel the coefficients of Y_j = num_j / den_j), so that models never depends on how a
-network was designed (synth.PassiveCompensator holds the same coefficients).
+K(s) their admittance [N s/m], given as a python-control LTI object with the springs to ground
+apart (`NetworkAdmittance`: K(s) = diag(K_j) / s + K0(s)), so that models never depends on how
+a network was designed and checks no coefficients of its own (synth.PassiveCompensator gives
+both parts: ``springs`` and ``remainder().to_statespace()``).
 
 With the exact C(k) the plant has no finite state space, so the closed loop is studied in the
 frequency domain. Substituting u = -K(j omega) y, y = j omega G q into Z(j omega) q = B_u u
@@ -30,9 +31,9 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
+import control
 import numpy as np
 from scipy.optimize import minimize_scalar
 
@@ -42,6 +43,7 @@ from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_reverse_wind, _check_wind_speed, _plant_matrices,
                     aeroelastic_model, dynamic_stiffness, frequency_response_exact)
 from .theodorsen import theodorsen, theodorsen_quartic
+from .validation import check_per_port
 
 __all__ = ["NetworkAdmittance", "closed_loop_poles", "closed_loop_stiffness",
            "closed_loop_critical_speed_exact", "closed_loop_sensitivity_peak",
@@ -71,195 +73,98 @@ PEAK_GRID = np.logspace(-3, 3, 800)
 PEAK_GRID.flags.writeable = False
 
 
-def _coefficients(value, field: str, j: int) -> np.ndarray:
-    try:
-        array = np.atleast_1d(np.asarray(value, dtype=float))
-    except (TypeError, ValueError) as exc:
-        raise InvalidParameterError(
-            f"network {field}[{j}]: expected a sequence of real coefficients, found {value!r}"
-        ) from exc
-    if array.ndim != 1 or array.size == 0:
-        raise InvalidParameterError(
-            f"network {field}[{j}]: expected a non-empty 1-D coefficient sequence, "
-            f"found shape {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise InvalidParameterError(
-            f"network {field}[{j}]: expected finite coefficients, found {array.tolist()}")
-    return array
-
-
-def _channels(value, field: str) -> tuple:
-    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-        raise InvalidParameterError(
-            f"network {field}: expected a sequence of coefficient sequences (one per channel), "
-            f"found {type(value).__name__}")
-    if len(value) == 0:
-        raise InvalidParameterError(f"network {field}: expected at least one channel, found none")
-    return tuple(value)
-
-
 @dataclass(frozen=True)
 class NetworkAdmittance:
-    """K(s) = diag(Y_1(s), ..., Y_m(s)) of the rack networks, one channel per controller port.
+    """K(s) = diag(K_1, ..., K_m) / s + K0(s): the rack networks, one channel per port.
 
     Parameters
     ----------
-    num, den : sequence of sequence of float
-        Per channel j, the coefficients of Y_j(s) = num_j(s) / den_j(s) in descending powers
-        of s (what synth.PassiveCompensator.num/.den hold); Y_j in N s/m (rack force per unit
-        rack velocity, per metre of span). Each Y_j must be proper (deg num_j <= deg den_j) and
-        have at most a simple pole at s = 0 (a finite spring to ground). After construction
-        ``num[j]`` is zero-padded to the length of ``den[j]``; both are tuples of float.
+    admittance : control.StateSpace or control.TransferFunction
+        K0(s), m inputs (the rack velocities y [m/s]) and m outputs (the forces u [N per metre
+        of span]), continuous time: the networks without their springs to ground, so finite
+        at s = 0 (a state space is proper by construction). Any m x m LTI object of
+        python-control; it is kept as a control.StateSpace (control.ss). It may couple the
+        channels; a set of separate networks is diagonal (e.g.
+        synth.PassiveCompensator.remainder().to_statespace()).
+    springs : sequence of float, optional
+        K_j [N/m per metre of span], the spring to ground on rack j, lim s K_jj(s) of the whole
+        network (synth.PassiveCompensator.springs); default none. They act on the rack
+        displacements, so the loop needs no integrator state for them.
 
     Raises
     ------
     InvalidParameterError
-        Different channel counts in num and den, empty, non-numeric or non-finite
-        coefficients, a zero leading coefficient of den, an improper Y_j or a multiple pole at
-        s = 0; the message names the field and the channel.
+        `admittance` is not a continuous-time python-control LTI object with as many inputs
+        as outputs, or `springs` is not one finite real number per channel.
 
     Notes
     -----
     Channel j is the j-th port of `models.linearize` (``force_le`` then ``force_te`` on a
-    section with both flaps). Nothing here checks passivity.
+    section with both flaps). Nothing here checks passivity; the coefficients are
+    python-control's and whoever made them (synth) validated them.
     """
 
-    num: tuple
-    den: tuple
+    admittance: control.StateSpace
+    springs: tuple = ()
 
     def __post_init__(self):
-        num = _channels(self.num, "num")
-        den = _channels(self.den, "den")
-        if len(num) != len(den):
+        if not isinstance(self.admittance, (control.StateSpace, control.TransferFunction)):
             raise InvalidParameterError(
-                f"network: expected as many den as num channels, found {len(num)} num and "
-                f"{len(den)} den")
-        padded_num, checked_den = [], []
-        for j, (n, d) in enumerate(zip(num, den)):
-            n_arr, d_arr = _coefficients(n, "num", j), _coefficients(d, "den", j)
-            if d_arr[0] == 0.0:
-                raise InvalidParameterError(
-                    f"network den[{j}]: expected a nonzero leading coefficient, "
-                    f"found {d_arr.tolist()}")
-            nonzero = np.flatnonzero(n_arr)
-            n_arr = n_arr[nonzero[0]:] if nonzero.size else n_arr[-1:]
-            if n_arr.size > d_arr.size:
-                raise InvalidParameterError(
-                    f"network num[{j}]: expected a proper admittance (deg num <= deg den = "
-                    f"{d_arr.size - 1}), found deg num = {n_arr.size - 1}")
-            n_arr = np.concatenate([np.zeros(d_arr.size - n_arr.size), n_arr])
-            if _pole_order_at_zero(n_arr, d_arr) > 1:
-                raise InvalidParameterError(
-                    f"network den[{j}]: expected at most a simple pole at s = 0 (a finite "
-                    f"spring lim s Y(s)), found a pole of order "
-                    f"{_pole_order_at_zero(n_arr, d_arr)}")
-            padded_num.append(tuple(float(x) for x in n_arr))
-            checked_den.append(tuple(float(x) for x in d_arr))
-        object.__setattr__(self, "num", tuple(padded_num))
-        object.__setattr__(self, "den", tuple(checked_den))
+                f"network admittance: expected a python-control StateSpace or TransferFunction, "
+                f"found {type(self.admittance).__name__}")
+        if not control.isctime(self.admittance):
+            raise InvalidParameterError(
+                f"network admittance: expected a continuous-time system, found dt = "
+                f"{self.admittance.dt}")
+        m = self.admittance.ninputs
+        if self.admittance.noutputs != m:
+            raise InvalidParameterError(
+                f"network admittance: expected as many outputs as inputs (one force per rack "
+                f"velocity), found {self.admittance.noutputs} outputs and {m} inputs")
+        springs = check_per_port(np.zeros(m) if len(self.springs) == 0 else self.springs,
+                                 "network springs", ports=m, unit="N/m")
+        object.__setattr__(self, "admittance", control.ss(self.admittance))
+        object.__setattr__(self, "springs", tuple(float(k) for k in springs))
 
     @property
     def n_channels(self) -> int:
         """m, the number of networks (ports)."""
-        return len(self.den)
+        return self.admittance.ninputs
 
     def frequency_response(self, omega) -> np.ndarray:
-        """Diagonal entries Y_j(j omega) of K(j omega).
+        """K(j omega) = diag(springs) / (j omega) + K0(j omega).
 
         Parameters
         ----------
         omega : array_like, shape (k,)
-            Angular frequencies [rad/s].
+            Angular frequencies [rad/s], finite and > 0 (with springs K(0) is infinite).
 
         Returns
         -------
-        ndarray, complex, shape (k, m)
+        ndarray, complex, shape (k, m, m)
             Admittances [N s/m].
 
         Raises
         ------
         InvalidParameterError
-            `omega` is not a finite 1-D array.
+            `omega` is not a finite 1-D array of positive frequencies.
         """
         w = np.atleast_1d(np.asarray(omega, dtype=float))
-        if w.ndim != 1 or not np.all(np.isfinite(w)):
+        if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w <= 0.0):
             raise InvalidParameterError(
-                f"omega: expected a finite 1-D array of rad/s, found {np.asarray(omega)!r}")
+                f"omega: expected a finite 1-D array of rad/s > 0, found {np.asarray(omega)!r}")
         return self._response(w)
 
     def _response(self, w: np.ndarray) -> np.ndarray:
+        A, B, C, D = (np.asarray(X, dtype=float) for X in (self.admittance.A, self.admittance.B,
+                                                           self.admittance.C, self.admittance.D))
         s = 1j * w
-        return np.stack([np.polyval(n, s) / np.polyval(d, s)
-                         for n, d in zip(self.num, self.den)], axis=1)
-
-    def static_stiffness(self) -> np.ndarray:
-        """lim_{s->0} s Y_j(s) per channel: the spring to ground each network carries [N/m].
-
-        Returns
-        -------
-        ndarray, shape (m,)
-            num_j(0) / den_j'(0) for a Y_j with a (simple) pole at s = 0, and 0 where Y_j(0)
-            is finite (such a network exerts no static force).
-
-        Notes
-        -----
-        Common factors s of num_j and den_j are cancelled first; Y_j then has a pole at
-        s = 0 exactly when den_j[-1] == 0.0 (no tolerance), and den_j = s d0_j(s) with
-        d0_j(0) = den_j[-2] != 0, so s Y_j(s) -> num_j[-1] / den_j[-2].
-        """
-        return np.array([_split_spring(n, d)[0] for n, d in zip(self.num, self.den)])
-
-    def without_springs(self) -> "NetworkAdmittance":
-        """Y0_j = Y_j - K_j / s per channel, K_j = `static_stiffness`: a proper remainder.
-
-        Returns
-        -------
-        NetworkAdmittance
-            Finite Y0_j(0) on every channel [N s/m]; the channels without a pole at s = 0
-            are returned unchanged (after cancelling common factors s).
-
-        Notes
-        -----
-        With den = s d0 and K = num(0) / d0(0), Y - K/s = (num - K d0) / (s d0), and
-        num - K d0 vanishes at s = 0 by the choice of K, so it is s n0 with n0 the
-        coefficients of num - K d0 (descending, d0 zero-padded) without the last one:
-        Y0 = n0 / d0, proper because deg n0 = deg num - 1 <= deg d0. The dropped constant
-        term is never formed, so Y0 is the exact remainder of the given coefficients.
-        """
-        parts = [_split_spring(n, d) for n, d in zip(self.num, self.den)]
-        return NetworkAdmittance(num=tuple(tuple(n0) for _, n0, _ in parts),
-                                 den=tuple(tuple(d0) for _, _, d0 in parts))
-
-
-def _zeros_at_origin(coeffs: np.ndarray) -> int:
-    """How many factors s a polynomial (descending coefficients) has; its length if it is 0."""
-    nonzero = np.flatnonzero(coeffs[::-1])
-    return int(nonzero[0]) if nonzero.size else coeffs.size
-
-
-def _cancel_origin(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """num, den with their common factors s removed (equal-length coefficient arrays)."""
-    common = min(_zeros_at_origin(num), _zeros_at_origin(den))
-    return num[:num.size - common], den[:den.size - common]
-
-
-def _split_spring(num, den) -> tuple[float, np.ndarray, np.ndarray]:
-    """(K, n0, d0) with num/den = K/s + n0/d0 (`NetworkAdmittance.without_springs`)."""
-    num, den = _cancel_origin(np.asarray(num, dtype=float), np.asarray(den, dtype=float))
-    if den[-1] != 0.0:
-        return 0.0, num, den
-    # den = s d0 with d0(0) = den[-2] != 0: the pole at 0 is simple (checked at construction).
-    d0 = den[:-1]
-    spring = float(num[-1] / d0[-1])
-    n0 = (num - spring * np.concatenate([[0.0], d0]))[:-1]
-    return spring, n0, d0
-
-
-def _pole_order_at_zero(num: np.ndarray, den: np.ndarray) -> int:
-    """Order of the pole of num/den at s = 0, after cancelling common factors s."""
-    if not np.any(num):
-        return 0
-    return max(_zeros_at_origin(den) - _zeros_at_origin(num), 0)
+        K = np.broadcast_to(D.astype(complex), (w.size, *D.shape)).copy()
+        if A.shape[0]:
+            # C (s I - A)^-1 B at every s at once
+            pencil = s[:, None, None] * np.eye(A.shape[0]) - A
+            K += C @ np.linalg.solve(pencil, np.broadcast_to(B, (w.size, *B.shape)))
+        return K + np.diag(self.springs)[None, :, :] / s[:, None, None]
 
 
 def _checked_model(section: BridgeSection, network, pinion_radius: float,
@@ -298,38 +203,13 @@ def _closed_loop_stiffness_at(model: AeroelasticModel, network: NetworkAdmittanc
                           approximation=approximation)
     K = network._response(np.array([omega]))[0]
     # u = -K y with y = j omega G q moves B_u u to the left-hand side of Z q = B_u u.
-    return Z + 1j * omega * model.port_force @ np.diag(K) @ model.port_velocity
-
-
-def _realization(num, den) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """(A, B, C, D) of a proper SISO num/den in controllable canonical form (deg den states).
-
-    Every root of den is an eigenvalue of A, common factors of num and den included: the
-    realisation is the one the coefficients describe, not a minimal one.
-    """
-    den = np.asarray(den, dtype=float)
-    a = den[1:] / den[0]
-    b = np.asarray(num, dtype=float) / den[0]
-    order = a.size
-    A = np.eye(order, k=-1)
-    A[:1, :] = -a
-    B = np.eye(order, 1)
-    C = (b[1:] - b[0] * a).reshape(1, order)
-    return A, B, C, float(b[0])
+    return Z + 1j * omega * model.port_force @ K @ model.port_velocity
 
 
 def _network_state_space(network: NetworkAdmittance):
-    """Block-diagonal (A, B, C, D) of diag(Y_1, ..., Y_m), each channel by `_realization`."""
-    blocks = [_realization(n, d) for n, d in zip(network.num, network.den)]
-    orders = [blk[0].shape[0] for blk in blocks]
-    starts = np.concatenate([[0], np.cumsum(orders)]).astype(int)
-    A = np.zeros((starts[-1], starts[-1]))
-    B = np.zeros((starts[-1], len(blocks)))
-    C = np.zeros((len(blocks), starts[-1]))
-    for j, (A_j, B_j, C_j, _) in enumerate(blocks):
-        span = slice(starts[j], starts[j + 1])
-        A[span, span], B[span, j], C[j, span] = A_j, B_j[:, 0], C_j[0]
-    return A, B, C, np.diag([blk[3] for blk in blocks])
+    """(A0, B0, C0, D0) of K0, the network without its springs, as numpy arrays."""
+    K0 = network.admittance
+    return tuple(np.asarray(X, dtype=float) for X in (K0.A, K0.B, K0.C, K0.D))
 
 
 def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_speed: float, *,
@@ -342,8 +222,7 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     section : BridgeSection
         With at least one flap; anchors (`section.anchor`) included.
     network : NetworkAdmittance
-        One channel per port of the section; each Y_j proper with at most a simple pole at
-        s = 0 (a spring K_j = lim s Y_j(s) on the rack).
+        One channel per port of the section: K0(s) and the springs K_j on the racks.
     wind_speed : float
         U [m/s] > 0.
     pinion_radius : float
@@ -357,9 +236,8 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     -------
     ndarray, complex, shape (n_plant + n_network,)
         The closed-loop eigenvalues [rad/s], in no particular order: n_plant = 2 n + 4 states
-        of `models.linearize` (n coordinates, four lag states) and n_network = sum over
-        channels of deg d0_j, the denominator of Y0_j = Y_j - K_j / s
-        (`NetworkAdmittance.without_springs`). No eigenvalue stands for the springs.
+        of `models.linearize` (n coordinates, four lag states) and n_network, the states of
+        K0 (``network.admittance.nstates``). No eigenvalue stands for the springs.
 
     Raises
     ------
@@ -368,35 +246,34 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
 
     Notes
     -----
-    Split each admittance as Y_j(s) = K_j / s + Y0_j(s), K_j = lim s Y_j(s)
-    (`NetworkAdmittance.static_stiffness`, 0 for finite Y_j(0)), Y0_j proper and with finite
-    Y0_j(0). The rack velocity is y = G q' (G = dy/dq', `models.plant`), so K_j / s acting on
-    y_j is K_j (G q)_j: a spring on the rack displacement G q. The loop u = -K(s) y is thus
+    The network is K(s) = diag(K_j) / s + K0(s) (`NetworkAdmittance`: the springs
+    K_j = lim s K_jj(s) apart, K0 with finite K0(0)). The rack velocity is y = G q'
+    (G = dy/dq', `models.plant`), so K_j / s acting on y_j is K_j (G q)_j: a spring on the rack
+    displacement G q. The loop u = -K(s) y is thus
 
-        u = -diag(K) G q - Y0(s) y.
+        u = -diag(K_j) G q - K0(s) y.
 
     The first term is static in q; moved to the left of M q'' + C q' + K_s q = B_u u + F_aero
-    it turns the structural stiffness into K_s + B_u diag(K) G, exactly the K_r of
+    it turns the structural stiffness into K_s + B_u diag(K_j) G, exactly the K_r of
     `models.divergence_speed(rack_stiffness=...)`. With the plant (A, B, C) of `linearize`
-    rebuilt with that stiffness (x' = A x + B u, y = C x), and Y0 realised as
-    z' = A0 z + B0 y, Y0 y = C0 z + D0 y (per channel in controllable canonical form), the
-    remaining loop u = -(C0 z + D0 y) gives
+    rebuilt with that stiffness (x' = A x + B u, y = C x), and K0 the state space
+    z' = A0 z + B0 y, K0 y = C0 z + D0 y of ``network.admittance``, the remaining loop
+    u = -(C0 z + D0 y) gives
 
         [x']   [A - B D0 C   -B C0] [x]
         [z'] = [B0 C          A0  ] [z],
 
     whose eigenvalues are returned. Realising K_j / s by an integrator instead would add a
     state w_j with w_j' = y_j, i.e. w_j - (G q)_j conserved, and an eigenvalue exactly 0 per
-    spring that carries no information about stability; this form has none. The only
-    decision is den_j[-1] == 0.0 (after cancelling common factors s), taken exactly, so the
-    result does not depend on a tolerance.
+    spring that carries no information about stability; this form has none, and since the
+    springs come apart from K0 no tolerance decides which poles are springs.
     """
     model = _checked_model(section, network, pinion_radius, coupling)
     wind_speed = _check_wind_speed(wind_speed)
     reverse_wind = _check_reverse_wind(reverse_wind)
     A, B, C, _ = _plant_matrices(section, wind_speed, pinion_radius, coupling, reverse_wind,
-                                 springs=network.static_stiffness())
-    A0, B0, C0, D0 = _network_state_space(network.without_springs())
+                                 springs=np.array(network.springs))
+    A0, B0, C0, D0 = _network_state_space(network)
     closed = np.block([[A - B @ D0 @ C, -B @ C0], [B0 @ C, A0]])
     logger.debug("closed loop at %g m/s: %d plant and %d network states (%s)", wind_speed,
                  A.shape[0], A0.shape[0], ", ".join(model.ports))
@@ -507,8 +384,8 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     Notes
     -----
     Static case: divergence with C(0) = 1 and the networks' springs to ground
-    K_r = B_u diag(lim s Y_j(s)) G (`NetworkAdmittance.static_stiffness`, zero for networks with
-    finite Y(0)), by `models.divergence_speed`. Oscillatory case: det Z_cl(j omega; U) = 0
+    K_r = B_u diag(K_j) G (`NetworkAdmittance.springs`, zero for networks with finite K(0)), by
+    `models.divergence_speed`. Oscillatory case: det Z_cl(j omega; U) = 0
     (`closed_loop_stiffness`, eqs (1)-(9) with u = -K y) solved for real (U, omega), Z_cl
     scaled on both sides by the inverse square root of the structural stiffness's diagonal,
     by the determinant iteration of `models.flutter_point_exact`.
@@ -525,7 +402,7 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     start_speed, start_frequency = float(start_speed), float(start_frequency)
     if start_frequency < STATIC_FREQUENCY_TOL:
         speed = divergence_speed(section, approximation="exact",
-                                 rack_stiffness=network.static_stiffness(),
+                                 rack_stiffness=np.array(network.springs),
                                  pinion_radius=pinion_radius, coupling=coupling)
         return FlutterPoint(speed=speed, frequency=0.0)
 
@@ -600,8 +477,8 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
         P = frequency_response_exact(section, wind_speed, omega, pinion_radius=pinion_radius,
                                      coupling=coupling, approximation=approximation)
         K = network._response(omega)
-        # sigma_max(S) = 1 / sigma_min(I + P K), P K = P diag(K).
-        return 1.0 / np.linalg.svd(eye + P * K[:, None, :], compute_uv=False)[:, -1]
+        # sigma_max(S) = 1 / sigma_min(I + P K)
+        return 1.0 / np.linalg.svd(eye + P @ K, compute_uv=False)[:, -1]
 
     grid = PEAK_GRID
     values = sigma(grid)

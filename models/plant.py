@@ -71,7 +71,7 @@ from .structure import (ALL_DOFS, damping_matrix, degrees_of_freedom, mass_matri
                         stiffness_matrix)
 from .tabulated_aero import APPROXIMATIONS, TabulatedDeckLoads, tabulated_deck_loads
 from .theodorsen import quartic_realization, theodorsen, theodorsen_quartic
-from .validation import check_frequencies, check_positive
+from .validation import check_frequencies, check_per_port, check_positive
 
 __all__ = ["COUPLINGS", "DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
            "linearize", "state_matrix", "frequency_response_exact", "dynamic_stiffness",
@@ -300,7 +300,7 @@ def stiffness_with_rack_springs(model: AeroelasticModel, springs) -> np.ndarray:
     Raises
     ------
     InvalidParameterError
-        `springs` is not p real numbers.
+        `springs` is not p finite real numbers.
 
     Notes
     -----
@@ -309,16 +309,7 @@ def stiffness_with_rack_springs(model: AeroelasticModel, springs) -> np.ndarray:
     adds B_u diag(K) G to K. With "deck" coupling that is r^2 K_j on the flap's diagonal; with
     an anchor it couples the rack to the anchor coordinate.
     """
-    try:
-        springs = np.asarray(springs, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise InvalidParameterError(
-            f"springs: expected {len(model.ports)} real numbers in N/m, found {springs!r}"
-        ) from error
-    if springs.shape != (len(model.ports),):
-        raise InvalidParameterError(
-            f"springs: expected shape ({len(model.ports)},), one per port, found shape "
-            f"{springs.shape}")
+    springs = check_per_port(springs, "springs", ports=len(model.ports), unit="N/m")
     return model.stiffness + model.port_force @ np.diag(springs) @ model.port_velocity
 
 

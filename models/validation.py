@@ -15,8 +15,8 @@ import numpy as np
 
 from models.exceptions import InvalidParameterError
 
-__all__ = ["check_frequencies", "check_interval", "check_nonnegative", "check_positive",
-           "check_real"]
+__all__ = ["check_frequencies", "check_interval", "check_nonnegative", "check_per_port",
+           "check_positive", "check_real"]
 
 
 def _real(value, name: str, unit: str | None) -> float:
@@ -115,6 +115,29 @@ def check_interval(value, name: str, lower: float, upper: float, *,
     closing = ")" if upper_open else "]"
     return _require(math.isfinite(value) and lower <= value and below_upper, value, name,
                     f"finite and in [{lower:g}, {upper:g}{closing}", unit)
+
+
+def check_per_port(values, name: str, *, ports: int, unit: str | None = None) -> np.ndarray:
+    """One finite real number per port (e.g. a spring on each rack), of any sign.
+
+    Returns
+    -------
+    ndarray of float, shape (ports,)
+
+    Raises
+    ------
+    InvalidParameterError
+        Not numbers, not `ports` of them, or not finite.
+    """
+    rule = (f"{name} must be {ports} finite real numbers{f' in {unit}' if unit else ''}, "
+            f"one per port")
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise InvalidParameterError(f"{rule}, got {values!r}") from error
+    if array.shape != (ports,) or not np.all(np.isfinite(array)):
+        raise InvalidParameterError(f"{rule}, got {array.tolist()}")
+    return array
 
 
 def check_frequencies(omega, name: str = "omega", *, positive: bool = True) -> np.ndarray:

@@ -217,8 +217,9 @@ def closed_loop_locus(section, comp, pinion_radius, coupling, speeds) -> np.ndar
 
 
 def network_admittance(comp: PassiveCompensator) -> NetworkAdmittance:
-    """The compensator's coefficients as the plain network data of models.closed_loop."""
-    return NetworkAdmittance(num=comp.num, den=comp.den)
+    """The compensator as models.closed_loop takes it: its springs to ground apart, the rest
+    (Y_j - K_j / s, exact in the coefficients) as a python-control state space."""
+    return NetworkAdmittance(comp.remainder().to_statespace(), springs=comp.springs)
 
 
 #: Spacing [m/s] of the dense sweep of :func:`continuous_index` (the robustness issue's

@@ -77,8 +77,8 @@ from .common import (add_deck_argument, add_sweep_arguments, base_parser, cli, c
                      positive_integer, positive_number, progress_bar, sweep_backend, write_study)
 from .designs import (SPEED_START, SPEED_STEP, Conventions, base_section,
                       closed_loop_critical_speed, critical_point, design_section,
-                      design_speeds, divergence_or_none, max_spring_for_share, plant_family,
-                      support_shares, sweep_end)
+                      design_speeds, divergence_or_none, max_spring_for_share,
+                      network_admittance, plant_family, support_shares, sweep_end)
 from .records import (CriticalPoint, FrontierResult, FrontierRow, FrontierTrial,
                       PaperCouplingFrontier, QuarticSpringRow, SupportShares, TopSpeedSearch)
 
@@ -354,8 +354,8 @@ def _search(cfg: Config, start: float, highest: float, specs: list[_RowSpec],
 
 def _spring_network(springs) -> NetworkAdmittance:
     """Y_j = K_j / s on every rack: springs to ground and nothing else."""
-    return NetworkAdmittance(num=tuple((float(k),) for k in springs),
-                             den=tuple((1.0, 0.0) for _ in springs))
+    return network_admittance(PassiveCompensator(num=tuple((float(k),) for k in springs),
+                                                 den=tuple((1.0, 0.0) for _ in springs)))
 
 
 def _static_divergence(section, springs, pinion_radius, coupling) -> float:

@@ -14,9 +14,10 @@ import control
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from networks import static_network
 from spectra import assert_same_spectrum
 
-from models import (AnchorParameters, BridgeSection, InvalidParameterError, NetworkAdmittance,
+from models import (AnchorParameters, BridgeSection, InvalidParameterError,
                     closed_loop_poles, closed_loop_sensitivity_peak, closed_loop_stiffness,
                     default_anchor, divergence_speed, frequency_response_exact, linearize,
                     load_deck, load_section)
@@ -159,7 +160,7 @@ def test_a_rigid_network_carries_its_anchor_with_the_rack():
     load[0] = 1.0e5  # N/m on heave
 
     def displacements(K):
-        spring = NetworkAdmittance(num=((K,),) * 2, den=((1.0, 0.0),) * 2)
+        spring = static_network((0.0, 0.0), springs=(K, K))
         Z = closed_loop_stiffness(ANCHORED, spring, 20.0, [0.3], pinion_radius=R,
                                   coupling="grounded")[0]
         q = np.linalg.solve(Z, load)
@@ -240,7 +241,7 @@ def test_closed_loop_with_anchors_is_the_state_space_one():
     at omega = inf, 1, for it), so it is checked on the state space at the frequency returned
     and against a dense grid of it."""
     c = 2.0e4
-    damper = NetworkAdmittance(num=((c,),) * 2, den=((1.0,),) * 2)
+    damper = static_network((c, c))
     plant = linearize(ANCHORED, 30.0, pinion_radius=R, coupling="grounded")
     S = control.feedback(control.ss([], [], [], np.eye(2)), plant * (c * np.eye(2)))
     assert np.max(S.poles().real) < 0.0

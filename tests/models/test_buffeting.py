@@ -3,10 +3,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from models import BridgeSection, NetworkAdmittance
+from models import BridgeSection
 from models.buffeting import (UnstableLoopError, buffeting_frequency_response,
                               buffeting_rms_exact, buffeting_rms_rational, buffeting_state_space)
 from models.turbulence import TurbulenceParameters
+from networks import static_network
 
 DAMPER = 2.0e4  # N s/m per metre of span on each rack
 
@@ -15,7 +16,7 @@ def test_damper_power_is_c_times_mean_square_velocity():
     # Y = c: the mean power E[F v] = c E[v^2], in both constructions (independent formulas:
     # Re Y |v|^2 integrated, and the Lyapunov cross-covariance).
     section = BridgeSection()
-    network = NetworkAdmittance(num=((DAMPER,), (DAMPER,)), den=((1.0,), (1.0,)))
+    network = static_network((DAMPER, DAMPER))
     A, B, outputs, intensity = buffeting_state_space(section, 30.0, network=network)
     from scipy.linalg import solve_continuous_lyapunov
     X = solve_continuous_lyapunov(A, -intensity * B @ B.T)

@@ -1,4 +1,4 @@
-"""Tests of models/closed_loop.py: the loop u = -K y closed by networks given as coefficients.
+"""Tests of models/closed_loop.py: the loop u = -K y closed by networks given as LTI objects.
 
 Expected values come from elsewhere: python-control on the state space of models.linearize
 with a realisation of the network written here, the open-loop exact-C flutter point, the
@@ -17,16 +17,17 @@ from models import (BridgeSection, FlutterPoint, InvalidParameterError, NetworkA
                     closed_loop_stiffness, divergence_speed, first_unstable_speed,
                     flutter_point, flutter_point_exact, linearize, theodorsen)
 from models.plant import aeroelastic_model, dynamic_stiffness
+from networks import diagonal_network, static_network
 
 SECTION = BridgeSection()  # Akashi-Kaikyo deck, both flap chords 1.5579 m (the paper's)
 R = 0.4868  # the paper's pinion radius [m] (Section 4)
 # The paper's lag Y = k (s + z0)/(s + p0), eq. (12), on both flaps.
 K_LAG, Z0, P0 = 20936.0141, 1.2639, 0.2687
-LAG = NetworkAdmittance(num=((K_LAG, K_LAG * Z0),) * 2, den=((1.0, P0),) * 2)
+LAG = diagonal_network(((K_LAG, K_LAG * Z0),) * 2, ((1.0, P0),) * 2)
 # A different lag on the TE flap, so that P K and K P differ.
 LAGS = ((K_LAG, Z0, P0), (1.0e4, 2.0, 0.5))
-ASYMMETRIC = NetworkAdmittance(num=tuple((k, k * z0) for k, z0, _ in LAGS),
-                               den=tuple((1.0, p0) for _, _, p0 in LAGS))
+ASYMMETRIC = diagonal_network(tuple((k, k * z0) for k, z0, _ in LAGS),
+                              tuple((1.0, p0) for _, _, p0 in LAGS))
 
 
 def lag_statespace(lags=((K_LAG, Z0, P0),) * 2):
@@ -36,7 +37,7 @@ def lag_statespace(lags=((K_LAG, Z0, P0),) * 2):
 
 
 def damper(c):
-    return NetworkAdmittance(num=((c,),) * 2, den=((1.0,),) * 2)
+    return static_network((c, c))
 
 
 def scaled_conditioning(model, Z):
@@ -157,27 +158,9 @@ def test_damped_closed_loop_flutter_is_a_root_of_the_hand_built_stiffness():
 
 # --- (c) springs to ground: static divergence ---------------------------------------------
 
-def test_static_stiffness_is_the_residue_at_zero():
-    # exact: each residue is a ratio of small integers or a copied coefficient
-    spring = NetworkAdmittance(num=((5.0e4,), (0.0, 2.0e5)), den=((1.0, 0.0), (1.0, 0.0)))
-    assert_allclose(spring.static_stiffness(), [5.0e4, 2.0e5], rtol=0, atol=0)
-    # A damper in parallel with a spring: Y = (c s + K)/s -> K.
-    parallel = NetworkAdmittance(num=((3.0e3, 1.0e5),), den=((1.0, 0.0),))
-    assert_allclose(parallel.static_stiffness(), [1.0e5], rtol=0, atol=0)
-    # The residue is num(0) / den'(0): Y = 4 / (2 s) -> 2, Y = (2 s + 6) / (s^2 + 4 s) -> 1.5.
-    assert_allclose(NetworkAdmittance(num=((4.0,),), den=((2.0, 0.0),)).static_stiffness(),
-                    [2.0], rtol=0, atol=0)
-    assert_allclose(NetworkAdmittance(num=((2.0, 6.0),), den=((1.0, 4.0, 0.0),))
-                    .static_stiffness(), [1.5], rtol=0, atol=0)
-    # Finite Y(0), also with a cancelled factor s: no spring.
-    assert_allclose(LAG.static_stiffness(), [0.0, 0.0], rtol=0, atol=0)
-    assert_allclose(NetworkAdmittance(num=((1.0, 0.0),), den=((1.0, 1.0, 0.0),))
-                    .static_stiffness(), [0.0], rtol=0, atol=0)
-
-
 @pytest.mark.parametrize("spring", [5.0e4, 2.0e5])
 def test_spring_network_diverges_at_the_divergence_speed_with_those_springs(spring):
-    network = NetworkAdmittance(num=((spring,),) * 2, den=((1.0, 0.0),) * 2)
+    network = static_network((0.0, 0.0), springs=(spring, spring))
     reference = divergence_speed(SECTION, approximation="exact", rack_stiffness=spring,
                                  pinion_radius=R, coupling="grounded")
     # The springs stiffen the deck: divergence moves up from the free-flap 68.87 m/s.
@@ -234,42 +217,71 @@ def test_quartic_closed_loop_stiffness_gives_the_state_space_closed_loop(couplin
         assert np.linalg.norm(ours - expected) <= 1e-8 * np.linalg.norm(expected)
 
 
-def test_network_frequency_response_is_y_of_j_omega():
+def test_network_frequency_response_is_k_of_j_omega():
+    """K(j omega) = diag(K_j) / (j omega) + K0(j omega), K0 the paper's lag on each rack."""
     omega = np.array([0.1, 1.0, 10.0])
-    expected = K_LAG * (1j * omega + Z0) / (1j * omega + P0)
-    response = LAG.frequency_response(omega)
-    # k (jw + z0) against k jw + k z0 and one complex division, no cancellation (real and
-    # imaginary parts apart): a few eps; 1e-14 is 45 eps
-    assert response.shape == (3, 2)
-    assert_allclose(response, np.column_stack([expected, expected]), rtol=1e-14)
+    springs = (3.0e3, 0.0)
+    network = NetworkAdmittance(LAG.admittance, springs=springs)
+    lag = K_LAG * (1j * omega + Z0) / (1j * omega + P0)
+    response = network.frequency_response(omega)
+    assert response.shape == (3, 2, 2)
+    # off the diagonal: exact zeros (python-control's block-diagonal append, D and C zero there)
+    assert np.all(response[:, 0, 1] == 0.0) and np.all(response[:, 1, 0] == 0.0)
+    # the lag as k (jw + z0)/(jw + p0) against a one-state solve of the realisation
+    # C (jw - A)^-1 B + D: a few eps of |Y| each, the realisation's coefficients rounded once;
+    # 1e-13 is 450 eps
+    assert_allclose(response[:, 0, 0], lag + springs[0] / (1j * omega), rtol=1e-13)
+    assert_allclose(response[:, 1, 1], lag, rtol=1e-13)
+
+
+def test_a_coupled_network_enters_the_stiffness_as_a_full_matrix():
+    """K0 need not be diagonal: Z_cl = Z + j omega B_u K0 G with the whole 2 x 2 gain."""
+    gain = np.array([[1.0e4, 2.0e3], [-5.0e2, 3.0e4]])  # N s/m
+    coupled = NetworkAdmittance(control.ss(np.zeros((0, 0)), np.zeros((0, 2)),
+                                           np.zeros((2, 0)), gain))
+    speed, omega = 40.0, np.array([0.3, 2.0])
+    Z_cl = closed_loop_stiffness(SECTION, coupled, speed, omega, pinion_radius=R,
+                                 coupling="grounded")
+    open_loop = closed_loop_stiffness(SECTION, damper(0.0), speed, omega, pinion_radius=R,
+                                      coupling="grounded")
+    model = aeroelastic_model(SECTION, pinion_radius=R, coupling="grounded")
+    for w, Z, Z0_ in zip(omega, Z_cl, open_loop):
+        expected = Z0_ + 1j * w * model.port_force @ gain @ model.port_velocity
+        # the same products in the same order on both sides, but K0(j w) = D comes back
+        # from the batched evaluation as a complex copy: rounding of one addition, ~eps
+        assert_allclose(Z, expected, rtol=1e-14, atol=1e-14 * np.abs(expected).max())
 
 
 # --- (e) bad inputs ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("num, den, match", [
-    (((1.0, 2.0, 3.0),), ((1.0, 2.0),), r"network num\[0\]: expected a proper admittance"),
-    (((1.0,), (math.nan,)), ((1.0,), (1.0,)), r"network num\[1\]: expected finite"),
-    (((1.0,),), ((1.0, math.inf),), r"network den\[0\]: expected finite"),
-    (((1.0,), (1.0,)), ((1.0,),), r"network: expected as many den as num channels, found 2"),
-    (((1.0,),), ((0.0, 1.0),), r"network den\[0\]: expected a nonzero leading coefficient"),
-    (((1.0,),), ((1.0, 0.0, 0.0),), r"network den\[0\]: expected at most a simple pole"),
-    (((),), ((1.0,),), r"network num\[0\]: expected a non-empty"),
-    (((1.0, "a"),), ((1.0,),), r"network num\[0\]: expected a sequence of real"),
-    ((), (), r"network num: expected at least one channel"),
-    ("1", ((1.0,),), r"network num: expected a sequence of coefficient sequences"),
+@pytest.mark.parametrize("admittance, springs, match", [
+    (np.eye(2), (), r"network admittance: expected a python-control StateSpace or "
+                    r"TransferFunction, found ndarray"),
+    (control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], 0.1), (),
+     r"network admittance: expected a continuous-time system, found dt = 0\.1"),
+    (control.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), np.zeros((1, 2))), (),
+     r"network admittance: expected as many outputs as inputs .* found 1 outputs and 2"),
+    (control.tf([1.0], [1.0, 1.0]), (1.0, 2.0),
+     r"network springs must be 1 finite real numbers in N/m, one per port, got \[1\.0, 2\.0\]"),
+    (control.tf([1.0], [1.0, 1.0]), (math.nan,), r"network springs must be 1 finite .*\[nan\]"),
+    (control.tf([1.0], [1.0, 1.0]), ("stiff",), r"network springs must be 1 finite .*'stiff'"),
 ])
-def test_bad_network_coefficients_are_rejected(num, den, match):
+def test_bad_networks_are_rejected(admittance, springs, match):
     with pytest.raises(InvalidParameterError, match=match):
-        NetworkAdmittance(num=num, den=den)
+        NetworkAdmittance(admittance, springs=springs)
 
 
-def test_leading_zeros_of_num_are_allowed_and_padded():
-    network = NetworkAdmittance(num=((0.0, 0.0, 3.0),), den=((1.0, 2.0),))
-    assert network.num == ((0.0, 3.0),) and network.den == ((1.0, 2.0),)
+def test_a_transfer_function_is_kept_as_its_state_space():
+    network = NetworkAdmittance(control.tf([2.0, 3.0], [1.0, 0.5]), springs=[7])
+    assert isinstance(network.admittance, control.StateSpace)
+    assert network.springs == (7.0,) and network.n_channels == 1
+    # (2 s + 3) / (s + 0.5) + 7 / s at s = j: one-state realisation, a few eps
+    assert_allclose(network.frequency_response([1.0])[0, 0, 0],
+                    (2j + 3.0) / (1j + 0.5) + 7.0 / 1j, rtol=1e-14)
 
 
 def test_wrong_channel_count_or_type_is_rejected_at_every_entry():
-    three = NetworkAdmittance(num=((1.0,),) * 3, den=((1.0,),) * 3)
+    three = static_network((1.0, 1.0, 1.0))
     calls = [
         lambda net: closed_loop_stiffness(SECTION, net, 40.0, [1.0], pinion_radius=R,
                                           coupling="paper"),

@@ -1,4 +1,4 @@
-"""Tests of models.closed_loop_poles and NetworkAdmittance.without_springs.
+"""Tests of models.closed_loop_poles: a network K0(s) and springs to ground on the racks.
 
 The expected spectra are built here from `models.linearize`'s state space: python-control's
 feedback interconnection with a network realised by hand, and for springs the plant with the
@@ -9,11 +9,11 @@ matrix, with G read off the plant's output matrix. Nothing of models.closed_loop
 import control
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
 from spectra import assert_same_spectrum as _assert_same_spectrum
 
-from models import (BridgeSection, InvalidParameterError, NetworkAdmittance, closed_loop_poles,
+from models import (BridgeSection, InvalidParameterError, closed_loop_poles,
                     default_anchor, linearize)
+from networks import diagonal_network, static_network
 
 SECTION = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
 ANCHORED = BridgeSection(deck=SECTION.deck, flaps=SECTION.flaps,
@@ -59,7 +59,7 @@ def lag_ss(a, p):
 def test_without_springs_equals_the_feedback_interconnection(section, coupling, reverse):
     # The paper's lag k (s + z0) / (s + p0), eq. (12), = k + k (z0 - p0) / (s + p0).
     k, z0, p0 = 20936.0141, 1.2639, 0.2687
-    network = NetworkAdmittance(num=((k, k * z0),) * 2, den=((1.0, p0),) * 2)
+    network = diagonal_network(((k, k * z0),) * 2, ((1.0, p0),) * 2)
     realised = control.append(*[control.ss([[-p0]], [[1.0]], [[k * (z0 - p0)]], [[k]])] * 2)
     expected = control.feedback(plant_of(section, coupling, reverse), realised).poles()
     got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
@@ -69,7 +69,7 @@ def test_without_springs_equals_the_feedback_interconnection(section, coupling, 
 
 @pytest.mark.parametrize("section, coupling, reverse", CASES, ids=IDS)
 def test_pure_springs_are_the_plant_with_augmented_stiffness(section, coupling, reverse):
-    network = NetworkAdmittance(num=tuple((k,) for k in SPRINGS), den=((1.0, 0.0),) * 2)
+    network = static_network((0.0, 0.0), springs=SPRINGS)
     plant = plant_of(section, coupling, reverse)
     got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
                             reverse_wind=reverse)
@@ -84,7 +84,7 @@ def test_pure_springs_are_the_plant_with_augmented_stiffness(section, coupling, 
 def test_spring_and_damper(section, coupling, reverse):
     """Y = K/s + c = (c s + K) / s: springs in the stiffness, u = -c y on the rest."""
     c = 1.5e4  # N s/m
-    network = NetworkAdmittance(num=tuple((c, k) for k in SPRINGS), den=((1.0, 0.0),) * 2)
+    network = static_network((c, c), springs=SPRINGS)
     springy = with_springs(plant_of(section, coupling, reverse), SPRINGS)
     expected = control.feedback(springy, c * np.eye(2)).poles()
     got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
@@ -94,10 +94,9 @@ def test_spring_and_damper(section, coupling, reverse):
 
 @pytest.mark.parametrize("section, coupling, reverse", CASES, ids=IDS)
 def test_spring_and_lag(section, coupling, reverse):
-    """Y = K/s + a/(s + p) = ((a + K) s + K p) / (s (s + p)): one network state per channel."""
+    """Y = K/s + a/(s + p): one network state per channel."""
     a, p = 8.0e3, 0.4
-    network = NetworkAdmittance(num=tuple((a + k, k * p) for k in SPRINGS),
-                                den=((1.0, p, 0.0),) * 2)
+    network = diagonal_network(((a,),) * 2, ((1.0, p),) * 2, springs=SPRINGS)
     springy = with_springs(plant_of(section, coupling, reverse), SPRINGS)
     expected = control.feedback(springy, lag_ss(a, p)).poles()
     got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
@@ -110,9 +109,9 @@ def test_an_integrator_realisation_adds_only_a_zero_eigenvalue_per_spring():
     """Realising K/s + a/(s + p) with an integrator (python-control's own tf2ss) gives the
     same spectrum plus one eigenvalue at 0 per channel: the conserved mode w - G q."""
     a, p = 8.0e3, 0.4
+    # K/s + a/(s + p) = ((a + K) s + K p) / (s (s + p))
     channels = [((a + k, k * p), (1.0, p, 0.0)) for k in SPRINGS]
-    network = NetworkAdmittance(num=tuple(n for n, _ in channels),
-                                den=tuple(d for _, d in channels))
+    network = diagonal_network(((a,),) * 2, ((1.0, p),) * 2, springs=SPRINGS)
     realised = control.append(*[control.tf2ss(list(n), list(d)) for n, d in channels])
     plant = plant_of(SECTION, "grounded", False)
     with_integrators = control.feedback(plant, realised).poles()
@@ -125,47 +124,21 @@ def test_an_integrator_realisation_adds_only_a_zero_eigenvalue_per_spring():
 
 
 def test_symmetric_network_on_a_symmetric_deck_is_direction_insensitive():
-    section, network = BridgeSection(), NetworkAdmittance(num=((2e4, 3e3),) * 2,
-                                                          den=((1.0, 0.0),) * 2)
+    section, network = BridgeSection(), static_network((2e4, 2e4), springs=(3e3, 3e3))
     forward, backward = (closed_loop_poles(section, network, 40.0, pinion_radius=R,
                                            coupling="grounded", reverse_wind=rev)
                          for rev in (False, True))
     assert_same_spectrum(backward, forward)
 
 
-# --- NetworkAdmittance.without_springs ----------------------------------------------------
-
-def test_without_springs_is_the_exact_remainder():
-    """Y = (2 s^2 + 7 s + 3) / (s (s + 0.5)): K = 3 / 0.5 = 6 and
-    Y0 = Y - 6/s = (2 s^2 + s) / (s (s + 0.5)) = (2 s + 1) / (s + 0.5), by hand."""
-    network = NetworkAdmittance(num=((2.0, 7.0, 3.0), (5.0,)), den=((1.0, 0.5, 0.0), (1.0, 2.0)))
-    # exact: 3 / 0.5 = 6 and the remainder's coefficients are small integers and halves
-    assert_allclose(network.static_stiffness(), [6.0, 0.0], rtol=0, atol=0)
-    rest = network.without_springs()
-    assert rest.num == ((2.0, 1.0), (0.0, 5.0)) and rest.den == ((1.0, 0.5), (1.0, 2.0))
-    omega = np.logspace(-2, 2, 9)
-    spring = np.array([6.0, 0.0]) / (1j * omega[:, None])
-    # Horner and complex division on each side, a few eps; the sum cancels by at most
-    # (|Y0| + |6/s|) / |Y| < 1.5 on this grid: 1e-14 is 45 eps
-    assert_allclose(rest.frequency_response(omega) + spring, network.frequency_response(omega),
-                    rtol=1e-14)
-
-
-def test_common_factors_of_s_are_cancelled_first():
-    """s / s^2 = 1/s: a spring of 1 N/m (the old formula divided by den[-2] = 0)."""
-    network = NetworkAdmittance(num=((1.0, 0.0),), den=((1.0, 0.0, 0.0),))
-    assert network.static_stiffness().tolist() == [1.0]  # exact: 1 / 1
-    assert network.without_springs().num == ((0.0,),)
-
-
 # --- bad input -----------------------------------------------------------------------------
 
-NETWORK = NetworkAdmittance(num=((1.0e4,),) * 2, den=((1.0,),) * 2)
+NETWORK = static_network((1.0e4, 1.0e4))
 
 
 @pytest.mark.parametrize("kwargs, match", [
     ({"network": "damper"}, r"network: expected a models\.NetworkAdmittance, found str"),
-    ({"network": NetworkAdmittance(num=((1.0,),), den=((1.0,),))},
+    ({"network": static_network((1.0,))},
      r"network: expected one channel per port \(2: le, te\), found 1"),
     ({"wind_speed": 0.0}, r"wind_speed must be finite and > 0 m/s, got 0\.0"),
     ({"pinion_radius": -1.0}, r"pinion_radius must be finite and > 0 m, got -1\.0"),

@@ -12,11 +12,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from models import (BridgeSection, InvalidParameterError, NetworkAdmittance,
+from models import (BridgeSection, InvalidParameterError,
                     closed_loop_critical_speed_exact, closed_loop_poles, closed_loop_stiffness,
                     divergence_speed, first_unstable_speed, linearize,
                     stiffness_with_rack_springs)
 from models.plant import aeroelastic_model
+from networks import static_network
 
 SECTION = BridgeSection()  # Akashi-Kaikyo deck with the paper's 1.5579 m flaps
 R = 0.4868  # the paper's pinion radius [m]
@@ -45,7 +46,7 @@ def test_velocity_outputs_give_zero_static_gain():
 
 
 def damper(c):
-    return NetworkAdmittance(num=((c,),) * 2, den=((1.0,),) * 2)
+    return static_network((c, c))
 
 
 def test_a_hinge_damper_damps_the_flap_modes():
@@ -82,7 +83,7 @@ def test_a_rack_spring_raises_the_flap_frequency_as_sqrt_k_beta_plus_r2_k():
     the inertial coupling, well below the 1e-6 asked."""
     K = 5.0e4  # N/m: r^2 K = 11.8 kN m vs K_beta = I_beta (30 rad/s)^2 = 156 kN m
     locked = SECTION.with_deck(heave_frequency=1.0e4, pitch_frequency=1.0e4, air_density=1e-12)
-    spring = NetworkAdmittance(num=((K,),) * 2, den=((1.0, 0.0),) * 2)
+    spring = static_network((0.0, 0.0), springs=(K, K))
     poles = closed_loop_poles(locked, spring, 10.0, pinion_radius=R, coupling="deck")
     flap = np.sort(np.abs(poles[(np.abs(poles.imag) > 10.0) & (np.abs(poles.imag) < 100.0)]))
     k_beta = SECTION.inertia_beta * SECTION.flaps.frequency**2
@@ -117,7 +118,9 @@ def test_rack_springs_drive_divergence_to_the_flap_locked_plate():
 
 
 def test_rack_springs_must_be_one_per_port():
-    with pytest.raises(InvalidParameterError, match=r"springs: expected shape \(2,\)"):
+    with pytest.raises(InvalidParameterError,
+                       match=r"springs must be 2 finite real numbers in N/m, one per port, "
+                             r"got \[1\.0, 2\.0, 3\.0\]"):
         stiffness_with_rack_springs(model(), [1.0, 2.0, 3.0])
 
 

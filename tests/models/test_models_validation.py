@@ -14,7 +14,7 @@ import pytest
 
 from models.exceptions import InvalidParameterError
 from models.validation import (check_frequencies, check_interval, check_nonnegative,
-                               check_positive, check_real)
+                               check_per_port, check_positive, check_real)
 
 NUMBERS = [2, 2.5, np.float64(0.5), np.float32(4.0), np.int64(3), np.uint16(7)]
 
@@ -104,6 +104,16 @@ def test_frequencies_reject_bad_grids(omega, positive, found):
                        match=rf"^omega must be a non-empty 1-D array of finite frequencies "
                              rf"{rule}, got {found}$"):
         check_frequencies(omega, positive=positive)
+
+
+def test_per_port_values_are_one_finite_number_per_port_of_any_sign():
+    out = check_per_port([1, -2.5], "springs", ports=2, unit="N/m")
+    assert out.dtype == float and out.tolist() == [1.0, -2.5]
+    rule = r"^springs must be 2 finite real numbers in N/m, one per port, got "
+    for value, found in (([1.0], r"\[1\.0\]$"), ([1.0, math.inf], r"\[1\.0, inf\]$"),
+                         ([[1.0, 2.0]], r"\[\[1\.0, 2\.0\]\]$"), (["a", 1.0], r"\['a', 1\.0\]$")):
+        with pytest.raises(InvalidParameterError, match=rule + found):
+            check_per_port(value, "springs", ports=2, unit="N/m")
 
 
 def test_invalid_parameter_error_is_a_value_error():
