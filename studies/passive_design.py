@@ -48,7 +48,7 @@ from models import CriticalSpeedNotFoundError, divergence_speed
 from synth.compensator import PassiveCompensator
 from synth.convex_concave import synthesize
 from synth.exceptions import NoDesignError, NotPositiveRealError, NotRealizableError, SynthError
-from synth.geometry import NO_DESIGN, TOOL_FAILURE, refine_geometry, search_geometry
+from synth.geometry import TOOL_FAILURE, best_point, refine_geometry, search_geometry
 from synth.network import realize_admittance
 from synth.network_elements import UNITS
 from synth.norms import sensitivity_response
@@ -463,19 +463,10 @@ def _best_within(table, bound: float):
         None has a design and some failed for numerical reasons (a failure of the tool).
     """
     within = [p for p in table if dict(p.params)["pinion_radius"] <= bound + 1e-12]
-    solved = [p for p in within if p.design is not None]
-    if solved:
-        return min(solved, key=lambda p: p.index)
-    failed = [p for p in within if p.failure == TOOL_FAILURE]
-    if failed:
-        raise SynthError(f"no design with pinion radius <= {bound} m on the grid, and "
-                         f"{len(failed)} of its {len(within)} solves failed for numerical "
-                         f"reasons (a failure of the tool, not evidence that no design "
-                         f"exists); first: {dict(failed[0].params)}: {failed[0].error}")
-    first = next((p for p in within if p.failure == NO_DESIGN), within[0])
-    raise NoDesignFoundError(f"no design with pinion radius <= {bound} m at any of the "
-                             f"{len(within)} grid solves; first: {dict(first.params)}: "
-                             f"{first.error}")
+    try:
+        return best_point(within, f"the grid with pinion radius <= {bound} m")
+    except NoDesignError as verdict:
+        raise NoDesignFoundError(str(verdict)) from verdict
 
 
 def chord_lower_limit(cfg: Config, conventions: Conventions, chord: float) -> float:

@@ -264,6 +264,39 @@ def _check_grid(grid) -> dict[str, np.ndarray]:
     return out
 
 
+def best_point(points, where: str) -> GeometryPoint:
+    """The solved point of least index among `points` (a search's table, or part of it).
+
+    Parameters
+    ----------
+    points : sequence of GeometryPoint
+        At least one.
+    where : str
+        What the points are, for the error messages (e.g. ``"search_geometry"``).
+
+    Raises
+    ------
+    NoDesignError
+        No point has a design, each by the synthesis's verdict (NO_DESIGN).
+    SynthError
+        No point has a design and some failed for numerical reasons (TOOL_FAILURE): a failure
+        of the tool, not evidence that no design exists.
+    """
+    points = tuple(points)
+    solved = [p for p in points if p.design is not None]
+    if solved:
+        return min(solved, key=lambda p: p.index)
+    failed = [p for p in points if p.failure == TOOL_FAILURE]
+    if failed:
+        raise SynthError(f"{where}: no point gave a design, and {len(failed)} of "
+                         f"{len(points)} failed for numerical reasons (a failure of the "
+                         f"tool, not evidence that no design exists); first: "
+                         f"{dict(failed[0].params)}: {failed[0].error}")
+    first = next((p for p in points if p.failure == NO_DESIGN), points[0])
+    raise NoDesignError(f"{where}: no point gave a design; first verdict: "
+                        f"{dict(first.params)}: {first.error}")
+
+
 def search_geometry(
     make_plants: Callable[[dict], Sequence],
     grid: Mapping[str, Sequence[float]] | None,
@@ -363,18 +396,7 @@ def search_geometry(
     warm = solver([(params_of[c], "warm", init) for c, init in warm_tasks], progress)
     table += warm
 
-    solved = [p for p in table if p.design is not None]
-    if not solved:
-        failed = [p for p in table if p.failure == TOOL_FAILURE]
-        if failed:
-            raise SynthError(f"search_geometry: no point gave a design, and {len(failed)} of "
-                             f"{len(table)} failed for numerical reasons (a failure of the "
-                             f"tool, not evidence that no design exists); first: "
-                             f"{dict(failed[0].params)}: {failed[0].error}")
-        first = next((p for p in table if p.failure == NO_DESIGN), table[0])
-        raise NoDesignError(f"search_geometry: no point gave a design; first verdict: "
-                            f"{dict(first.params)}: {first.error}")
-    best = min(solved, key=lambda p: p.index)
+    best = best_point(table, "search_geometry")
     logger.info("search_geometry: best %s with index %.6g over %d solves",
                 dict(best.params), best.index, len(table))
     return GeometrySearchResult(best=best, table=tuple(table))

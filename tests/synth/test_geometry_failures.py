@@ -4,6 +4,7 @@ identify their options exactly (issue 18 item 7)."""
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -11,8 +12,8 @@ import pytest
 import synth.geometry as geometry
 from synth.examples import mass_spring_chain
 from synth.exceptions import NoDesignError, SolverFailedError, SynthError
-from synth.geometry import (NO_DESIGN, TOOL_FAILURE, GeometryPoint, _task_key,
-                            search_geometry)
+from synth.geometry import (NO_DESIGN, START_REJECTED, TOOL_FAILURE, GeometryPoint, _task_key,
+                            best_point, search_geometry)
 
 
 def chain_family(params: dict) -> list:
@@ -117,3 +118,21 @@ def test_a_point_saved_under_the_old_key_format_is_solved_again():
     out = search_geometry(chain_family, {"a": [1.0]}, order=1, n_jobs=1, checkpoint=store)
     assert out.table[0].error == "" and out.table[0].index != 0.123
     assert len(store) == 2
+
+
+def test_best_point_takes_the_least_index_and_tells_a_tool_failure_from_a_verdict():
+    """The choice search_geometry and the design studies make of a table (a stand-in design:
+    best_point reads only whether a point has one, and its index)."""
+    def point(a, index=math.inf, design=None, failure=""):
+        return GeometryPoint(params=(("a", a),), index=index, design=design, stage="grid",
+                             error="why", failure=failure)
+    table = [point(1.0, 2.0, design="d1"), point(2.0, 1.5, design="d2"),
+             point(3.0, failure=NO_DESIGN)]
+    assert best_point(table, "here") is table[1]
+    failed = r"^here: no point gave a design, and 1 of 2 failed for numerical reasons .*; first: "
+    with pytest.raises(SynthError, match=failed + r"\{'a': 4\.0\}: why$") as raised:
+        best_point([point(3.0, failure=NO_DESIGN), point(4.0, failure=TOOL_FAILURE)], "here")
+    assert not isinstance(raised.value, NoDesignError)
+    with pytest.raises(NoDesignError,
+                       match=r"^here: no point gave a design; first verdict: \{'a': 3\.0\}: why$"):
+        best_point([point(5.0, failure=START_REJECTED), point(3.0, failure=NO_DESIGN)], "here")
