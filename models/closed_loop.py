@@ -43,7 +43,7 @@ from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_reverse_wind, _check_wind_speed, _plant_matrices,
                     aeroelastic_model, dynamic_stiffness, frequency_response_exact)
 from .theodorsen import theodorsen, theodorsen_quartic
-from .validation import check_per_port
+from .validation import check_frequencies, check_per_port
 
 __all__ = ["NetworkAdmittance", "closed_loop_poles", "closed_loop_stiffness",
            "closed_loop_critical_speed_exact", "closed_loop_sensitivity_peak",
@@ -147,13 +147,10 @@ class NetworkAdmittance:
         Raises
         ------
         InvalidParameterError
-            `omega` is not a finite 1-D array of positive frequencies.
+            `omega` is not a non-empty finite 1-D array of positive frequencies
+            (`models.validation.check_frequencies`).
         """
-        w = np.atleast_1d(np.asarray(omega, dtype=float))
-        if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w <= 0.0):
-            raise InvalidParameterError(
-                f"omega: expected a finite 1-D array of rad/s > 0, found {np.asarray(omega)!r}")
-        return self._response(w)
+        return self._response(check_frequencies(omega))
 
     def _response(self, w: np.ndarray) -> np.ndarray:
         A, B, C, D = (np.asarray(X, dtype=float) for X in (self.admittance.A, self.admittance.B,

@@ -232,6 +232,9 @@ def test_network_frequency_response_is_k_of_j_omega():
     # 1e-13 is 450 eps
     assert_allclose(response[:, 0, 0], lag + springs[0] / (1j * omega), rtol=1e-13)
     assert_allclose(response[:, 1, 1], lag, rtol=1e-13)
+    with pytest.raises(InvalidParameterError, match=r"omega must be .* > 0 rad/s, got 0\.0 at "
+                                                    r"index 1"):
+        network.frequency_response([1.0, 0.0])  # K(0) is infinite with springs
 
 
 def test_a_coupled_network_enters_the_stiffness_as_a_full_matrix():
@@ -326,5 +329,6 @@ def test_other_bad_arguments_are_rejected():
     with pytest.raises(InvalidParameterError, match=r"section: expected at least one flap"):
         closed_loop_stiffness(SECTION.without_flaps(), LAG, 40.0, [1.0], pinion_radius=R,
                               coupling="paper")
-    with pytest.raises(InvalidParameterError, match=r"omega: expected a finite 1-D array"):
+    with pytest.raises(InvalidParameterError, match=r"omega must be a non-empty 1-D array of "
+                                                    r"finite frequencies > 0 rad/s, got nan"):
         LAG.frequency_response([math.nan])
