@@ -34,8 +34,8 @@ import pytest
 from models import load_deck
 from studies.records import OpenLoopResult, read_result
 
-# 58 s on a loaded 2-core machine (the build 21 s of it; `python -m pytest -m slow
-# tests/test_wheel.py --durations=5`), and it needs the package index: a slow check.
+# 27-58 s on a 2-core machine shared with other work (the build 9-21 s of it; `python -m
+# pytest -m slow tests/test_wheel.py --durations=5`), and it needs the package index: slow.
 pytestmark = pytest.mark.slow
 
 SOURCE = Path(__file__).resolve().parents[1]
