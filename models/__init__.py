@@ -4,7 +4,8 @@ Physics only: deck parameters -> a linear plant per wind speed (python-control S
 The plant's inputs are the forces u of the two rack-and-pinion networks, its outputs the rack
 velocities y that the networks sense, and a network of admittance Y closes the loop as
 u = -Y(s) y (a plain damper, Y = c > 0, adds damping). This is the convention of `synth`.
-`closed_loop` holds the loop closed by networks given as plain coefficients (NetworkAdmittance),
+`closed_loop` holds the loop closed by networks given as a python-control LTI object and
+springs to ground (NetworkAdmittance),
 with the exact C(k): dynamic stiffness, critical speed and sensitivity peak, and the
 quartic-C closed-loop eigenvalues (`closed_loop_poles`, springs to ground as rack stiffness).
 Networks can be grounded three ways (`COUPLINGS`: "paper", "grounded", "deck") and, with
@@ -15,6 +16,8 @@ A deck may give the aerodynamics of its own motion as a table of Scanlan's flutt
 (`flutter_derivatives`, `AerodynamicParameters`): the section is then a hybrid, the table for
 the deck's loads due to heave and pitch, thin-aerofoil theory for the flap terms
 (`tabulated_aero`, its Roger fit `rational_fit` for the state space).
+Decks are read from TOML files (`load_section`); the example decks ship as package data in
+models/decks/ and are named by their stems (`shipped_decks`, `load_deck`, `deck_path`).
 """
 
 from .aero import AeroCoefficients, aero_coefficients, aero_matrix
@@ -27,6 +30,7 @@ from .closed_loop import (NetworkAdmittance, closed_loop_critical_speed_exact, c
                           closed_loop_sensitivity_peak, closed_loop_stiffness)
 from .exceptions import (InvalidFlutterDerivativesError, InvalidParameterError, ModelError,
                          OutsideTableError)
+from .deck_files import deck_path, load_deck, shipped_decks
 from .flutter_derivatives import (FlutterDerivativeTable, flat_plate_derivatives,
                                   flat_plate_table, read_flutter_derivatives)
 from .parameters import (ANCHOR_CARRIERS, INERTIA_CONVENTIONS, AerodynamicParameters,
@@ -56,6 +60,7 @@ __all__ = [
     "NetworkAdmittance", "closed_loop_critical_speed_exact", "closed_loop_poles",
     "closed_loop_sensitivity_peak", "closed_loop_stiffness",
     "InvalidFlutterDerivativesError", "InvalidParameterError", "ModelError", "OutsideTableError",
+    "deck_path", "load_deck", "shipped_decks",
     "FlutterDerivativeTable", "flat_plate_derivatives", "flat_plate_table",
     "read_flutter_derivatives",
     "ANCHOR_CARRIERS", "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters",

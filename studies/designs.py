@@ -24,7 +24,7 @@ from models.plant import aeroelastic_model
 from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, NetworkAdmittance,
                     UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
                     default_anchor, closed_loop_sensitivity_peak, divergence_speed, is_stable,
-                    linearize, load_section, plant_coefficients, state_matrix_coefficients,
+                    linearize, load_deck, plant_coefficients, state_matrix_coefficients,
                     track_eigenvalues)
 from synth import (PassiveCompensator, PolynomialPlant, closed_loop_coefficients,
                    closed_loop_poles, find_crossings, sensitivity_norms)
@@ -75,8 +75,9 @@ def lag_compensator(k: float = PAPER_DESIGN["k"], z0: float = PAPER_DESIGN["z0"]
 
 
 def base_section(deck_file: str | None) -> BridgeSection:
-    """The deck of a TOML file, or the Akashi-Kaikyo default when none is given."""
-    return load_section(deck_file) if deck_file else BridgeSection()
+    """The deck named by `deck_file` (a shipped deck's name or a TOML file: models.load_deck),
+    or the Akashi-Kaikyo default when none is given."""
+    return load_deck(deck_file) if deck_file else BridgeSection()
 
 
 def is_paper_deck(section: BridgeSection) -> bool:
@@ -309,8 +310,9 @@ def closed_loop_locus(section, comp, pinion_radius, coupling, speeds) -> np.ndar
 
 
 def network_admittance(comp: PassiveCompensator) -> NetworkAdmittance:
-    """The compensator's coefficients as the plain network data of models.closed_loop."""
-    return NetworkAdmittance(num=comp.num, den=comp.den)
+    """The compensator as models.closed_loop takes it: its springs to ground apart, the rest
+    (Y_j - K_j / s, exact in the coefficients) as a python-control state space."""
+    return NetworkAdmittance(comp.remainder().to_statespace(), springs=comp.springs)
 
 
 #: Spacing [m/s] of the dense sweep of :func:`continuous_index` (the robustness issue's

@@ -48,11 +48,11 @@ from models import CriticalSpeedNotFoundError, divergence_speed
 from synth import (NoDesignError, NotPositiveRealError, NotRealizableError, PassiveCompensator,
                    SynthError, realize_admittance, refine_geometry, search_geometry,
                    sensitivity_norms, sensitivity_response, synthesize)
-from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
+from synth.loop.geometry import TOOL_FAILURE, best_point
 from synth.networks.elements import UNITS
 from synth.serialization import number_or
 
-from .common import PointStore, check_support_share
+from .common import PointStore, add_deck_argument, check_support_share
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_flutter_speed, continuous_index, design_section,
                       design_speeds,
@@ -462,19 +462,10 @@ def _best_within(table, bound: float):
         None has a design and some failed for numerical reasons (a failure of the tool).
     """
     within = [p for p in table if at_most(dict(p.params)["pinion_radius"], bound)]
-    solved = [p for p in within if p.design is not None]
-    if solved:
-        return min(solved, key=lambda p: p.index)
-    failed = [p for p in within if p.failure == TOOL_FAILURE]
-    if failed:
-        raise SynthError(f"no design with pinion radius <= {bound} m on the grid, and "
-                         f"{len(failed)} of its {len(within)} solves failed for numerical "
-                         f"reasons (a failure of the tool, not evidence that no design "
-                         f"exists); first: {dict(failed[0].params)}: {failed[0].error}")
-    first = next((p for p in within if p.failure == NO_DESIGN), within[0])
-    raise NoDesignFoundError(f"no design with pinion radius <= {bound} m at any of the "
-                             f"{len(within)} grid solves; first: {dict(first.params)}: "
-                             f"{first.error}")
+    try:
+        return best_point(within, f"the grid with pinion radius <= {bound} m")
+    except NoDesignError as verdict:
+        raise NoDesignFoundError(str(verdict)) from verdict
 
 
 def chord_lower_limit(cfg: Config, conventions: Conventions, chord: float) -> float:
@@ -1160,7 +1151,7 @@ def main(argv, *, order: int) -> int:
     from .records import read_result
 
     parser = base_parser(f"Symmetric order-{order} passive design with the geometry searched")
-    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    add_deck_argument(parser)
     parser.add_argument("--seed-from", type=Path, default=None,
                         help="result.json of a lower-order study whose designs seed this one")
     add_speeds_argument(parser)

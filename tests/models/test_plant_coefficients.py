@@ -7,24 +7,22 @@ kind of deck: thin aerofoil, with a derivative table (Roger lags), with complian
 each coupling, either wind direction.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from models import (BridgeSection, InvalidParameterError, WIND_DEGREE, linearize, load_section,
+from models import (BridgeSection, InvalidParameterError, WIND_DEGREE, linearize, load_deck,
                     plant_coefficients, state_matrix, state_matrix_coefficients)
 from models.plant import aeroelastic_model
 
-DECKS = Path(__file__).resolve().parents[2] / "decks"
 SPEEDS = (0.7, 13.3, 51.2, 120.0)
 EPS = np.finfo(float).eps
 
 
 def _cases():
     akashi = BridgeSection().with_flaps(leading_edge_chord=1.1, trailing_edge_chord=1.9)
-    tabulated = load_section(str(DECKS / "greatbelt_tabulated.toml"))
-    anchored = load_section(str(DECKS / "akashi_anchored.toml"))
+    tabulated = load_deck("greatbelt_tabulated")
+    anchored = load_deck("akashi_anchored")
     for coupling in ("paper", "grounded", "deck"):
         for reverse in (False, True):
             yield akashi, coupling, reverse
@@ -81,7 +79,7 @@ def test_displacement_is_the_integral_of_the_output(case):
 
 
 @pytest.mark.parametrize("section", [BridgeSection(), BridgeSection().without_flaps(),
-                                     load_section(str(DECKS / "greatbelt_tabulated.toml"))],
+                                     load_deck("greatbelt_tabulated")],
                          ids=["akashi", "bare", "tabulated"])
 def test_open_loop_coefficients_give_state_matrix(section):
     coefficients = state_matrix_coefficients(section)

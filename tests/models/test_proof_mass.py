@@ -18,11 +18,12 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 from scipy.optimize import linear_sum_assignment
+from networks import static_network
 from spectra import assert_same_spectrum
 
 from models import (ANCHOR_CARRIERS, TMD_FLAPS, AnchorParameters, BridgeSection,
                     CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError,
-                    NetworkAdmittance, aero_coefficients, closed_loop_poles,
+                    aero_coefficients, closed_loop_poles,
                     closed_loop_stiffness, divergence_speed, flutter_point, flutter_point_exact,
                     frequency_response_exact, linearize, load_section, mass_matrix,
                     state_matrix, stiffness_matrix, theodorsen, tmd_critical_speed,
@@ -46,7 +47,7 @@ def with_proof_mass(section, mass, frequency, damping_ratio):
 
 def network(c, K=0.0):
     """Y = c + K / s on each rack: a damper c [N s/m] and a spring K [N/m] in parallel."""
-    return NetworkAdmittance(num=((c, K),) * 2, den=((1.0, 0.0),) * 2)
+    return static_network((c, c), springs=(K, K))
 
 
 def pivots(section):
