@@ -24,7 +24,7 @@ from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, Net
                     closed_loop_sensitivity_peak, divergence_speed, first_unstable_speed,
                     linearize, load_section,
                     track_eigenvalues)
-from synth import PassiveCompensator, closed_loop_poles, sensitivity_norms
+from synth import PassiveCompensator, loop_eigenvalues, sensitivity_norms
 from synth.certify.family import PlantFamily
 from synth.certify.norms import STABILITY_BOUNDARY
 
@@ -178,7 +178,7 @@ def closed_loop_critical_speed(section, comp, pinion_radius, coupling, *, revers
     mirrored, which leaves the divergence of equal flaps with equal springs unchanged.
     """
     def spectrum(u):
-        return closed_loop_poles(linearize(section, u, pinion_radius=pinion_radius,
+        return loop_eigenvalues(linearize(section, u, pinion_radius=pinion_radius,
                                            coupling=coupling, reverse_wind=reverse_wind), comp)
     return critical_point(spectrum, upper=sweep_end(section, comp.springs, pinion_radius,
                                                     coupling))
@@ -189,7 +189,7 @@ def closed_loop_flutter_speed(section, comp, pinion_radius, coupling) -> float |
     or None if none up to `sweep_end`: the critical-speed sweep on the complex poles only
     (real ones, |Im| = 0 exactly from LAPACK's real eigensolver, are divergence)."""
     def spectrum(u):
-        poles = closed_loop_poles(linearize(section, u, pinion_radius=pinion_radius,
+        poles = loop_eigenvalues(linearize(section, u, pinion_radius=pinion_radius,
                                             coupling=coupling), comp)
         return poles[poles.imag != 0.0]
     point = critical_point(spectrum, upper=sweep_end(section, comp.springs, pinion_radius,
@@ -210,7 +210,7 @@ def divergence_or_none(section, *, approximation: str, rack_stiffness, pinion_ra
 
 def closed_loop_locus(section, comp, pinion_radius, coupling, speeds) -> np.ndarray:
     """Tracked closed-loop eigenvalues (len(speeds), n) for a root locus like Fig. 8."""
-    return track_eigenvalues([closed_loop_poles(
+    return track_eigenvalues([loop_eigenvalues(
         linearize(section, float(u), pinion_radius=pinion_radius, coupling=coupling), comp)
         for u in speeds])
 

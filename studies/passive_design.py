@@ -49,7 +49,6 @@ from synth import (NoDesignError, NotPositiveRealError, NotRealizableError, Pass
                    SynthError, realize_admittance, refine_geometry, search_geometry,
                    sensitivity_response, synthesize)
 from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
-from synth.networks.elements import UNITS
 from synth.serialization import number_or
 
 from .common import PointStore, check_support_share
@@ -59,9 +58,9 @@ from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       divergence_or_none, evaluate, lag_compensator, max_spring_for_share,
                       plant_family, quick_speeds, support_shares)
 from .exceptions import InfeasibleSpecificationError, InvalidConfigError, NoDesignFoundError
-from .records import (CertificateSummary, Curves, DesignEntry, DesignNetwork, DesignStudyResult,
-                      DesignVariant, Diagnostics, DivergenceRow, Feasibility, Geometry,
-                      GeometryTable, NotRealised, PerChannel, Realised, Refinement,
+from .records import (ELEMENT_UNITS, CertificateSummary, Curves, DesignEntry, DesignNetwork,
+                      DesignStudyResult, DesignVariant, Diagnostics, DivergenceRow, Feasibility,
+                      Geometry, GeometryTable, NotRealised, PerChannel, Realised, Refinement,
                       SpeedRefinement, SpringRow, SpringSummary, SupportShares, TableRow,
                       VariantFailure, VariantKey)
 
@@ -359,10 +358,11 @@ def network_record(comp: PassiveCompensator) -> DesignNetwork:
     """
     def realise(num, den) -> Realised | NotRealised:
         try:
-            return Realised.of(realize_admittance(num, den))
+            return Realised.of(realize_admittance(num, den, units=ELEMENT_UNITS))
         except (NotRealizableError, NotPositiveRealError) as error:
-            # a design certified PR at the loop's tolerance can miss the network's tighter
-            # test by rounding: say so instead of drawing a network
+            # the realisation tests positive realness again by its own computation (at the
+            # certificate's tolerance, synth.compensator.PR_RTOL) and may refuse by rounding,
+            # or find Y too badly conditioned: say so instead of drawing a network
             return NotRealised(reason=str(error))
 
     if comp.is_symmetric():
@@ -405,8 +405,8 @@ def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
 #: its norm fall-backs. 4: the positive-real screen of springs (synth.certify.positive_real), the
 #: anchor in the store name. 5: each point records the kind of its failure, under keys of
 #: canonical JSON (synth.loop.geometry.TASK_KEY_VERSION 2), so that no old point is counted as
-#: reused either.
-POINT_SCHEMA = 5
+#: reused either. 6: each certificate names the tests that decided it (method).
+POINT_SCHEMA = 6
 
 
 def _store_name(cfg: Config, conventions: Conventions, springs: bool = False) -> str:
@@ -1188,7 +1188,7 @@ def _network_summary(network: DesignNetwork, spacing: float) -> str:
         return f"none ({network.reason})"
     counts = ", ".join(f"{n} {kind}{'s' if n > 1 else ''}"
                        for kind, n in network.elements.model_dump().items() if n)
-    values = ", ".join(f"{kind} {spacing * value:.4g} {UNITS[kind]}"
+    values = ", ".join(f"{kind} {spacing * value:.4g} {ELEMENT_UNITS[kind]}"
                        for kind, value in network.largest.model_dump().items()
                        if value is not None)
     return f"{counts}; largest per device every {spacing:g} m of span: {values}"

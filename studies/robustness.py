@@ -90,8 +90,9 @@ __all__ = ["Config", "geometry_of", "quick_config", "run", "plot", "main", "samp
 SCHEMA = 2
 #: Version of the saved robust design's content (its store record), likewise. 2: the
 #: RobustDesign record of studies.records (typed margins and added plants, no stored
-#: nominal_cost), so that no record of the hand-written codecs is misread.
-ROBUST_SCHEMA = 2
+#: nominal_cost), so that no record of the hand-written codecs is misread. 3: each
+#: certificate names the tests that decided it (method).
+ROBUST_SCHEMA = 3
 
 #: The second entropy word of the training stream: its samples are drawn from
 #: SeedSequence(entropy=[seed, TRAINING_STREAM], spawn_key=(index,)), the Monte Carlo's
@@ -538,8 +539,9 @@ def robust_design(cfg: Config, plants, headline: PassiveDesign, *,
 # --- 6. the spring design ------------------------------------------------------------------
 
 #: Version of the saved spring design's content (its store record). 2: the DesignEntry
-#: record of studies.records, so that no entry of the hand-written codecs is misread.
-SPRING_SCHEMA = 2
+#: record of studies.records, so that no entry of the hand-written codecs is misread. 3: each
+#: certificate names the tests that decided it (method).
+SPRING_SCHEMA = 3
 
 #: Its name in the Monte Carlo and the margins.
 SPRING_NAME = "headline order 1, springs"

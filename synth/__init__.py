@@ -31,8 +31,8 @@ from .networks.realize import (Element, Graph, Network, Realization, network_fro
 from .certify.design import PassiveDesign, verify_design
 from .certify.limits import sensitivity_lower_bound, sensitivity_upper_estimate
 from .certify.margins import DiskMargin, disk_margin, guaranteed_margins
-from .certify.norms import (closed_loop_poles, frequency_response_matrices, hinf_norm,
-                            hinf_norm_hamiltonian, sensitivity_norms, sensitivity_response,
+from .certify.norms import (frequency_response_matrices, hinf_norm, hinf_norm_hamiltonian,
+                            loop_eigenvalues, sensitivity_norms, sensitivity_response,
                             sensitivity_statespace, spectral_abscissa)
 from .certify.positive_real import Certificate, certify_compensator, certify_positive_real
 from .start.initial import initial_compensator
@@ -55,7 +55,7 @@ __all__ = [
     "initial_compensator", "sensitivity_lower_bound", "sensitivity_upper_estimate",
     "DiskMargin", "disk_margin", "guaranteed_margins", "Element", "Graph", "Network", "Realization",
     "network_from_json_dict", "realize_admittance",
-    "closed_loop_poles", "frequency_response_matrices", "hinf_norm", "hinf_norm_hamiltonian",
+    "loop_eigenvalues", "frequency_response_matrices", "hinf_norm", "hinf_norm_hamiltonian",
     "sensitivity_norms", "sensitivity_response", "sensitivity_statespace",
     "spectral_abscissa", "Certificate", "certify_compensator", "certify_positive_real",
     "StabilizationResult", "stabilize", "static_obstructions",

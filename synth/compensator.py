@@ -19,7 +19,8 @@ import scipy.linalg
 from synth.exceptions import InvalidInputError
 from synth.validation import check_frequencies, check_integer
 
-__all__ = ["PassiveCompensator", "balance_realization", "normalize_coefficients", "scalar_realization"]
+__all__ = ["PassiveCompensator", "PR_RTOL", "balance_realization", "normalize_coefficients",
+           "scalar_realization"]
 
 #: Pole-zero pairs closer than this are cancelled before realising Y, relative to
 #: max(|r|, sqrt(|r| typical)) for a root of magnitude |r| among roots of typical
@@ -31,6 +32,19 @@ __all__ = ["PassiveCompensator", "balance_realization", "normalize_coefficients"
 #: geometric mean alone as the scale would cancel, among roots spanning decades, a
 #: small pair that is 1e-4 apart relative to itself (and could hide Re Y < 0).
 CANCEL_RTOL = 1e-7
+
+#: What "positive real" means in floating point, to every test of it in synth: Re Y(j w) may
+#: dip below zero by at most PR_RTOL |Y(j w)|, i.e. cos(phase Y) >= -PR_RTOL, a phase beyond
+#: 90 degrees by at most 1e-6 rad, read as touching the imaginary axis, not crossing it. The
+#: certificates' scattering test (synth.certify.positive_real: ||S_n||_inf <= 1 + PR_RTOL,
+#: which at |Y_n| = 1 reads so) and the entry test of network realisation
+#: (synth.networks.rational.check_positive_real: min Re Y >= -PR_RTOL |Y| in units where Y is
+#: of order one) both use it, so a certified Y is never refused as not positive real by the
+#: realisation. Why 1e-6: ab13dd is accurate to 1e-10 and the balanced realisations lose at
+#: most a few more digits, so it leaves 1e3 headroom over rounding, while a network could
+#: exploit no violation this small (the realisation's self-check, CHECK_CAP = 1e-6, judges
+#: any network built for a Y it admits).
+PR_RTOL = 1e-6
 
 
 def normalize_coefficients(num, den, name: str = "Y") -> tuple[tuple[float, ...], tuple[float, ...]]:

@@ -10,7 +10,7 @@ the chain's own damping falls from positive to negative, the way aerodynamic
 damping erodes a bridge deck's structural damping, while the coupling spring
 softens slightly so that the members differ in frequency too. The last members
 are open-loop unstable; every member is stabilised by a damper on each input
-(checked in tests/synth/test_norms.py).
+(checked in tests/synth/certify/test_norms.py).
 
 Chain layout (``n`` masses, all masses ``mass``, all springs ``stiffness``)::
 
@@ -176,7 +176,7 @@ def family_narrow_band(n_plants: int) -> list[control.StateSpace]:
     1 rad/s at most 2 (0.03) 1 / 1: a ratio Re Y(j2) / Re Y(j1) of up to 3.3, while a
     first-order c (s + z)/(s + p) reaches at most 4 (z -> 0, p -> inf) and the shapes of
     synth.start.initial (centred at 2 rad/s, z/p >= 0.1) at most 1.5. So no shape stabilises
-    the family (checked in tests/synth/test_stabilize.py), while a high-pass
+    the family (checked in tests/synth/start/test_stabilize.py), while a high-pass
     c s / (s + p) with p in a narrow band does.
     """
     if n_plants < 1:

@@ -24,8 +24,8 @@ from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCoupling
 from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
                  write_schema)
 from .main_job_cost import MainJobCostResult, PartCost
-from .network import (Alternative, DesignNetwork, ElementCounts, ElementPart, GraphBody,
-                      GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
+from .network import (ELEMENT_UNITS, Alternative, DesignNetwork, ElementCounts, ElementPart,
+                      GraphBody, GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
                       PerChannel, Realised, SeriesParallel, largest_values)
 from .open_loop import (CriticalSpeeds, FlutterReducedVelocity, OpenLoopResult,
                         TabulatedAerodynamics)
@@ -48,7 +48,7 @@ __all__ = [
     "ChannelCertificate", "CertificateSummary", "Diagnostics",
     "ElementCounts", "LargestValues", "ElementPart", "SeriesParallel", "GraphEdge",
     "GraphBody", "GraphPart", "NetworkPart", "Alternative", "Realised", "NotRealised",
-    "PerChannel", "DesignNetwork", "largest_values",
+    "ELEMENT_UNITS", "PerChannel", "DesignNetwork", "largest_values",
     "CriticalKind", "DIVERGENCE_FREQUENCY", "critical_kind", "CriticalPoint", "SpeedNorm",
     "Reverse", "ExactTheodorsen", "ContinuousIndex", "Evaluation",
     "Refinement", "SpeedRefinement", "SpringRow", "DivergenceRow", "Feasibility",

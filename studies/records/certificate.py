@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections import Counter
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -43,6 +44,11 @@ class ChannelCertificate(Record):
     min_real_part: Finite | None = Field(
         description="min of Re Y(j omega) on a dense grid [N s/m per metre]; null: not "
                     "computed")
+    method: Literal["kyp+scattering", "scattering"] = Field(
+        description="the tests that decided passed: \"kyp+scattering\", the PR-lemma LMI (P "
+                    "re-checked by numpy) and the scattering test, which must agree; "
+                    "\"scattering\", the scattering test alone (the LMI skipped or solved only "
+                    "to optimal_inaccurate)")
     solver_status: str = Field(description="cvxpy status of the LMI, or why it was not solved")
     realization: tuple[Matrix, ...] = Field(
         description="(A, B, C, D) of the normalised Y_n(s) = gain_scale Y(frequency_scale "
@@ -70,7 +76,7 @@ class ChannelCertificate(Record):
                    p_margin=finite_or_none(c.p_margin),
                    scattering_norm=float(c.scattering_norm),
                    min_real_part=finite_or_none(c.min_real_part),
-                   solver_status=str(c.solver_status),
+                   method=str(c.method), solver_status=str(c.solver_status),
                    realization=tuple(_matrix(X) for X in c.realization),
                    gain_scale=float(c.gain_scale), frequency_scale=float(c.frequency_scale),
                    lmi_margin=finite_or_none(c.lmi_margin))

@@ -1,7 +1,7 @@
 """A design's realised spring/damper/inerter network (synth.networks.realize), as a record.
 
-Every value is per metre of span (synth.networks.elements): springs in N/m, dampers in
-N s/m, inerters in kg, each per metre. ``network`` of a design record means this, and only
+Every value is per metre of span: springs in N/m, dampers in N s/m, inerters in kg, each per
+metre (`ELEMENT_UNITS`, which the studies give synth.realize_admittance: synth knows no units). ``network`` of a design record means this, and only
 this: the realisation synth built and checked (the paper's Fig. 7 values of the baseline are
 ``fig7_elements`` of studies.records.baseline).
 """
@@ -17,9 +17,14 @@ from synth.networks.elements import KINDS, network_from_json_dict
 
 from .base import Finite, Record
 
-__all__ = ["ElementCounts", "LargestValues", "ElementPart", "SeriesParallel", "GraphEdge",
+__all__ = ["ELEMENT_UNITS", "ElementCounts", "LargestValues", "ElementPart", "SeriesParallel", "GraphEdge",
            "GraphBody", "GraphPart", "NetworkPart", "Alternative", "Realised", "NotRealised",
            "PerChannel", "DesignNetwork", "largest_values"]
+
+
+#: The units of a rack network's element values, each per metre of span: a network of the
+#: rack admittance Y [N s/m per metre] (force per metre of span against a rack velocity).
+ELEMENT_UNITS = {"spring": "N/m", "damper": "N s/m", "inerter": "kg"}
 
 
 class ElementCounts(Record):
@@ -163,8 +168,9 @@ class Realised(Record):
 
 
 class NotRealised(Record):
-    """A certified Y that synth's network construction refused (its tighter positive-real
-    test failed by rounding): no network is drawn."""
+    """A certified Y that synth's network construction refused (its own positive-real test,
+    at the certificate's tolerance, failed by rounding, or Y is too badly conditioned to
+    realise): no network is drawn."""
 
     status: Literal["not_realised"] = "not_realised"
     reason: str = Field(description="synth's error message")

@@ -33,7 +33,7 @@ __all__ = [
     "HINF_RTOL",
     "FrequencyResponse",
     "ab13dd_norm",
-    "closed_loop_poles",
+    "loop_eigenvalues",
     "frequency_response_matrices",
     "hinf_norm",
     "hinf_norm_hamiltonian",
@@ -321,8 +321,20 @@ def loop_matrices(Ap, Bp, Cp, Dp, comp: PassiveCompensator, absorption=None):
     return AL - BL @ E @ CL, BL @ E, -E @ CL, E
 
 
-def closed_loop_poles(plant, comp) -> np.ndarray:
-    """All eigenvalues of the closed loop of ``plant`` with u = -K y (rad/s, complex)."""
+def loop_eigenvalues(plant, comp) -> np.ndarray:
+    """Eigenvalues of the state matrix of the loop u = -K y on this realisation of ``plant``.
+
+    The A of :func:`sensitivity_statespace`, states [x_P; x_K] (springs to ground absorbed
+    as stiffnesses, :func:`loop_matrices`): every mode of the realisation, hidden ones
+    included, which is what internal stability asks of (:func:`spectral_abscissa`). They are
+    a physical system's closed-loop poles only as far as ``plant`` realises that system.
+
+    Returns
+    -------
+    ndarray, complex, shape (n_P + n_K,)
+        [rad/s], in no particular order; n_K counts the states of K without its absorbed
+        springs.
+    """
     return np.linalg.eigvals(sensitivity_statespace(plant, comp).A)
 
 
@@ -331,7 +343,7 @@ def spectral_abscissa(plant, comp) -> float:
 
     A loop without states (static plant and compensator) returns -inf.
     """
-    poles = closed_loop_poles(plant, comp)
+    poles = loop_eigenvalues(plant, comp)
     return float(np.max(poles.real)) if poles.size else -np.inf
 
 
@@ -379,7 +391,7 @@ def _default_grid(plants, comp) -> np.ndarray:
     """Log grid two decades beyond every open- and closed-loop pole magnitude."""
     mags = []
     for p in plants:
-        mags.append(np.abs(closed_loop_poles(p, comp)))
+        mags.append(np.abs(loop_eigenvalues(p, comp)))
         mags.append(np.abs(np.linalg.eigvals(p.A)) if p.nstates else np.zeros(0))
     mags = np.concatenate(mags)
     mags = mags[mags > 0]
@@ -478,7 +490,7 @@ def hinf_norm_reporting(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[fl
     The cross-check is not paranoia: on nearly all-pass systems (the
     scattering functions of nearly lossless positive-real Y) ab13dd can
     return |D| and miss a peak above it (seen with slycot 0.6 on a 2-state
-    example, tests/synth/test_norms.py).
+    example, tests/synth/certify/test_norms.py).
     """
     check_statespace(sys, "sys", square=False)
     check_positive(check_rtol, "check_rtol")

@@ -41,7 +41,7 @@ nonzero pole and zero magnitudes and c = 1 / |Y(j w_c)| at the frequency w_c
 where the phase of Y is closest to +-90 degrees beyond the right half-plane
 (the critical frequency), and again with c = 1 / median |Y(jw)| (the one
 whose realisation carries the KYP matrix P, being the better scaled). At
-w_c, |Y_n| = 1 and ||S|| <= 1 + pr_tol reads cos(phase Y) >= -pr_tol: the
+w_c, |Y_n| = 1 and ||S|| <= 1 + pr_rtol reads cos(phase Y) >= -pr_rtol: the
 tolerance is a scale-free bound on how far the phase may exceed 90 degrees.
 """
 
@@ -57,23 +57,22 @@ import cvxpy as cp
 import numpy as np
 import scipy.optimize
 
-from synth.compensator import PassiveCompensator, normalize_coefficients, scalar_realization
+from synth.compensator import (PR_RTOL, PassiveCompensator, normalize_coefficients,
+                               scalar_realization)
 from synth.exceptions import InvalidInputError
 from synth.serialization import finite_or_none, number_or
 from synth.certify.norms import STABILITY_BOUNDARY, hinf_norm
 from synth.validation import check_nonnegative
 
-__all__ = ["Certificate", "certify_positive_real", "certify_compensator", "PR_TOL", "FEAS_TOL"]
+__all__ = ["Certificate", "certify_positive_real", "certify_compensator", "FEAS_TOL", "METHODS"]
 
 logger = logging.getLogger(__name__)
 
-#: Tight cases: the scattering test passes if ||S_n||_inf <= 1 + PR_TOL, i.e.
-#: (at the critical frequency, where |Y_n| = 1) cos(phase Y) >= -PR_TOL: a phase
-#: excess over 90 degrees of at most 1e-6 rad is read as touching, not crossing.
-#: ab13dd is accurate to 1e-10 and the balanced realisations lose at most a few
-#: more digits, so 1e-6 leaves 1e3 headroom over rounding while still rejecting
-#: any violation a physical network could exploit.
-PR_TOL = 1e-6
+#: The tests a verdict can rest on (Certificate.method): "kyp+scattering", the PR-lemma LMI
+#: (its P re-checked by numpy, or its absence decided exactly from the coefficients) and the
+#: scattering test, which must agree; "scattering", the scattering test alone, where the LMI
+#: was skipped (``lmi=False``) or solved only to "optimal_inaccurate".
+METHODS = ("kyp+scattering", "scattering")
 
 #: The numpy re-check of the KYP matrix accepts lambda_max(M(P)) up to
 #: FEAS_TOL times the size of its terms (||P|| (||A|| + ||B||) + ||C|| + |D|):
@@ -121,8 +120,8 @@ class Certificate:
     Attributes
     ----------
     passed : bool
-        True only if the KYP/LMI certificate (re-checked by numpy) and the
-        scattering test both find Y positive real.
+        True only if the tests of ``method`` find Y positive real: the KYP/LMI certificate
+        (re-checked by numpy) and the scattering test both, or the scattering test alone.
     reason : str
         "" if passed, else why not (names the frequency in rad/s where
         Re Y(jw) < 0 when there is one).
@@ -141,6 +140,8 @@ class Certificate:
     min_real_part : float
         min over a dense grid (and a local refinement) of Re Y(jw), original units; the
         grid has w > 0 only where Y(j0) is infinite (a spring K/s adds nothing to Re Y).
+    method : {"kyp+scattering", "scattering"}
+        Which tests decided ``passed`` (``METHODS``): both, or the scattering test alone.
     solver_status : str
         cvxpy status of the LMI, "skipped", "not needed (no states)", "not solved (D < 0)",
         "not solved (pole of order k at s = 0)" (k >= 2) or "not solved (pole in the open
@@ -160,6 +161,7 @@ class Certificate:
     p_margin: float
     scattering_norm: float
     min_real_part: float
+    method: str
     solver_status: str
     realization: tuple = field(default=())
     gain_scale: float = 1.0
@@ -176,7 +178,7 @@ class Certificate:
             "P": None if self.P is None else np.asarray(self.P).tolist(),
             "kyp_margin": num(self.kyp_margin), "p_margin": num(self.p_margin),
             "scattering_norm": num(self.scattering_norm), "min_real_part": num(self.min_real_part),
-            "solver_status": self.solver_status,
+            "method": self.method, "solver_status": self.solver_status,
             "realization": [np.asarray(X).tolist() for X in self.realization],
             "gain_scale": self.gain_scale, "frequency_scale": self.frequency_scale,
             "lmi_margin": num(self.lmi_margin),
@@ -186,7 +188,8 @@ class Certificate:
     def from_json_dict(cls, d: dict) -> "Certificate":
         """Inverse of ``to_json_dict``."""
         keys = {"passed", "reason", "P", "kyp_margin", "p_margin", "scattering_norm", "min_real_part",
-                "solver_status", "realization", "gain_scale", "frequency_scale", "lmi_margin"}
+                "method", "solver_status", "realization", "gain_scale", "frequency_scale",
+                "lmi_margin"}
         if not isinstance(d, dict) or set(d) != keys:
             found = sorted(d) if isinstance(d, dict) else type(d).__name__
             raise InvalidInputError(f"d: expected a dict with keys {sorted(keys)}, found {found}")
@@ -199,7 +202,8 @@ class Certificate:
                    p_margin=number_or(d["p_margin"], math.nan),
                    scattering_norm=number_or(d["scattering_norm"], math.inf),
                    min_real_part=number_or(d["min_real_part"], math.nan),
-                   solver_status=str(d["solver_status"]), realization=real,
+                   method=str(d["method"]), solver_status=str(d["solver_status"]),
+                   realization=real,
                    gain_scale=float(d["gain_scale"]), frequency_scale=float(d["frequency_scale"]),
                    lmi_margin=number_or(d["lmi_margin"], math.nan))
 
@@ -334,8 +338,8 @@ def _kyp_check(A, B, C, D, P, feas_tol: float) -> tuple[float, float, bool]:
     return kyp_margin, p_margin, ok
 
 
-def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float = PR_TOL,
-                          lmi: bool = True) -> Certificate:
+def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL,
+                          pr_rtol: float = PR_RTOL, lmi: bool = True) -> Certificate:
     """Certify that Y(s) = num(s)/den(s) is positive real.
 
     Parameters
@@ -345,8 +349,8 @@ def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float
     feas_tol : float
         Relative residual accepted in the numpy re-check of the KYP matrix
         (see ``FEAS_TOL``).
-    pr_tol : float
-        Tight-case tolerance of the scattering test (see ``PR_TOL``).
+    pr_rtol : float
+        Tight-case tolerance of the scattering test (see ``synth.compensator.PR_RTOL``).
     lmi : bool
         Also solve the PR-lemma LMI (default). With ``lmi=False`` only the
         solver-free scattering test decides, ``P`` is None and
@@ -368,7 +372,7 @@ def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float
     minimally (``scalar_realization``); (b) PR-lemma LMI with a maximised
     margin, P re-checked by numpy; "optimal_inaccurate" gives a warning and the
     scattering test decides; (c) scattering test, stability of S and
-    ||S||_inf <= 1 + pr_tol for each gain normalisation. When (b) and (c)
+    ||S||_inf <= 1 + pr_rtol for each gain normalisation. When (b) and (c)
     disagree, ``passed`` is False and ``reason`` says so.
 
     References
@@ -378,13 +382,13 @@ def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float
     """
     num, den = normalize_coefficients(num, den, name="Y")
     feas_tol = check_nonnegative(feas_tol, "feas_tol")
-    pr_tol = check_nonnegative(pr_tol, "pr_tol")
+    pr_rtol = check_nonnegative(pr_rtol, "pr_rtol")
     g = _grid_facts(num, den)
     realizations = [scalar_realization(c * g.num_w, g.den_w) for c in g.gains]
-    if g.exact_critical_gain is not None and g.cos_critical < -pr_tol:  # scattering only (_grid_facts)
+    if g.exact_critical_gain is not None and g.cos_critical < -pr_rtol:  # scattering only (_grid_facts)
         realizations.append(scalar_realization(g.exact_critical_gain * g.num_w, g.den_w))
     at_zero = _pole_at_zero(num, den)
-    scat, scat_ok, scat_reason = _scattering_verdict(realizations, g, pr_tol, at_zero)
+    scat, scat_ok, scat_reason = _scattering_verdict(realizations, g, pr_rtol, at_zero)
 
     # (b) PR-lemma LMI on the median-gain normalisation (the better scaled one).
     A, B, C, D = _lmi_realization(*realizations[0])
@@ -450,7 +454,9 @@ def certify_positive_real(num, den, *, feas_tol: float = FEAS_TOL, pr_tol: float
         reason += f"; Re Y(j w) = {g.re_min:.6g} < 0 at w = {g.w_re:.6g} rad/s"
     return Certificate(passed=bool(passed), reason=reason, P=P, kyp_margin=float(kyp_margin),
                        p_margin=float(p_margin), scattering_norm=float(scat),
-                       min_real_part=float(g.re_min), solver_status=str(status),
+                       min_real_part=float(g.re_min),
+                       method=METHODS[0] if lmi_ok is not None else METHODS[1],
+                       solver_status=str(status),
                        realization=(A, B, C, D), gain_scale=float(gain),
                        frequency_scale=g.w0, lmi_margin=float(lmi_margin))
 
@@ -518,11 +524,11 @@ def _grid_facts(num, den) -> _GridFacts:
         gains = (c_med, c_crit) if c_crit != c_med else (c_med,)
         # The clipped gain keeps the LMI data well scaled, but at |c Y(j w_c)| = r != 1
         # the scattering test only sees ||S|| - 1 ~ -2 r cos(phase)/(1 + r^2), i.e. it
-        # would accept cos(phase Y) down to -pr_tol (1 + r^2)/(2 r) ~ -pr_tol GAIN_RANGE/2.
+        # would accept cos(phase Y) down to -pr_rtol (1 + r^2)/(2 r) ~ -pr_rtol GAIN_RANGE/2.
         # That happens away from axis poles too: with a spring K/s, |Y| is large where
         # the phase is critical (K/s + Y0 with Re Y0(0) < 0 was certified PR at a
         # cos(phase) of -4e-4). The scattering test then also runs at the exact gain
-        # (certify_positive_real, only if cos(phase Y(j w_c)) < -pr_tol: near an axis
+        # (certify_positive_real, only if cos(phase Y(j w_c)) < -pr_rtol: near an axis
         # zero or pole of a PR Y that gain is unbounded and its S numerically unstable).
         if c_crit != c_exact:
             exact_gain = float(c_exact)
@@ -541,9 +547,9 @@ def _grid_span(num, den, w0: float) -> tuple[float, float]:
             max(GRID_DECADES, float(np.ceil(np.log10(mags.max()))) + GRID_ROOT_MARGIN))
 
 
-def _scattering_verdict(realizations, g: _GridFacts, pr_tol: float,
+def _scattering_verdict(realizations, g: _GridFacts, pr_rtol: float,
                         at_zero: tuple[int, float] = (0, math.nan)) -> tuple[float, bool, str]:
-    """(c): S_c = (1 - c Y)/(1 + c Y) stable with ||S_c|| <= 1 + pr_tol for every c.
+    """(c): S_c = (1 - c Y)/(1 + c Y) stable with ||S_c|| <= 1 + pr_rtol for every c.
 
     ``at_zero`` is ``_pole_at_zero(num, den)``: a failing Y with a double pole or a
     negative residue at s = 0 gets that named first in the reason."""
@@ -558,7 +564,7 @@ def _scattering_verdict(realizations, g: _GridFacts, pr_tol: float,
             reason = (f"Re Y(j inf) = {g.y_inf:.6g} < 0" if float(D[0, 0]) <= -1.0 else
                       "(1 - Y)/(1 + Y) is unstable (a right-half-plane zero of 1 + cY, or an "
                       "imaginary-axis pole of Y with negative residue or multiplicity > 1)")
-        elif value > 1.0 + pr_tol:
+        elif value > 1.0 + pr_rtol:
             ok = False
             # Name the most negative Re Y found; if the grid missed the dip,
             # the scattering peak (where Re Y < 0 as well) instead.
@@ -566,7 +572,7 @@ def _scattering_verdict(realizations, g: _GridFacts, pr_tol: float,
                 w, r = g.w_re, g.re_min
             else:
                 w, r = peak * g.w0, g.re_y(peak) if np.isfinite(peak) else g.y_inf
-            reason = f"Re Y(j w) = {r:.6g} < 0 at w = {w:.6g} rad/s (scattering norm {value:.9g} > 1 + pr_tol)"
+            reason = f"Re Y(j w) = {r:.6g} < 0 at w = {w:.6g} rad/s (scattering norm {value:.9g} > 1 + pr_rtol)"
     A = realizations[0][0]
     poles = np.linalg.eigvals(A) * g.w0 if A.shape[0] else np.zeros(0)
     # The exact poles at s = 0 (den[-1] == 0, a spring K/s) come out of eigvals as
@@ -601,7 +607,7 @@ def _pole_at_zero(num, den) -> tuple[int, float]:
 
 
 def certify_compensator(comp: PassiveCompensator, *, feas_tol: float = FEAS_TOL,
-                        pr_tol: float = PR_TOL, lmi: bool = True) -> tuple[Certificate, ...]:
+                        pr_rtol: float = PR_RTOL, lmi: bool = True) -> tuple[Certificate, ...]:
     """One ``certify_positive_real`` certificate per channel (identical channels solved once).
 
     ``lmi=False`` skips the PR-lemma LMI (the solver-free scattering test decides alone):
@@ -612,5 +618,6 @@ def certify_compensator(comp: PassiveCompensator, *, feas_tol: float = FEAS_TOL,
     cache: dict = {}
     for n, d in zip(comp.num, comp.den):
         if (n, d) not in cache:
-            cache[(n, d)] = certify_positive_real(n, d, feas_tol=feas_tol, pr_tol=pr_tol, lmi=lmi)
+            cache[(n, d)] = certify_positive_real(n, d, feas_tol=feas_tol, pr_rtol=pr_rtol,
+                                                  lmi=lmi)
     return tuple(cache[(n, d)] for n, d in zip(comp.num, comp.den))

@@ -270,7 +270,7 @@ def search_geometry(
     *,
     order: int,
     symmetric: bool = True,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
     checkpoint: MutableMapping[str, dict] | None = None,
     seeds: Sequence[tuple[Mapping[str, float], PassiveCompensator]] = (),
@@ -291,7 +291,8 @@ def search_geometry(
     order, symmetric : as in :func:`synth.loop.convex_concave.synthesize`.
     n_jobs : int
         joblib processes, nonzero (negative: counted back from the number of cores, as in
-        joblib; 2 on this project's machines).
+        joblib, so -1 is all of them). Default 1: no processes beyond the caller's, on any
+        machine; a caller that knows its machine passes more (the studies' ``--jobs``).
     progress : callable(done, total), optional
         Called in the calling process after each solve of a stage.
     seeds : sequence of (params, compensator)

@@ -18,7 +18,7 @@ with independent channels, while Clarabel solves the problem in about 0.05 s. Th
 program has a fixed structure, so it is written here directly: the constant part of A
 (the coefficients of t, sigma and the Gram matrix) is built once per shape, and each
 step only fills the columns of z and the vector b. The equivalence with the LMI form the
-loop was first written in is tested (tests/synth/test_step.py, against a cvxpy model).
+loop was first written in is tested (tests/synth/loop/test_step.py, against a cvxpy model).
 
 Parametrisation. Per channel Y_j = x_j(s) / d_j(s) with deg x_j <= n, d_j **monic** of
 degree n (leading coefficient 1, which fixes the common scale of x_j and d_j and keeps

@@ -215,7 +215,7 @@ def self_check(network, num, den, rebuild) -> SelfCheck:
     network : Element, Network or Graph
         The candidate, in the units of Y.
     num, den : ndarray
-        Y [N s/m per m of span] in descending powers of s [rad/s].
+        Y in descending powers of s [rad/s].
     rebuild : callable
         ``rebuild(num, den)``: the same construction run on other coefficients, returning a
         network in their units, or None if the construction builds none there (it may also

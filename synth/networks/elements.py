@@ -3,12 +3,16 @@
 Force-velocity analogy (Smith 2002): the admittance Y(s) = F / v of a spring K is K/s, of a
 damper c is c, of an inerter b is b s. Parallel connections add admittances, series
 connections add impedances 1/Y. A general two-terminal graph (e.g. a bridge) is evaluated by
-nodal analysis. Every value is per metre of span, because the deck model that the networks
-serve is per metre: a spring in N/m per m, a damper in N s/m per m, an inerter in kg per m.
+nodal analysis. Values are in the units of the admittance Y that the network realises: a
+damper's in those of Y, a spring's in those of Y per second, an inerter's in those of Y times
+seconds. Each element carries the name of its units, for its description and its JSON: the
+caller's (e.g. N/m, N s/m and kg per metre of span for a force per unit span against a
+velocity), or `NEUTRAL_UNITS`, which name them by Y alone.
 
 JSON forms (``to_json_dict`` / `network_from_json_dict`):
 
 - element: ``{"kind": "spring" | "damper" | "inerter", "value": float, "units": str}``
+  (read without "units": the kind's `NEUTRAL_UNITS`)
 - series-parallel: ``{"connection": "series" | "parallel", "parts": [...]}``
 - graph: ``{"graph": {"nodes": N, "terminals": [a, b],
   "edges": [{"between": [i, j], "element": {...}}, ...]}}``, nodes numbered 0..N-1, the
@@ -26,19 +30,38 @@ M. C. Smith, "Synthesis of mechanical networks: the inerter", IEEE Trans. Automa
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from synth.exceptions import InvalidInputError
 
-__all__ = ["Element", "Graph", "Network", "KINDS", "UNITS", "network_from_json_dict"]
+__all__ = ["Element", "Graph", "Network", "KINDS", "NEUTRAL_UNITS", "check_units",
+           "network_from_json_dict", "with_units"]
 
 #: Element kinds, in the order `count` reports them.
 KINDS = ("spring", "damper", "inerter")
 
-#: Units of each kind's value; every value is per metre of span.
-UNITS = {"spring": "N/m", "damper": "N s/m", "inerter": "kg"}
+#: The units of each kind's value where the caller names none, by those of the admittance Y
+#: (written [Y]): Y = c for a damper, K/s for a spring (s in 1/s), b s for an inerter.
+NEUTRAL_UNITS = {"spring": "[Y]/s", "damper": "[Y]", "inerter": "[Y] s"}
+
+
+def check_units(units, name: str = "units") -> dict:
+    """A units mapping, validated: a name (non-empty str) for each of `KINDS`, no other key.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming ``name``, the keys expected and what was found.
+    """
+    if not (isinstance(units, Mapping) and set(units) == set(KINDS)
+            and all(isinstance(v, str) and v.strip() for v in units.values())):
+        found = dict(units) if isinstance(units, Mapping) else type(units).__name__
+        raise InvalidInputError(f"{name}: expected a mapping of {list(KINDS)} to non-empty unit "
+                                f"names, found {found!r}")
+    return {kind: units[kind] for kind in KINDS}
 
 
 @dataclass(frozen=True)
@@ -48,24 +71,31 @@ class Element:
     Parameters
     ----------
     kind : {"spring", "damper", "inerter"}
-        Spring of stiffness K [N/m per m of span], admittance K/s; damper of rate c
-        [N s/m per m], admittance c; inerter of inertance b [kg per m], admittance b s.
+        Spring of stiffness K, admittance K/s; damper of rate c, admittance c; inerter of
+        inertance b, admittance b s.
     value : float
-        K, c or b, > 0 and finite.
+        K, c or b, > 0 and finite, in ``units``.
+    units : str, optional
+        The name of the value's units; default: the kind's `NEUTRAL_UNITS`.
     """
 
     kind: str
     value: float
+    units: str = ""
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise InvalidInputError(f"Element kind: expected one of {KINDS}, found {self.kind!r}")
         if not (np.isfinite(self.value) and self.value > 0.0):
             raise InvalidInputError(f"Element value: expected a positive finite {self.kind} "
-                                    f"value [{UNITS[self.kind]}], found {self.value!r}")
+                                    f"value, found {self.value!r}")
+        if not isinstance(self.units, str):
+            raise InvalidInputError(f"Element units: expected a str, found {self.units!r}")
+        if not self.units.strip():
+            object.__setattr__(self, "units", NEUTRAL_UNITS[self.kind])
 
     def admittance(self, s):
-        """Y(s) [N s/m per m of span] at complex frequencies ``s`` [rad/s] (any shape)."""
+        """Y(s) at complex frequencies ``s`` [rad/s] (any shape), in the units of Y."""
         s = np.asarray(s, dtype=complex)
         if self.kind == "spring":
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -73,7 +103,7 @@ class Element:
         return self.value * s if self.kind == "inerter" else np.full(s.shape, self.value + 0j)
 
     def describe(self) -> str:
-        return f"{self.kind} {self.value:.6g} {UNITS[self.kind]}"
+        return f"{self.kind} {self.value:.6g} {self.units}"
 
     def count(self) -> dict:
         """Number of elements of each kind, {"spring": n, "damper": n, "inerter": n}."""
@@ -85,7 +115,7 @@ class Element:
         return 1
 
     def to_json_dict(self) -> dict:
-        return {"kind": self.kind, "value": float(self.value), "units": UNITS[self.kind]}
+        return {"kind": self.kind, "value": float(self.value), "units": self.units}
 
 
 def _sum_counts(parts) -> dict:
@@ -108,7 +138,7 @@ class Network:
             raise InvalidInputError(f"Network parts: expected at least two, found {len(self.parts)}")
 
     def admittance(self, s):
-        """Y(s) [N s/m per m of span] at complex frequencies ``s`` [rad/s] (any shape)."""
+        """Y(s) at complex frequencies ``s`` [rad/s] (any shape), in the units of Y."""
         values = [part.admittance(s) for part in self.parts]
         if self.connection == "parallel":
             return sum(values)
@@ -162,7 +192,7 @@ class Graph:
                                         f"0..{self.nodes - 1}, found {(i, j)!r}")
 
     def admittance(self, s):
-        """Y(s) [N s/m per m of span] between the terminals at complex frequencies ``s``.
+        """Y(s) between the terminals at complex frequencies ``s`` [rad/s], in the units of Y.
 
         Notes
         -----
@@ -222,7 +252,7 @@ def network_from_json_dict(data: dict):
         raise InvalidInputError(f"network JSON: expected an object, found {data!r}")
     try:
         if "kind" in data:
-            return Element(data["kind"], float(data["value"]))
+            return Element(data["kind"], float(data["value"]), str(data.get("units", "")))
         if "connection" in data:
             return Network(data["connection"],
                            tuple(network_from_json_dict(p) for p in data["parts"]))
@@ -237,3 +267,18 @@ def network_from_json_dict(data: dict):
         raise InvalidInputError(f"network JSON: malformed {data!r} ({error!r})") from error
     raise InvalidInputError("network JSON: expected a 'kind', 'connection' or 'graph' key, "
                             f"found keys {sorted(data)}")
+
+
+def with_units(network, units: Mapping[str, str]):
+    """The same network (an Element, Network or Graph) with every element's units named by
+    ``units`` (kind -> name, validated by `check_units`); the values are not changed."""
+    units = check_units(units)
+    if isinstance(network, Element):
+        return Element(network.kind, network.value, units[network.kind])
+    if isinstance(network, Network):
+        return Network(network.connection, tuple(with_units(p, units) for p in network.parts))
+    if isinstance(network, Graph):
+        return Graph(network.nodes, network.terminals,
+                     tuple((ends, with_units(part, units)) for ends, part in network.edges))
+    raise InvalidInputError(f"network: expected an Element, Network or Graph, found "
+                            f"{type(network).__name__}")

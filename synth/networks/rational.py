@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from synth.compensator import _cancel_common_roots
+from synth.compensator import PR_RTOL, _cancel_common_roots
 from synth.exceptions import NotPositiveRealError, NotRealizableError
 
 __all__ = ["AxisTerm", "ROOT_CAP", "ROOT_FACTOR", "check_positive_real", "evaluate",
@@ -31,7 +31,7 @@ __all__ = ["AxisTerm", "ROOT_CAP", "ROOT_FACTOR", "check_positive_real", "evalua
 
 #: Safety factor of `root_uncertainty` over the first-order bound u kappa(r) |r|. np.roots
 #: is normwise backward stable (Edelman & Murakami 1995) with a modest constant: over the
-#: 10500 roots of tests/synth/test_network_rational.py::test_root_uncertainty_bounds_the_error
+#: 10500 roots of tests/synth/networks/test_rational.py::test_root_uncertainty_bounds_the_error
 #: (Hurwitz and lossless products of degree 2-9) the error was at most 3.9 times the bound,
 #: so 64 leaves a margin of more than ten.
 ROOT_FACTOR = 64.0
@@ -43,13 +43,6 @@ ROOT_CAP = 1e-6
 
 #: After frequency scaling (roots of order one), a root below this magnitude is at s = 0.
 ZERO_ATOL = 1e-9
-
-#: Re f(j w) may dip this far below zero (relative to |f(j w)| and to the scale of f) and
-#: still count as positive real: coefficients rounded to double precision move a lossless
-#: boundary case (min Re f = 0) by ~1e-15 relative. The slack above that is an acceptance
-#: margin of the entry, not a rounding bound: the self-check judges any network built for a
-#: Y it admits.
-PR_RTOL = 1e-9
 
 #: Unit roundoff of IEEE-754 double precision.
 _U = np.finfo(float).eps / 2
@@ -170,7 +163,7 @@ def scale_frequency(num, den):
     Returns
     -------
     gain : float
-        Units of f (N s/m for an admittance, m/(N s) for an impedance).
+        Units of f (those of Y for an admittance, their inverse for an impedance).
     omega0 : float
         Geometric mean of the magnitudes of the nonzero poles and zeros [rad/s].
     num_n, den_n : ndarray

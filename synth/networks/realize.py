@@ -3,8 +3,9 @@
 Force-velocity analogy (Smith 2002): the admittance Y(s) = F / v of a spring K is K/s, of a
 damper c is c, of an inerter b is b s; parallel connections add admittances, series
 connections add impedances 1/Y. A network closes the loop as u = -Y(s) y on the velocity y
-across it (the convention of synth). Values are per metre of span, as the deck model is:
-springs in N/m per m, dampers in N s/m per m, inerters in kg per m.
+across it (the convention of synth). Values are in the units of Y (a damper's those of Y, a
+spring's those of Y per second, an inerter's those of Y times seconds), whose names the
+caller gives (``units``; `synth.networks.elements.NEUTRAL_UNITS` by default).
 
 `realize_admittance` realises every proper positive-real Y. It builds each candidate that
 exists for Y and keeps the one with the fewest elements (then the fewest springs and
@@ -40,6 +41,7 @@ M. C. Smith, "Synthesis of mechanical networks: the inerter", IEEE Trans. Automa
 from __future__ import annotations
 
 import logging
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,7 +50,8 @@ from synth.compensator import normalize_coefficients
 from synth.exceptions import InvalidInputError, NotPositiveRealError, NotRealizableError
 from synth.networks.bridge import bridge
 from synth.networks.check import CHECK_CAP, check_grid, check_realization, self_check
-from synth.networks.elements import Element, Graph, Network, network_from_json_dict
+from synth.networks.elements import (NEUTRAL_UNITS, Element, Graph, Network, check_units,
+                                     network_from_json_dict, with_units)
 from synth.networks.rational import check_positive_real, scale_frequency
 from synth.networks.synthesis import CANONICAL_FORMS, bott_duffin, canonical_form, rescale
 
@@ -69,7 +72,8 @@ class Realization:
     Attributes
     ----------
     network : Element, Network or Graph
-        Values per metre of span (N/m, N s/m, kg per m).
+        Values in the units of Y, each element naming its units (``units`` of
+        :func:`realize_admittance`).
     form : str
         The construction: a name in CANONICAL_FORMS, "foster preamble" (the Bott-Duffin
         preamble alone reduced Y), "bott-duffin" (with Richards steps) or "bridge".
@@ -91,7 +95,7 @@ class Realization:
     check_tolerance: float
 
     def admittance(self, s):
-        """The network's Y(s) [N s/m per m of span] at complex frequencies ``s`` [rad/s]."""
+        """The network's Y(s) at complex frequencies ``s`` [rad/s], in the units of Y."""
         return self.network.admittance(s)
 
     def count(self) -> dict:
@@ -197,31 +201,37 @@ def _checked(num, den, method: str):
     return passed, failed
 
 
-def realize_admittance(num, den, *, method: str = "smallest") -> Realization:
+def realize_admittance(num, den, *, method: str = "smallest",
+                       units: Mapping[str, str] = NEUTRAL_UNITS) -> Realization:
     """A spring/damper/inerter network whose admittance is Y(s) = num(s)/den(s).
 
     Parameters
     ----------
     num, den : sequence of float
-        Coefficients of Y [N s/m per m of span] in descending powers of s [rad/s]; Y proper
-        and positive real (common pole-zero pairs are cancelled first).
+        Coefficients of Y in descending powers of s [rad/s]; Y proper and positive real
+        (common pole-zero pairs are cancelled first).
     method : str, keyword-only
         "smallest" (default): the candidate with the fewest elements (module docstring);
         "bott-duffin": the plain Bott-Duffin construction (Foster preamble on Y, then on
         1/Y, and a Richards step for every minimum function; no search); "bridge": the
         five-element bridge of a biquadratic; or one name of CANONICAL_FORMS.
+    units : mapping kind -> str, keyword-only
+        The names of the units of each kind's value, for every element of the network
+        (e.g. {"spring": "N/m", "damper": "N s/m", "inerter": "kg"} for a Y in N s/m);
+        default `NEUTRAL_UNITS` ("[Y]/s", "[Y]", "[Y] s"). They name the values' units and
+        do not change them.
 
     Returns
     -------
     Realization
-        The network (``.network``, values per metre of span) and its record; its admittance
+        The network (``.network``, values in the units of Y) and its record; its admittance
         matches Y to ``.check_tolerance`` (at most CHECK_CAP) on `check_grid`.
 
     Raises
     ------
     InvalidInputError
-        Malformed coefficients, Y = 0, an unknown ``method``, or a ``method`` whose form
-        does not exist for this Y.
+        Malformed coefficients, Y = 0, an unknown ``method``, a ``method`` whose form
+        does not exist for this Y, or ``units`` without a name for each kind.
     NotPositiveRealError
         Y is not positive real; the message names the failing condition (improper, a pole
         in the open right half-plane, a repeated or negative-residue imaginary-axis pole,
@@ -233,6 +243,7 @@ def realize_admittance(num, den, *, method: str = "smallest") -> Realization:
     """
     if method not in METHODS:
         raise InvalidInputError(f"method: expected one of {METHODS}, found {method!r}")
+    units = check_units(units)
     num, den = check_positive_real(*_coefficients(num, den))
     passed, failed = _checked(num, den, method)
     if not passed:
@@ -246,5 +257,5 @@ def realize_admittance(num, den, *, method: str = "smallest") -> Realization:
     order = {form: k for k, (form, *_rest) in enumerate(passed)}
     form, network, steps, record = min(passed, key=lambda c: (
         c[1].size, c[1].size - c[1].count()["damper"], order[c[0]]))
-    return Realization(network, form, steps, record.error,
+    return Realization(with_units(network, units), form, steps, record.error,
                        tuple((f, n.size) for f, n, _, _ in passed), record.tolerance)

@@ -2,7 +2,7 @@
 
 Every construction takes a positive-real Y = num/den (descending coefficients; tested by
 `synth.networks.rational.check_positive_real` first) and returns the network or, for the
-canonical forms that exist only for some Y, None. Values are per metre of span, as Y is.
+canonical forms that exist only for some Y, None. Values are in the units of Y.
 
 - Foster forms (Foster 1924; Smith 2002, Sec. V): partial fractions of Y, Z = 1/Y, Y/s or
   Z/s with real nonpositive poles and positive residues: spring-damper or inerter-damper

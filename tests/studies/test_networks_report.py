@@ -13,15 +13,17 @@ from pydantic import TypeAdapter
 from studies import first_order, passive_design, reproduce, second_order
 from studies.passive_design import network_anchor, network_designs, network_record
 from studies.reproduce import network_per_device
-from studies.records import (Conventions, DesignStudyResult, DesignVariant, ElementCounts,
-                             NetworkPart, PerChannel, Realised, SpringSummary, SupportShares,
-                             VariantFailure, VariantKey, largest_values, read_result)
+from studies.records import (ELEMENT_UNITS, Conventions, DesignStudyResult, DesignVariant,
+                             ElementCounts, NetworkPart, PerChannel, Realised, SpringSummary,
+                             SupportShares, VariantFailure, VariantKey, largest_values,
+                             read_result)
 from synth.compensator import PassiveCompensator
+from synth.networks.elements import with_units
 from synth.networks.realize import Element, Graph, Network, network_from_json_dict
 from synth.networks.rational import evaluate
 
 #: Admittances [N s/m per m] realised in different forms: the paper's lag (Foster), a
-#: minimum biquadratic (Bott-Duffin, one Richards step: tests/synth/test_network.py) and a
+#: minimum biquadratic (Bott-Duffin, one Richards step: tests/synth/networks/test_realize.py) and a
 #: spring to ground plus a PR biquadratic (Foster preamble).
 ADMITTANCES = {
     "lag": ([20936.0141, 20936.0141 * 1.2639], [1.0, 0.2687]),
@@ -65,11 +67,13 @@ def test_a_device_every_l_metres_has_l_times_the_admittance(name, spacing):
 def test_a_bridge_graph_and_independent_channels_scale_by_l():
     """Nodal analysis of a Wheatstone bridge: the Laplacian, and so its Schur complement, is
     linear in the edge admittances; each channel of an independent design scales alike."""
-    bridge = Graph(4, (0, 1), (((0, 2), Element("spring", 3.0)), ((0, 3), Element("damper", 2.0)),
-                                ((2, 1), Element("damper", 5.0)),
-                                ((3, 1), Network("series", (Element("inerter", 0.5),
-                                                            Element("damper", 1.0)))),
-                                ((2, 3), Element("damper", 0.7))))
+    bridge = with_units(
+        Graph(4, (0, 1), (((0, 2), Element("spring", 3.0)), ((0, 3), Element("damper", 2.0)),
+                          ((2, 1), Element("damper", 5.0)),
+                          ((3, 1), Network("series", (Element("inerter", 0.5),
+                                                      Element("damper", 1.0)))),
+                          ((2, 3), Element("damper", 0.7)))),
+        ELEMENT_UNITS)
     part = TypeAdapter(NetworkPart).validate_json(json.dumps(bridge.to_json_dict()))
     graph = Realised(network=part, description=bridge.describe(),
                      elements=ElementCounts(**bridge.count()), form="bridge", richards_steps=0,

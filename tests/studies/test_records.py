@@ -28,21 +28,24 @@ from studies.records import (
     SimulatedDesign, Simulation, Spectra, SpeedNorm, SpeedRefinement, Spread, SpringRow,
     SpringSummary, SupportShares, TableRow, TopSpeedSearch, Turbulence, VariantFailure,
     VariantKey, WorstDiskMargin, read_result, schema_of, write_result, write_schema)
-from studies.records.network import NetworkPart
+from studies.records.network import ELEMENT_UNITS, NetworkPart
 from models import BridgeSection, FlutterPoint
 from pydantic import TypeAdapter
 from synth import PassiveCompensator, certify_compensator, realize_admittance
+from synth.networks.elements import with_units
 from synth.networks.realize import Element, Graph, Network
 
 # The paper's lag design, eq. (12): Y = k (s + z0)/(s + p0) on both flaps.
 LAG = PassiveCompensator.symmetric((20936.0141, 20936.0141 * 1.2639), (1.0, 0.2687), 2)
 # Independent channels: a lag on the leading edge, a damper on the trailing edge.
 MIXED = PassiveCompensator(num=((1.0e4, 1.3e4), (0.0, 5.0e3)), den=((1.0, 0.3), (1.0, 1.0)))
-# A two-terminal bridge network (the graph form of synth.networks.elements).
-BRIDGE = Graph(4, (0, 1), (((0, 2), Element("spring", 2.0)), ((0, 3), Element("damper", 1.0)),
-                           ((2, 3), Network("parallel", (Element("damper", 3.0),
-                                                         Element("inerter", 4.0)))),
-                           ((2, 1), Element("damper", 5.0)), ((3, 1), Element("spring", 6.0))))
+# A two-terminal bridge network (the graph form of synth.networks.elements), per metre of span.
+BRIDGE = with_units(
+    Graph(4, (0, 1), (((0, 2), Element("spring", 2.0)), ((0, 3), Element("damper", 1.0)),
+                      ((2, 3), Network("parallel", (Element("damper", 3.0),
+                                                    Element("inerter", 4.0)))),
+                      ((2, 1), Element("damper", 5.0)), ((3, 1), Element("spring", 6.0)))),
+    ELEMENT_UNITS)
 SPEEDS = (4.0, 24.0, 69.0)
 PAPER = Conventions()
 PHYSICAL = Conventions(inertia="physical", coupling="grounded")
@@ -92,9 +95,10 @@ def feasibility(conventions=PAPER) -> Feasibility:
 
 def design_entry(compensator=LAG, bound=1.0, **extra) -> DesignEntry:
     if compensator.is_symmetric():
-        network = Realised.of(realize_admittance(compensator.num[0], compensator.den[0]))
+        network = Realised.of(realize_admittance(compensator.num[0], compensator.den[0],
+                                                 units=ELEMENT_UNITS))
     else:
-        network = PerChannel.of([Realised.of(realize_admittance(n, d))
+        network = PerChannel.of([Realised.of(realize_admittance(n, d, units=ELEMENT_UNITS))
                                  for n, d in zip(compensator.num, compensator.den)]
                                 + [NotRealised(reason="NotPositiveRealError: rounding")])
     return DesignEntry(
@@ -179,7 +183,7 @@ def baseline() -> BaselineResult:
         paper=PaperFigures(index=1.4937, critical_speed=70.0), compensator=LAG,
         pinion_radius=0.4868, flap_chord=1.5579, conventions=PAPER, evaluation=evaluation(),
         fig7_elements=Fig7Elements(D1=20936.0, K1=20836.0, D2=77512.0),
-        network=Realised.of(realize_admittance(LAG.num[0], LAG.den[0])),
+        network=Realised.of(realize_admittance(LAG.num[0], LAG.den[0], units=ELEMENT_UNITS)),
         sensitivity=Curves(omega=(0.1,), sigma=((1.2,),)),
         locus=Locus.of((5.0,), [[-0.1 + 1j]]),
         variants=(BaselineVariant(key=VariantKey(kind="conventions", conventions=PHYSICAL),
@@ -367,7 +371,7 @@ def test_a_graph_network_round_trips():
 
 
 def test_a_realised_network_gives_back_synth_s_network():
-    record = Realised.of(realize_admittance(LAG.num[0], LAG.den[0]))
+    record = Realised.of(realize_admittance(LAG.num[0], LAG.den[0], units=ELEMENT_UNITS))
     s = 1j * 0.7
     assert record.to_synth().admittance(s) == realize_admittance(
         LAG.num[0], LAG.den[0]).network.admittance(s)

@@ -154,7 +154,7 @@ def test_margins_follow_from_index(quick):
         assert m["guaranteed"]["phase_margin"] == pytest.approx(2 * math.asin(1 / (2 * gamma)),
                                                                 rel=1e-12)
         # 2 / (2 gamma + 1) <= alpha (synth.disk_margin, Notes), the worst over plants
-        # alpha and gamma each to HINF_RTOL (tests/synth/test_margins.py)
+        # alpha and gamma each to HINF_RTOL (tests/synth/certify/test_margins.py)
         assert m["disk"]["alpha"] >= 2 / (2 * gamma + 1) * (1 - HINF_RTOL)
 
 

@@ -15,7 +15,7 @@ from models import closed_loop_poles as mechanism_poles
 from models import linearize
 from studies.designs import Conventions, base_section, design_section, network_admittance
 from synth import PassiveCompensator
-from synth.certify.norms import closed_loop_poles
+from synth.certify.norms import loop_eigenvalues
 
 from tests.models.spectra import assert_same_spectrum
 
@@ -36,7 +36,7 @@ def test_synth_spring_loop_equals_the_rack_stiffness_mechanism(coupling, inertia
     num = np.polyadd(np.append(num0, 0.0), spring * np.asarray(den0, dtype=float))
     comp = PassiveCompensator.symmetric(tuple(num), tuple(np.append(den0, 0.0)), 2)
     plant = linearize(section, wind_speed, pinion_radius=1.0, coupling=coupling)
-    ours = closed_loop_poles(plant, comp)
+    ours = loop_eigenvalues(plant, comp)
     theirs = mechanism_poles(section, network_admittance(comp), wind_speed, pinion_radius=1.0,
                              coupling=coupling)
     assert ours.size == theirs.size == plant.nstates + 2 * (len(den0) - 1)

@@ -14,7 +14,7 @@ from synth.certify.norms import (
     EIGVEC_COND_MAX,
     HAMILTONIAN_RTOL,
     HINF_RTOL,
-    closed_loop_poles,
+    loop_eigenvalues,
     frequency_response_matrices,
     hinf_norm,
     hinf_norm_hamiltonian,
@@ -124,7 +124,7 @@ def test_family_has_unstable_member_and_damper_stabilises_all(family):
         # the same matrix up to the rounding of its entries: by Bauer-Fike the eigenvalues
         # agree to cond(V) times a few eps ||M|| (10 eps covers the products and the QR)
         atol = 10 * EPS * np.linalg.cond(V) * np.linalg.norm(M, 2)
-        assert_allclose(np.sort_complex(closed_loop_poles(p, _damper(m))), np.sort_complex(ref),
+        assert_allclose(np.sort_complex(loop_eigenvalues(p, _damper(m))), np.sort_complex(ref),
                         rtol=0, atol=atol)
 
 
@@ -228,7 +228,7 @@ def test_bad_input_names_what():
     with pytest.raises(InvalidInputError, match=r"plants\[0\]: expected a control.StateSpace, found TransferFunction"):
         sensitivity_norms([control.tf([1.0], [1.0, 1.0])], comp)
     with pytest.raises(InvalidInputError, match="expected a continuous-time system"):
-        closed_loop_poles(control.ss(square.A, square.B, square.C, square.D, 0.1), comp)
+        loop_eigenvalues(control.ss(square.A, square.B, square.C, square.D, 0.1), comp)
     with pytest.raises(InvalidInputError, match="method: expected 'exact' or 'grid', found 'fast'"):
         sensitivity_norms([square], comp, method="fast")
     with pytest.raises(InvalidInputError, match="comp: expected a PassiveCompensator"):

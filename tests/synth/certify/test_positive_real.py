@@ -6,9 +6,9 @@ Closed forms (exact, so any disagreement outside the dead band is a bug):
   a1 d1 >= (sqrt(a0 d2) - sqrt(a2 d0))^2 (Re Y(jw) has numerator
   a2 d2 x^2 + (a1 d1 - a0 d2 - a2 d0) x + a0 d0, x = w^2, nonnegative on x >= 0).
 
-Dead band: the library decides tight cases by PR_TOL, a bound on cos(phase Y)
+Dead band: the library decides tight cases by PR_RTOL, a bound on cos(phase Y)
 at the critical frequency (module docstring of synth.certify.positive_real), so cases
-whose closed-form cos(phase) margin is within DEAD_BAND = 10 PR_TOL of 0 are
+whose closed-form cos(phase) margin is within DEAD_BAND = 10 PR_RTOL of 0 are
 not compared (they are counted, and must stay a minority of the near-boundary
 draws).
 """
@@ -24,13 +24,13 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import synth.certify.positive_real as pr
-from synth.compensator import PassiveCompensator
+from synth.compensator import PR_RTOL, PassiveCompensator
 from synth.exceptions import InvalidInputError
 from synth.certify.norms import HINF_RTOL
-from synth.certify.positive_real import (FEAS_TOL, PR_TOL, Certificate, certify_compensator,
+from synth.certify.positive_real import (FEAS_TOL, Certificate, certify_compensator,
                                          certify_positive_real)
 
-DEAD_BAND = 10 * PR_TOL
+DEAD_BAND = 10 * PR_RTOL
 SETTINGS = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 log_magnitude = st.floats(-3.0, 3.0).map(lambda e: 10.0**e)
@@ -202,6 +202,7 @@ def _kyp_eigs(cert):
 def test_certificate_checked_without_the_solver(num, den):
     cert = certify_positive_real(num, den)
     assert cert.passed and cert.reason == "" and cert.solver_status == "optimal"
+    assert cert.method == "kyp+scattering"
     kyp, peig = _kyp_eigs(cert)
     # the same symmetric eigenvalue problems as the library's (eigvalsh of matrices of
     # O(1) norm after its scaling): equal to a few eps ||M|| (Weyl), far below 1e-12
@@ -219,7 +220,7 @@ def test_certificate_checked_without_the_solver(num, den):
     # scattering norm <= 1 recomputed on a grid (a lower bound of the exact one, which the
     # library computes by hinf_norm to HINF_RTOL)
     Sg = np.abs((1 - Yn) / (1 + Yn))
-    assert Sg.max() <= cert.scattering_norm * (1 + HINF_RTOL) and cert.scattering_norm <= 1 + PR_TOL
+    assert Sg.max() <= cert.scattering_norm * (1 + HINF_RTOL) and cert.scattering_norm <= 1 + PR_RTOL
 
 
 @pytest.mark.parametrize("num, den", [
@@ -232,7 +233,7 @@ def test_certificate_checked_without_the_solver(num, den):
 def test_boundary_pr_functions_pass(num, den):
     cert = certify_positive_real(num, den)
     assert cert.passed, cert.reason
-    assert abs(cert.scattering_norm - 1.0) <= PR_TOL
+    assert abs(cert.scattering_norm - 1.0) <= PR_RTOL
 
 
 @pytest.mark.parametrize("num, den, where", [
@@ -273,7 +274,7 @@ def test_rescaling_keeps_the_verdict(num, den, c, w0):
 
 def test_tightness_flips_the_verdict():
     # (s^2 + a1 s + 1)/(s^2 + s + 4): boundary a1 = (sqrt(4) - sqrt(1))^2 / 1 = 1; 1e-3
-    # either side moves cos(phase) at the critical frequency by ~1e-3, a thousand PR_TOL
+    # either side moves cos(phase) at the critical frequency by ~1e-3, a thousand PR_RTOL
     assert certify_positive_real((1.0, 1.0 + 1e-3, 1.0), (1.0, 1.0, 4.0)).passed
     assert not certify_positive_real((1.0, 1.0 - 1e-3, 1.0), (1.0, 1.0, 4.0)).passed
 
@@ -293,7 +294,21 @@ def test_optimal_inaccurate_is_recorded_and_scattering_decides(monkeypatch, capl
         warnings.simplefilter("error")
         cert = certify_positive_real((1.0, 2.0), (1.0, 1.0))
     assert cert.passed and cert.solver_status == "optimal_inaccurate"
+    assert cert.method == "scattering"  # the LMI's answer did not count
     assert "optimal_inaccurate" in caplog.text
+
+
+@pytest.mark.parametrize("num, den", [((1.0, 2.0), (1.0, 1.0)),      # PR: both tests pass
+                                      ((1.0, -2.0), (1.0, 1.0))])    # not PR: both fail
+def test_method_names_the_tests_that_decided(num, den):
+    """Certificate.method: "kyp+scattering" where the LMI ran to a verdict, "scattering"
+    where it was skipped; the record keeps it through JSON."""
+    both, alone = certify_positive_real(num, den), certify_positive_real(num, den, lmi=False)
+    assert (both.method, alone.method) == ("kyp+scattering", "scattering")
+    assert both.passed == alone.passed
+    assert alone.solver_status == "skipped" and alone.P is None
+    for cert in (both, alone):
+        assert Certificate.from_json_dict(cert.to_json_dict()).method == cert.method
 
 
 def test_lmi_and_scattering_disagreement_fails(monkeypatch):
@@ -334,8 +349,8 @@ def test_malformed_input_raises(num, den, match):
 
 
 def test_bad_tolerance_raises():
-    with pytest.raises(InvalidInputError, match="pr_tol: expected a finite number >= 0, found -1"):
-        certify_positive_real((1.0,), (1.0, 1.0), pr_tol=-1.0)
+    with pytest.raises(InvalidInputError, match="pr_rtol: expected a finite number >= 0, found -1"):
+        certify_positive_real((1.0,), (1.0, 1.0), pr_rtol=-1.0)
     with pytest.raises(InvalidInputError, match="feas_tol: expected a finite number >= 0, found nan"):
         certify_positive_real((1.0,), (1.0, 1.0), feas_tol=float("nan"))
 

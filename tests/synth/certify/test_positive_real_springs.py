@@ -24,11 +24,11 @@ Closed forms (derived here; the numbers below check them, not the library):
 Dead bands (cases not compared, counted in ``test_skipped_cases_are_few``):
 
 - cos(phase) band: where the verdict rests on Re Y < 0 somewhere (Y0 not PR), the
-  library's scale-free tolerance reads cos(phase Y(j w)) >= -PR_TOL as touching (module
+  library's scale-free tolerance reads cos(phase Y(j w)) >= -PR_RTOL as touching (module
   docstring of synth.certify.positive_real); with a spring, |Y| is large where Re Y0 dips and the
   closed-form min cos(phase) can be tiny. Cases with min cos(phase) > -DEAD_BAND are
-  skipped; DEAD_BAND = 10 PR_TOL = 1e-5, because a band of 1e-6 would sit exactly on the
-  library's decision threshold PR_TOL.
+  skipped; DEAD_BAND = 10 PR_RTOL = 1e-5, because a band of 1e-6 would sit exactly on the
+  library's decision threshold PR_RTOL.
 - relative closed-form margin: biquadratic cases with |a1 b1 - q|/(a1 b1 + q) < 1e-6
   (q = (sqrt(a2 b0) - sqrt(a0))^2) are within rounding of the boundary and skipped.
 - near cancellations: synth.compensator cancels pole-zero pairs closer than CANCEL_RTOL =
@@ -49,10 +49,10 @@ import pytest
 from numpy.testing import assert_allclose
 
 import synth.certify.positive_real as pr
-from synth.compensator import CANCEL_RTOL
-from synth.certify.positive_real import FEAS_TOL, PR_TOL, certify_positive_real
+from synth.compensator import CANCEL_RTOL, PR_RTOL
+from synth.certify.positive_real import FEAS_TOL, certify_positive_real
 
-DEAD_BAND = 10 * PR_TOL
+DEAD_BAND = 10 * PR_RTOL
 REL_MARGIN = 1e-6
 NEAR_CANCEL = 10 * CANCEL_RTOL
 N_CASES = 720
@@ -299,7 +299,7 @@ def check_scattering_path(compared):
             continue
         assert cert.solver_status == "skipped" and cert.P is None
         if case.truth:
-            assert cert.scattering_norm <= 1 + PR_TOL and cert.reason == ""
+            assert cert.scattering_norm <= 1 + PR_RTOL and cert.reason == ""
         else:
             _check_reason(case, cert)
     assert not wrong, wrong
@@ -387,8 +387,8 @@ def test_pure_spring_kyp_matrix_is_the_stiffness(K):
     # tolerance, absorbed by FEAS_TOL = 1e-7 (synth.certify.positive_real), relative to P here
     assert_allclose(cert.P[0, 0], C[0, 0] / B[0, 0], rtol=FEAS_TOL)
     assert abs(cert.kyp_margin) <= FEAS_TOL * cert.P[0, 0]
-    # lossless: ||S|| = 1 exactly, computed by hinf_norm to HINF_RTOL < PR_TOL
-    assert_allclose(cert.scattering_norm, 1.0, atol=PR_TOL)
+    # lossless: ||S|| = 1 exactly, computed by hinf_norm to HINF_RTOL < PR_RTOL
+    assert_allclose(cert.scattering_norm, 1.0, atol=PR_RTOL)
 
 
 def test_grid_covers_poles_far_from_w0():
@@ -422,9 +422,9 @@ def test_spring_failures_are_named(num, den, where):
         assert re.search(where, cert.reason), cert.reason
 
 
-def test_exact_critical_gain_is_used_only_beyond_pr_tol():
+def test_exact_critical_gain_is_used_only_beyond_pr_rtol():
     """K/s + Y0 with Re Y0(0) < 0 where |Y| is over GAIN_RANGE times its median: at the
-    clipped critical gains alone the scattering norm is within 1 + PR_TOL (the function
+    clipped critical gains alone the scattering norm is within 1 + PR_RTOL (the function
     was certified PR), the exact critical gain gives ||S|| - 1 = |cos(phase)| = 3.2e-5.
     Found by a search over 20000 draws (seed 5); the Y0 pole-zero pairs are 1.1e-6
     apart, relatively, so not cancelled."""
@@ -433,9 +433,9 @@ def test_exact_critical_gain_is_used_only_beyond_pr_tol():
                                          [1.0, 0.00035107756096478324, 1.363541957326177e-06])],
                 False, None)
     g = pr._grid_facts(*pr.normalize_coefficients(case.num, case.den))
-    assert g.exact_critical_gain is not None and g.cos_critical < -10 * PR_TOL
+    assert g.exact_critical_gain is not None and g.cos_critical < -10 * PR_RTOL
     clipped = [pr._scattering_norm(*pr.scalar_realization(c * g.num_w, g.den_w))[0] for c in g.gains]
-    assert max(clipped) <= 1 + PR_TOL
+    assert max(clipped) <= 1 + PR_RTOL
     cert = certify_positive_real(case.num, case.den, lmi=False)
     assert not cert.passed
     # ||S|| - 1 = |cos| to first order (next term ~|cos| = 3.2e-5 relative), the norm to

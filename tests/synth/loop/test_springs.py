@@ -18,7 +18,7 @@ from synth.examples import mass_spring_chain
 from synth.exceptions import InvalidInputError, NoStabilizingCompensatorError
 from synth.start.initial import initial_compensator, static_springs
 from tests.models.spectra import assert_same_spectrum
-from synth.certify.norms import (EIGVEC_COND_MAX, HINF_RTOL, closed_loop_poles,
+from synth.certify.norms import (EIGVEC_COND_MAX, HINF_RTOL, loop_eigenvalues,
                                  frequency_response_matrices, hinf_norm, hinf_norm_hamiltonian,
                                  sensitivity_statespace)
 
@@ -64,8 +64,8 @@ def test_spring_loop_has_the_poles_of_the_mechanism_with_a_stiffness(num0, den0)
     stiffened = mass_spring_chain(3, 0.02, stiffness=[1.0 + spring, 0.8, 0.6])
     comp = PassiveCompensator(*((c,) for c in _spring_plus(spring, num0, den0)))
     rest = PassiveCompensator(num=(tuple(num0),), den=(tuple(den0),))
-    poles = closed_loop_poles(plant, comp)
-    direct = closed_loop_poles(stiffened, rest)
+    poles = loop_eigenvalues(plant, comp)
+    direct = loop_eigenvalues(stiffened, rest)
     assert poles.size == plant.nstates + len(den0) - 1
     # eigenvalues of two 6-7 state loops of norm ~2 built differently: Bauer-Fike after
     # balancing (eps ||A|| kappa, kappa < 1.4) is ~4e-16 of the largest; 1e-9 is far
@@ -102,7 +102,7 @@ def test_a_spring_on_a_plant_with_dc_gain_keeps_its_integrator():
     """P(0) != 0: K/s is genuine integral action; the loop has the extra state."""
     plant = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])          # 1 / (s + 1)
     comp = PassiveCompensator(num=((0.5, 2.0),), den=((1.0, 0.0),))  # 0.5 + 2/s
-    poles = closed_loop_poles(plant, comp)
+    poles = loop_eigenvalues(plant, comp)
     # 1 + (0.5 s + 2) / (s (s + 1)) = 0  <=>  s^2 + 1.5 s + 2 = 0; a simple pair of a
     # 2-state loop of norm ~2 by eig against np.roots' companion eig: a few eps each
     assert_allclose(np.sort_complex(poles), np.sort_complex(np.roots([1.0, 1.5, 2.0])),
@@ -124,8 +124,8 @@ def test_static_springs_is_the_closed_form_crossing():
     assert_allclose(crossings, [0.3, 0.5], rtol=1e-10)
     below = PassiveCompensator(num=((0.2, 0.49),), den=((1.0, 0.0),))
     above = PassiveCompensator(num=((0.2, 0.51),), den=((1.0, 0.0),))
-    assert np.max(closed_loop_poles(plants[1], below).real) > 0
-    assert np.max(closed_loop_poles(plants[1], above).real) < 0
+    assert np.max(loop_eigenvalues(plants[1], below).real) > 0
+    assert np.max(loop_eigenvalues(plants[1], above).real) < 0
 
 
 def _spring_family():

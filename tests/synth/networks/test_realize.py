@@ -1,15 +1,20 @@
 """Tests of synth/networks/realize.py: realised networks reproduce the admittance they realise."""
 
+import contextlib
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 import synth.networks.realize
 from network_cases import realise_checked
+from synth.certify.positive_real import certify_positive_real
+from synth.compensator import PR_RTOL
 from synth.exceptions import InvalidInputError, NotPositiveRealError, NotRealizableError
 from synth.networks.realize import (CANONICAL_FORMS, CHECK_CAP, Element, Graph, Network, check_grid,
                                     check_realization, network_from_json_dict, realize_admittance)
 from synth.networks.bridge import BRIDGE_EDGES, bridge_admittance
+from synth.networks.elements import NEUTRAL_UNITS, with_units
 from synth.networks.check import SPREAD_FACTOR, rounding_floor, self_check
 from synth.networks.synthesis import canonical_form
 
@@ -160,8 +165,21 @@ def test_non_positive_real_input_is_rejected(num, den, message):
 def test_barely_positive_real_input_is_accepted_and_barely_not_is_rejected():
     """(sqrt(a f) - sqrt(c d))^2 <= b e with equality at b = 1 for (s^2+bs+1)/(s^2+s+4)."""
     realize_admittance([1.0, 1.0, 1.0], [1.0, 1.0, 4.0])
-    with pytest.raises(NotPositiveRealError, match="< 0 at w"):  # 1e-6: a thousand PR_RTOLs
-        realize_admittance([1.0, 1.0 - 1e-6, 1.0], [1.0, 1.0, 4.0])
+    # b = 1 - 100 PR_RTOL: min cos(phase Y) = -4.7e-5, about 47 PR_RTOL below zero
+    with pytest.raises(NotPositiveRealError, match="< 0 at w"):
+        realize_admittance([1.0, 1.0 - 100 * PR_RTOL, 1.0], [1.0, 1.0, 4.0])
+
+
+def test_a_certified_admittance_is_not_refused_as_not_positive_real():
+    """One tolerance (synth.compensator.PR_RTOL) for the certificate and the realisation's
+    entry test: Y = (s^2 + b s + 1)/(s^2 + s + 4) with b = 1 - 0.3 PR_RTOL dips to
+    cos(phase Y) = -1.4e-7 (0.14 PR_RTOL, inside the tolerance), so the certificate passes
+    and the realisation may find it too badly conditioned (it is a lossless boundary case)
+    but must not call it not positive real."""
+    num, den = [1.0, 1.0 - 0.3 * PR_RTOL, 1.0], [1.0, 1.0, 4.0]
+    assert certify_positive_real(num, den).passed
+    with contextlib.suppress(NotRealizableError):
+        realize_admittance(num, den)
 
 
 @pytest.mark.parametrize("num, den, method, message", [
@@ -206,12 +224,43 @@ def test_json_round_trip_and_form():
         rebuilt = network_from_json_dict(data)
         # JSON keeps every double exactly (repr round-trips), so the error is the original's
         assert check_realization(rebuilt, np.array(y[0]), np.array(y[1])) == realization.check_error
-    graph = Graph(3, (0, 2), (((0, 1), Element("damper", 2.0)), ((1, 2), Element("spring", 3.0))))
+    graph = Graph(3, (0, 2), (((0, 1), Element("damper", 2.0, "N s/m")),
+                              ((1, 2), Element("spring", 3.0, "N/m"))))
     data = graph.to_json_dict()
     assert data["graph"] == {"nodes": 3, "terminals": [0, 2], "edges": [
         {"between": [0, 1], "element": {"kind": "damper", "value": 2.0, "units": "N s/m"}},
         {"between": [1, 2], "element": {"kind": "spring", "value": 3.0, "units": "N/m"}}]}
     assert network_from_json_dict(data) == graph
+
+
+UNITS = {"spring": "lbf/in", "damper": "lbf s/in", "inerter": "lbf s^2/in"}
+
+
+def test_the_caller_names_the_units_and_synth_knows_none():
+    """realize_admittance stamps the caller's unit names on every element (values unchanged);
+    without them, the neutral names of NEUTRAL_UNITS, which say how each value relates to Y.
+    A JSON element without units reads back with the neutral ones."""
+    y = ([1.0, 6.0, 8.0], [1.0, 4.0, 3.0])             # Foster: dampers and springs
+    neutral, named = realize_admittance(*y), realize_admittance(*y, units=UNITS)
+    assert neutral.describe().replace("[Y]/s", "lbf/in").replace("[Y] s", "lbf s^2/in") \
+        .replace("[Y]", "lbf s/in") == named.describe()
+    s = 1j * np.array([0.3, 3.0])
+    assert np.array_equal(neutral.admittance(s), named.admittance(s))  # the same values
+    for realization, names in ((neutral, NEUTRAL_UNITS), (named, UNITS)):
+        rebuilt = network_from_json_dict(realization.to_json_dict())
+        assert rebuilt == realization.network
+        assert with_units(rebuilt, names) == rebuilt
+    assert Element("damper", 2.0) == network_from_json_dict({"kind": "damper", "value": 2.0})
+    assert Element("inerter", 2.0).describe() == "inerter 2 [Y] s"
+
+
+@pytest.mark.parametrize("units", [{"spring": "N/m", "damper": "N s/m"},
+                                   {**UNITS, "mass": "kg"}, {**UNITS, "damper": ""}, "N/m"])
+def test_units_need_a_name_for_each_kind(units):
+    with pytest.raises(InvalidInputError, match="units: expected a mapping of"):
+        realize_admittance([1.0, 2.0], [1.0, 1.0], units=units)
+    with pytest.raises(InvalidInputError, match="units: expected a mapping of"):
+        with_units(Element("damper", 1.0), units)
 
 
 @pytest.mark.parametrize("data, message", [

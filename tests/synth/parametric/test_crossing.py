@@ -16,7 +16,7 @@ from synth.compensator import PassiveCompensator
 from synth.parametric.crossing import bialternate_sum, find_crossings
 from synth.examples import mass_spring_chain
 from synth.exceptions import InvalidInputError
-from synth.certify.norms import closed_loop_poles
+from synth.certify.norms import loop_eigenvalues
 from synth.parametric.polynomial_family import (PolynomialPlant, closed_loop_coefficients,
                                                 polynomial_plant)
 
@@ -216,7 +216,7 @@ def test_closed_loop_coefficients_match_synths_closed_loop(comp):
     coeffs = closed_loop_coefficients(family, comp)
     for p in (0.1, 0.8, 1.7):
         ours = np.sort_complex(np.linalg.eigvals(_at(coeffs, p)))
-        theirs = np.sort_complex(closed_loop_poles(_chain(p), comp))
+        theirs = np.sort_complex(loop_eigenvalues(_chain(p), comp))
         # the same poles from two realisations (synth.certify.norms absorbs springs its own way):
         # eigenvalues of 5-6 state loops of norm ~1, accurate to ~1e-14
         np.testing.assert_allclose(ours, theirs, atol=1e-9)
@@ -230,7 +230,7 @@ def test_closed_loop_crossing_agrees_with_synths_spectral_abscissa():
     assert critical is not None and result.crossings[0].direction == 1
 
     def abscissa(p):
-        return closed_loop_poles(_chain(p), comp).real.max()
+        return loop_eigenvalues(_chain(p), comp).real.max()
     # a simple crossing with a nonzero rate: stable just below, unstable just above, by an
     # eigenvalue computation independent of the guardian map
     assert abscissa(critical - 1e-6) < 0 < abscissa(critical + 1e-6)
