@@ -62,7 +62,7 @@ from .records import (ELEMENT_UNITS, CertificateSummary, Curves, DesignEntry, De
                       DesignStudyResult, DesignVariant, Diagnostics, DivergenceRow, Feasibility,
                       Geometry, GeometryTable, NotRealised, PerChannel, Realised, Refinement,
                       SpeedRefinement, SpringRow, SpringSummary, SupportShares, TableRow,
-                      VariantFailure, VariantKey)
+                      VariantFailure, VariantKey, local_optima_of)
 
 logger = logging.getLogger(__name__)
 
@@ -669,7 +669,8 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
             refinement=Refinement(grid_best=_geometry(starts[bound].params),
                                   grid_index=float(starts[bound].index),
                                   active_bounds=dict(refinement.active),
-                                  solves=len(refinement.table)))
+                                  solves=len(refinement.table),
+                                  local_optima=local_optima_of(refinement.local_optima)))
         for bound, refinement in zip(bounds, refinements))
     tables = []
     for bound, refinement in zip(bounds, refinements):
@@ -924,7 +925,8 @@ def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_di
     refined = _refine(cfg, conventions, bound, search.best, store_dir, springs=True)
     return refined.best.design, refined.best_params, Refinement(
         grid_best=_geometry(search.best_params), grid_index=float(search.best.index),
-        active_bounds=dict(refined.active), solves=len(search.table) + len(refined.table))
+        active_bounds=dict(refined.active), solves=len(search.table) + len(refined.table),
+        local_optima=local_optima_of(refined.local_optima))
 
 
 def _static_limit(evidence: Feasibility, max_spring: float | None) -> float:

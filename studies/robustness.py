@@ -540,7 +540,7 @@ def robust_design(cfg: Config, plants, headline: PassiveDesign, *,
 
 #: Version of the saved spring design's content (its store record). 2: the DesignEntry
 #: record of studies.records, so that no entry of the hand-written codecs is misread. 3: each
-#: certificate names the tests that decided it (method).
+#: certificate names the tests that decided it (method), the refinement its local optima.
 SPRING_SCHEMA = 3
 
 #: Its name in the Monte Carlo and the margins.

@@ -15,8 +15,9 @@ from .buffeting import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingT
 from .certificate import CertificateSummary, ChannelCertificate, Diagnostics
 from .cost import Case, Comparison, CostConfig, CostResult, Profile
 from .design import (DesignEntry, DesignOrFailure, DesignStudyResult, DesignVariant,
-                     DivergenceRow, Feasibility, GeometryTable, Refinement, SpeedRefinement,
-                     SpringRow, SpringSummary, TableRow, VariantFailure)
+                     DivergenceRow, Feasibility, GeometryTable, LocalOptimum, Refinement,
+                     SpeedRefinement, SpringRow, SpringSummary, TableRow, VariantFailure,
+                     local_optima_of)
 from .evaluation import (DIVERGENCE_FREQUENCY, ContinuousIndex, CriticalKind, CriticalPoint,
                          Evaluation, ExactTheodorsen, Reverse, SpeedNorm, critical_kind)
 from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCouplingFrontier,
@@ -51,7 +52,8 @@ __all__ = [
     "ELEMENT_UNITS", "PerChannel", "DesignNetwork", "largest_values",
     "CriticalKind", "DIVERGENCE_FREQUENCY", "critical_kind", "CriticalPoint", "SpeedNorm",
     "Reverse", "ExactTheodorsen", "ContinuousIndex", "Evaluation",
-    "Refinement", "SpeedRefinement", "SpringRow", "DivergenceRow", "Feasibility",
+    "LocalOptimum", "local_optima_of", "Refinement", "SpeedRefinement", "SpringRow",
+    "DivergenceRow", "Feasibility",
     "SpringSummary", "DesignEntry", "VariantFailure", "DesignOrFailure", "DesignVariant",
     "TableRow", "GeometryTable", "DesignStudyResult",
     "PaperFigures", "Fig7Elements", "BaselineVariant", "BaselineResult",

@@ -13,9 +13,23 @@ from .evaluation import Evaluation
 from .network import DesignNetwork
 from .shared import Conventions, Curves, Geometry, Locus, SupportShares, VariantKey
 
-__all__ = ["Refinement", "SpeedRefinement", "SpringRow", "DivergenceRow", "Feasibility",
+__all__ = ["LocalOptimum", "local_optima_of", "Refinement", "SpeedRefinement", "SpringRow", "DivergenceRow", "Feasibility",
            "SpringSummary", "DesignEntry", "VariantFailure", "DesignOrFailure",
            "DesignVariant", "TableRow", "GeometryTable", "DesignStudyResult"]
+
+
+class LocalOptimum(Record):
+    """One local optimum the refinement of one parameter saw: the best solve of one basin
+    of its coarse scan (synth.refine_geometry)."""
+
+    value: Finite = Field(description="the parameter's value there [m]")
+    index: FloatOrInf = Field(description="the index there [-]; null: inf, no design")
+
+
+def local_optima_of(seen) -> dict[str, tuple[LocalOptimum, ...]]:
+    """The records of synth.GeometryRefinement.local_optima (name -> (value, index) pairs)."""
+    return {str(name): tuple(LocalOptimum(value=float(v), index=float(f)) for v, f in pairs)
+            for name, pairs in seen.items()}
 
 
 class Refinement(Record):
@@ -27,6 +41,10 @@ class Refinement(Record):
     active_bounds: dict[str, Literal["lower", "upper", ""]] = Field(
         description="per refined parameter, the bound it ends on (\"\": inside)")
     solves: int = Field(ge=0, description="designs solved by the search")
+    local_optima: dict[str, tuple[LocalOptimum, ...]] = Field(
+        description="per refined parameter, the local optima its search saw, by increasing "
+                    "value (the index need not be unimodal in a parameter: more than one "
+                    "says so; one for a parameter that ends on a bound)")
 
 
 class SpeedRefinement(Record):

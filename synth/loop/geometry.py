@@ -392,6 +392,15 @@ def _neighbours(cell: tuple[int, ...], shape: tuple[int, ...]):
 #: The golden ratio's conjugate: each golden-section step keeps this fraction of the bracket.
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
+#: Points of the coarse scan of each bracket in :func:`refine_geometry`, ends included: a
+#: quarter of the bracket apart, half a grid cell when the bracket is the start's two grid
+#: neighbours. The loop's index is not unimodal in a geometric parameter (each solve is a
+#: local optimum of the loop, and which one depends on its warm start: at r <= 5 m a golden
+#: section over the whole chord bracket ended at 1.533 m, index 1.2469, where 1.515 m gives
+#: 1.2436), so the golden section runs only inside the basins the scan shows. Five points
+#: cost about the solves a golden section saves by starting from a bracket a quarter as wide.
+SCAN_POINTS = 5
+
 
 @dataclass(frozen=True)
 class GeometryRefinement:
@@ -406,11 +415,16 @@ class GeometryRefinement:
     active : dict name -> str
         For each parameter: "lower" or "upper" if the optimum sits within ``xatol`` of
         that bound, "" if it lies inside.
+    local_optima : dict name -> tuple of (float, float)
+        For each parameter, the local optima its search saw, as (value, index) by
+        increasing value: the best solve of each basin of the coarse scan (one for a
+        parameter decided on a bound). The index is +inf where no design was found.
     """
 
     best: GeometryPoint
     table: tuple[GeometryPoint, ...]
     active: dict
+    local_optima: dict
 
     @property
     def best_params(self) -> dict:
@@ -418,13 +432,18 @@ class GeometryRefinement:
 
     def to_json_dict(self) -> dict:
         return {"best": self.best.to_json_dict(), "table": [p.to_json_dict() for p in self.table],
-                "active": dict(self.active)}
+                "active": dict(self.active),
+                "local_optima": {name: [[value, finite_or_none(index)] for value, index in seen]
+                                 for name, seen in self.local_optima.items()}}
 
     @classmethod
     def from_json_dict(cls, d: dict) -> GeometryRefinement:
         return cls(best=GeometryPoint.from_json_dict(d["best"]),
                    table=tuple(GeometryPoint.from_json_dict(p) for p in d["table"]),
-                   active={str(k): str(v) for k, v in d["active"].items()})
+                   active={str(k): str(v) for k, v in d["active"].items()},
+                   local_optima={str(name): tuple((float(value), number_or(index, math.inf))
+                                                  for value, index in seen)
+                                 for name, seen in d["local_optima"].items()})
 
 
 def refine_geometry(
@@ -438,6 +457,7 @@ def refine_geometry(
     brackets: Mapping[str, tuple[float, float]] | None = None,
     checkpoint: MutableMapping[str, dict] | None = None,
     point_options: Callable[[dict], Mapping] | None = None,
+    scan_points: int = SCAN_POINTS,
     **synthesize_options,
 ) -> GeometryRefinement:
     """Refine a solved point by a bounded search in each parameter, warm-started.
@@ -461,18 +481,21 @@ def refine_geometry(
         As in :func:`search_geometry`: every solve is kept and not repeated on a rerun.
     point_options : callable(dict) -> mapping, optional
         As in :func:`search_geometry`.
+    scan_points : int
+        Points of the coarse scan of each bracket, ends included, >= 2 (``SCAN_POINTS``).
     **synthesize_options
         Passed to :func:`synth.loop.convex_concave.synthesize` (gamma_rtol, max_iter, ...).
 
     Returns
     -------
     GeometryRefinement
+        With the local optima each parameter's search saw.
 
     Raises
     ------
     InvalidInputError
         A start without a design, a bound or tolerance that does not fit, a parameter
-        the start does not have.
+        the start does not have, ``scan_points`` below 2.
 
     Notes
     -----
@@ -482,11 +505,19 @@ def refine_geometry(
        point is on it: a solve there again, warm-started from its own design, only repeats
        it) and at xatol inside it; if the bound is no worse, the optimum is on the bound
        ("active"), and this parameter is done;
-    2. otherwise a golden-section search on the bracket, to xatol. Each solve starts
-       from the best design found so far (falling back to a cold start if that design
-       does not stabilise the new plants), so the index of the returned point is never
-       above the start's. The index is only a local optimum of the loop at each point,
-       so the search treats it as a unimodal function up to that noise.
+    2. otherwise a coarse scan: ``scan_points`` evenly spaced points of the bracket (an end
+       on a bound moved xatol inside it, where the bound itself may admit no design), each
+       warm-started from the design this parameter's search began with, so that the scan
+       compares points on the same footing. The index is not assumed unimodal: every
+       local minimum of the scan and the best point so far (a point no worse than its
+       neighbours on the scan, an end no worse than its one neighbour) is a basin;
+    3. a golden-section search on each basin, between the scan's neighbours of its minimum
+       (the bracket's end beyond an end point), to xatol, the best basin first. Each of
+       these solves starts from the best design found so far (a cold start if that design
+       does not stabilise the new plants).
+
+    The returned point is the best of all solves, so its index is never above the start's,
+    and ``local_optima`` lists the best solve of each basin.
     """
     names = list(bounds)
     if start.design is None:
@@ -505,19 +536,41 @@ def refine_geometry(
         if not check_positive(tol, f"xatol[{name!r}]") < hi - lo:
             raise InvalidInputError(f"xatol[{name!r}]: expected a positive number below the "
                                     f"bound width {hi - lo:g}, found {tol!r}")
+    scan_points = check_integer(scan_points, "scan_points", minimum=2)
     options = {"order": check_integer(order, "order", minimum=1), "symmetric": symmetric,
                **synthesize_options}
     solver = _TaskRunner(make_plants, options, checkpoint, Parallel(n_jobs=1), point_options)
-    best, table, active = start, [], {}
+    best, table, active, local_optima = start, [], {}, {}
 
-    def solve(name: str, value: float) -> float:
+    def solve(name: str, value: float, initial: PassiveCompensator | None = None) -> float:
+        """The index at ``value`` of ``name`` (the others at the best point), warm-started
+        from ``initial`` or else the best design so far."""
         nonlocal best
-        task = ({**dict(best.params), name: float(value)}, "refine", best.design.compensator)
+        task = ({**dict(best.params), name: float(value)}, "refine",
+                initial if initial is not None else best.design.compensator)
         point = solver([task])[0]
         table.append(point)
         if point.design is not None and point.index < best.index:
             best = point
         return point.index
+
+    def golden(name: str, a: float, b: float, tol: float) -> list[tuple[float, float]]:
+        """The (value, index) solves of a golden-section search of [a, b] to ``tol``."""
+        c, d = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
+        fc, fd = solve(name, c), solve(name, d)
+        seen = [(c, fc), (d, fd)]
+        while b - a > tol:
+            if fc <= fd:
+                b, d, fd = d, c, fc
+                c = b - _GOLDEN * (b - a)
+                fc = solve(name, c)
+                seen.append((c, fc))
+            else:
+                a, c, fc = c, d, fd
+                d = a + _GOLDEN * (b - a)
+                fd = solve(name, d)
+                seen.append((d, fd))
+        return seen
 
     for name in names:
         lo, hi = (float(v) for v in bounds[name])
@@ -532,20 +585,31 @@ def refine_geometry(
             at_edge = best.index if x == edge else solve(name, edge)
             if at_edge <= solve(name, inside):
                 active[name] = "lower" if edge == lo else "upper"
+                local_optima[name] = ((edge, at_edge),)
                 continue
-        c, d = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
-        fc, fd = solve(name, c), solve(name, d)
-        while b - a > tol:
-            if fc <= fd:
-                b, d, fd = d, c, fc
-                c = b - _GOLDEN * (b - a)
-                fc = solve(name, c)
-            else:
-                a, c, fc = c, d, fd
-                d = a + _GOLDEN * (b - a)
-                fd = solve(name, d)
+        # 2. the coarse scan, every point from the same warm start
+        first = best.design.compensator
+        scan = {x: best.index} if a <= x <= b else {}
+        ends = (a + tol if a - lo <= tol else a, b - tol if hi - b <= tol else b)
+        for value in np.linspace(*ends, scan_points):
+            if all(abs(value - v) > tol for v in scan):
+                scan[float(value)] = solve(name, value, first)
+        values = sorted(scan)
+        indices = [scan[v] for v in values]
+        last = len(values) - 1
+        basins = sorted((i for i in range(len(values)) if math.isfinite(indices[i])
+                         and indices[i] <= min(indices[max(i - 1, 0)], indices[min(i + 1, last)])),
+                        key=lambda i: indices[i])
+        # 3. a golden section in each basin, the best first
+        optima = []
+        for i in basins:
+            left, right = values[i - 1] if i > 0 else a, values[i + 1] if i < last else b
+            seen = [(values[i], indices[i])] + golden(name, left, right, tol)
+            optima.append(min(seen, key=lambda p: p[1]))
+        local_optima[name] = tuple(sorted(optima))
         x = dict(best.params)[name]
         active[name] = ("lower" if x - lo <= tol else "upper" if hi - x <= tol else "")
     logger.info("refine_geometry: %s -> %s, index %.6g -> %.6g over %d solves",
                 dict(start.params), dict(best.params), start.index, best.index, len(table))
-    return GeometryRefinement(best=best, table=tuple(table), active=active)
+    return GeometryRefinement(best=best, table=tuple(table), active=active,
+                              local_optima=local_optima)

@@ -22,7 +22,7 @@ from studies.records import (
     Curves, DesignEntry, DesignNorms, DesignSpectra, DesignStudyResult, DesignVariant,
     Diagnostics, DivergenceRow, Evaluation, ExactTheodorsen, Feasibility, Fig7Elements,
     FrontierResult, FrontierRow, FrontierTrial, Geometry, GeometryTable, GuaranteedMargins,
-    HeavePitch, HeavePitchInterval, Locus, MarginRow, MonteCarloDesign, MonteCarloSummary, NotRealised,
+    HeavePitch, HeavePitchInterval, LocalOptimum, Locus, MarginRow, MonteCarloDesign, MonteCarloSummary, NotRealised,
     OpenLoopResult, OrderRow, PaperCouplingFrontier, PaperFigures, PerChannel, Quantiles,
     QuarticSpringRow, Realised, Refinement, Reverse, RmsTable, RobustDesign, RobustnessResult,
     SimulatedDesign, Simulation, Spectra, SpeedNorm, SpeedRefinement, Spread, SpringRow,
@@ -132,7 +132,10 @@ def design_study() -> DesignStudyResult:
                                      pinion_radius_bound=0.5), outcome=refined))
     entries = tuple(design_entry(bound=b, refinement=Refinement(
         grid_best=Geometry(flap_chord=1.5579, pinion_radius=b), grid_index=math.inf,
-        active_bounds={"pinion_radius": "upper", "flap_chord": ""}, solves=12))
+        active_bounds={"pinion_radius": "upper", "flap_chord": ""}, solves=12,
+        local_optima={"pinion_radius": (LocalOptimum(value=b, index=1.45),),
+                      "flap_chord": (LocalOptimum(value=1.516, index=1.45),
+                                     LocalOptimum(value=1.533, index=math.inf))}))
         for b in (0.5, 1.0))
     return DesignStudyResult(
         order=1, headline_bound=1.0, baseline_index=1.5085, by_radius_bound=entries,

@@ -14,8 +14,8 @@ from synth.exceptions import InvalidInputError, SynthError
 from synth.certify.design import NORM_RTOL
 from synth.certify.norms import HINF_RTOL, hinf_norm_hamiltonian, sensitivity_norms
 from synth.certify.positive_real import Certificate, certify_compensator, certify_positive_real
-from synth.loop.geometry import (WARM_START_RTOL, GeometryPoint, GeometrySearchResult,
-                                 refine_geometry, search_geometry)
+from synth.loop.geometry import (WARM_START_RTOL, GeometryPoint, GeometryRefinement,
+                                 GeometrySearchResult, refine_geometry, search_geometry)
 
 
 def chain_family(params: dict) -> list:
@@ -107,6 +107,40 @@ def test_refinement_finds_an_interior_optimum(valley_start):
     assert all(p.stage == "refine" for p in out.table)
 
 
+def two_valley_family(params: dict) -> list:
+    """The worst member's damping is -0.01 - 0.05 d(p), d(p) = min(|p + 0.35|, |p - 0.4| +
+    0.02): a deep valley at p = -0.35 and a shallower one at p = 0.4 (0.02 x 0.05 = 1e-3 less
+    damping at its bottom), not unimodal on [-0.5, 1]."""
+    p = params["p"]
+    worst = -0.01 - 0.05 * min(abs(p + 0.35), abs(p - 0.4) + 0.02)
+    return [mass_spring_chain(2, damping, stiffness=[1.0, 0.8])
+            for damping in np.linspace(0.02, worst, 3)]
+
+
+def test_refinement_does_not_trust_unimodality():
+    """From p = 0 on [-0.5, 1], a golden section alone goes to the shallow valley: its first
+    points, 0.073 and 0.427, are 0.347 and 0.047 from a valley bottom (d above), so it keeps
+    [0.073, 1]. The coarse scan (-0.499, -0.124, 0.25, 0.624, 0.999 and the start) sees both
+    basins, the golden sections find both bottoms, and the best is the deep one."""
+    start = search_geometry(two_valley_family, {"p": [0.0]}, order=1, n_jobs=1).best
+    out = refine_geometry(two_valley_family, start, {"p": (-0.5, 1.0)}, xatol={"p": 1e-3},
+                          order=1)
+    optima = out.local_optima["p"]
+    assert len(optima) == 2
+    # each basin's bottom to a few xatol (the index is a V in d(p) with slopes ~5e-3 per
+    # unit p, as in the one-valley family)
+    assert abs(optima[0][0] + 0.35) < 5e-3 and abs(optima[1][0] - 0.4) < 5e-3
+    assert optima[0][1] < optima[1][1]                       # the deep one is better
+    assert out.best.index == optima[0][1] and abs(out.best_params["p"] + 0.35) < 5e-3
+    # the result reads back from its JSON
+    assert GeometryRefinement.from_json_dict(out.to_json_dict()).local_optima == out.local_optima
+    one = refine_geometry(two_valley_family, start, {"p": (-0.5, 1.0)}, xatol={"p": 1e-3},
+                          order=1, scan_points=2)
+    # two scan points (the bracket's ends) and the start: only the lower end is a basin
+    # (0.149 from a bottom, the start 0.35), so even the coarsest scan finds the deep valley
+    assert abs(one.best_params["p"] + 0.35) < 5e-3
+
+
 def test_refinement_stops_at_an_active_bound(valley_start):
     """With the optimum 0.3 outside the bounds [-0.5, 0] and the start on the upper bound,
     the bound is shown active with one solve, xatol inside it: the start itself, solved
@@ -116,6 +150,7 @@ def test_refinement_stops_at_an_active_bound(valley_start):
     assert out.active == {"p": "upper"}
     assert [dict(p.params)["p"] for p in out.table] == [-1e-3]
     assert out.best_params["p"] == 0.0
+    assert out.local_optima == {"p": ((0.0, valley_start.index),)}
 
 
 def test_refinement_of_a_start_near_a_bound_solves_on_the_bound(valley_start):
