@@ -27,7 +27,7 @@ from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, Net
                     linearize, load_deck, plant_coefficients, state_matrix_coefficients,
                     track_eigenvalues)
 from synth import (PassiveCompensator, PolynomialPlant, closed_loop_coefficients,
-                   closed_loop_poles, find_crossings, sensitivity_norms)
+                   find_crossings, loop_eigenvalues, sensitivity_norms)
 from synth.certify.family import PlantFamily
 from synth.certify.norms import STABILITY_BOUNDARY
 
@@ -239,7 +239,7 @@ def loop_coefficients(section, comp: PassiveCompensator, pinion_radius: float, c
 
     The plant's coefficients come from the model's assembly (models.plant_coefficients);
     the loop adds a constant to A_0 (synth.closed_loop_coefficients; springs to ground act
-    on the rack displacement, without an integrator state, as in synth.closed_loop_poles).
+    on the rack displacement, without an integrator state, as in synth.loop_eigenvalues).
     """
     poly = plant_coefficients(section, pinion_radius=pinion_radius, coupling=coupling,
                               reverse_wind=reverse_wind)
@@ -304,7 +304,7 @@ def divergence_or_none(section, *, approximation: str, rack_stiffness, pinion_ra
 
 def closed_loop_locus(section, comp, pinion_radius, coupling, speeds) -> np.ndarray:
     """Tracked closed-loop eigenvalues (len(speeds), n) for a root locus like Fig. 8."""
-    return track_eigenvalues([closed_loop_poles(
+    return track_eigenvalues([loop_eigenvalues(
         linearize(section, float(u), pinion_radius=pinion_radius, coupling=coupling), comp)
         for u in speeds])
 

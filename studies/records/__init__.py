@@ -15,8 +15,9 @@ from .buffeting import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingT
 from .certificate import CertificateSummary, ChannelCertificate, Diagnostics
 from .cost import Case, Comparison, CostConfig, CostResult, Profile
 from .design import (DesignEntry, DesignOrFailure, DesignStudyResult, DesignVariant,
-                     DivergenceRow, Feasibility, GeometryTable, Refinement, SpeedRefinement,
-                     SpringRow, SpringSummary, TableRow, VariantFailure)
+                     DivergenceRow, Feasibility, GeometryTable, LocalOptimum, Refinement,
+                     SpeedRefinement, SpringRow, SpringSummary, TableRow, VariantFailure,
+                     local_optima_of)
 from .evaluation import (DIVERGENCE_FREQUENCY, ContinuousIndex, CriticalKind, CriticalPoint,
                          Evaluation, ExactTheodorsen, Reverse, SpeedNorm, critical_kind)
 from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCouplingFrontier,
@@ -24,8 +25,8 @@ from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCoupling
 from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
                  write_schema)
 from .main_job_cost import MainJobCostResult, PartCost
-from .network import (Alternative, DesignNetwork, ElementCounts, ElementPart, GraphBody,
-                      GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
+from .network import (ELEMENT_UNITS, Alternative, DesignNetwork, ElementCounts, ElementPart,
+                      GraphBody, GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
                       PerChannel, Realised, SeriesParallel, largest_values)
 from .open_loop import (CriticalSpeeds, FlutterReducedVelocity, OpenLoopResult,
                         TabulatedAerodynamics)
@@ -48,10 +49,11 @@ __all__ = [
     "ChannelCertificate", "CertificateSummary", "Diagnostics",
     "ElementCounts", "LargestValues", "ElementPart", "SeriesParallel", "GraphEdge",
     "GraphBody", "GraphPart", "NetworkPart", "Alternative", "Realised", "NotRealised",
-    "PerChannel", "DesignNetwork", "largest_values",
+    "ELEMENT_UNITS", "PerChannel", "DesignNetwork", "largest_values",
     "CriticalKind", "DIVERGENCE_FREQUENCY", "critical_kind", "CriticalPoint", "SpeedNorm",
     "Reverse", "ExactTheodorsen", "ContinuousIndex", "Evaluation",
-    "Refinement", "SpeedRefinement", "SpringRow", "DivergenceRow", "Feasibility",
+    "LocalOptimum", "local_optima_of", "Refinement", "SpeedRefinement", "SpringRow",
+    "DivergenceRow", "Feasibility",
     "SpringSummary", "DesignEntry", "VariantFailure", "DesignOrFailure", "DesignVariant",
     "TableRow", "GeometryTable", "DesignStudyResult",
     "PaperFigures", "Fig7Elements", "BaselineVariant", "BaselineResult",

@@ -25,7 +25,7 @@ from studies.designs import (PAPER_DESIGN, SEARCH_LOWER, Conventions, base_secti
 from studies.records import CriticalPoint, DesignEntry
 from studies.records.evaluation import critical_kind
 from synth import PassiveCompensator, find_crossings
-from synth import closed_loop_poles
+from synth import loop_eigenvalues
 
 #: The scan's step [m/s] (issue 20: the re-check that found 61.8 m/s where a coarse scan
 #: reported 64 m/s).
@@ -178,7 +178,7 @@ def test_the_crossing_is_a_crossing_of_the_plant_of_linearize(loops):
         def abscissa(u):
             plant = linearize(loop.section, u, pinion_radius=loop.radius,
                               coupling=loop.coupling)
-            return closed_loop_poles(plant, loop.comp).real.max()
+            return loop_eigenvalues(plant, loop.comp).real.max()
         assert abscissa(speed * (1 - 1e-6)) < 0.0 < abscissa(speed * (1 + 1e-6)), loop.label
 
 

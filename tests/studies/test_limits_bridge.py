@@ -7,7 +7,6 @@ pole or an RHP zero, and the paper's passive design is never below the bound; lo
 
 from __future__ import annotations
 
-import pytest
 
 from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                              design_section, lag_compensator, plant_family)
