@@ -69,23 +69,24 @@ from pathlib import Path
 from joblib import Parallel, delayed
 
 from models import divergence_speed
-from synth import InvalidInputError, NoDesignError, PassiveCompensator, SynthError, synthesize
+from synth import PassiveCompensator
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
-from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
+from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 
 from .common import (add_sweep_arguments, base_parser, cli, configure_logging, positive_integer,
                      positive_number, progress_bar, sweep_backend, write_study)
 from .designs import (SPEED_START, SPEED_STEP, Conventions, base_section,
                       closed_loop_critical_speed, design_section, first_instability,
-                      design_speeds, divergence_or_none, max_spring_for_share, plant_family,
+                      design_speeds, divergence_or_none, max_spring_for_share,
                       loop_coefficients, support_shares, sweep_end)
-from .records import (CriticalPoint, FrontierResult, FrontierRow, FrontierTrial,
-                      PaperCouplingFrontier, QuarticSpringRow, SupportShares, TopSpeedSearch)
+from .records import (CriticalPoint, FrontierResult, FrontierRow, PaperCouplingFrontier,
+                      QuarticSpringRow, SupportShares, TopSpeedSearch)
+from .top_speed import TopSpeedOutcome, TopSpeedProblem, bridge_plants, search_top_speed
 
 logger = logging.getLogger(__name__)
 
 __all__ = ["Config", "quick_config", "run", "plot", "main", "top_design_speeds",
-           "synthesize_at", "speed_margin_of", "PHYSICAL", "PAPER"]
+           "search_row", "speed_margin_of", "PHYSICAL", "PAPER"]
 
 #: The physically consistent model (errata E3 flap inertia, E4 grounded reaction).
 PHYSICAL = Conventions("physical", "grounded")
@@ -93,9 +94,12 @@ PHYSICAL = Conventions("physical", "grounded")
 #: The paper-literal model: printed flap inertia, torque-only coupling.
 PAPER = Conventions("paper", "paper")
 
-#: Tolerance on the speed grid [m/s]: a design speed within it of U_top is U_top itself,
-#: and step / resolution must be an integer to it (relative).
+#: A design speed within this of U_top [m/s] is U_top itself.
 SPEED_TOL = 1e-9
+
+#: Phase 1's shape starts and random starts per trial in the quick frontier (one of each:
+#: on the default deck the first shape start already stabilises wherever a design exists).
+QUICK_STARTS = 1
 
 
 @dataclass(frozen=True)
@@ -108,20 +112,21 @@ class Config:
     order : compensator order per channel (with springs it counts the pole at s = 0:
         order 1 is K/s + c).
     shares : bounds on the springs' pitch support share (studies.designs.support_shares).
-    start : the first U_top tried [m/s]; None = the deck's top default design speed
-        (studies.designs.design_speeds: 69 m/s on the paper's deck).
-    step : the step of U_top up (or down) until the first failure (success) [m/s].
-    resolution : the bisection's final bracket [m/s]; step must be a multiple of it.
-    lowest_top, highest_top : the range of U_top tried [m/s]; highest_top None: the end of
+    window : each row's search starts in the range this far below its end [m/s] (the end:
+        its static divergence, or highest_top; studies.top_speed).
+    resolution : the bisection's final bracket [m/s].
+    lowest_top, highest_top : the range of U_top searched [m/s]; highest_top None: the end of
         the critical-speed sweeps of the row that can reach highest (studies.designs.
         sweep_end of its section with its largest springs: 1.75 times the static divergence
-        speed that bounds every design of the row).
+        speed that bounds every design of the row). Each row's range ends at its static
+        divergence where that is lower.
     speed_start, speed_spacing : design speeds U_i = speed_start + k speed_spacing below
         U_top, plus U_top [m/s] (the paper's 4, 9, 14, ...).
-    gamma_rtol, max_iter : stopping rule of synth.synthesize (its defaults).
+    gamma_rtol, max_iter : stopping rule of the loop at each row's U_top (synthesize's
+        defaults).
+    shape_starts, random_starts : phase 1's starts per trial (synth.stabilize's defaults).
     paper_coupling : also the frontier without springs under the paper's conventions.
-    n_jobs : parallel processes for the syntheses (joblib; the rows' searches run side by
-        side, one synthesis per row and round).
+    n_jobs : parallel processes for the rows' searches (joblib, one row per process).
     """
 
     deck_file: str | None = None
@@ -129,8 +134,7 @@ class Config:
     pinion_radius: float = 1.0
     order: int = 1
     shares: tuple = (0.02, 0.05, 0.1, 0.2)
-    start: float | None = None
-    step: float = 5.0
+    window: float = 5.0
     resolution: float = 0.5
     lowest_top: float = SPEED_START
     highest_top: float | None = None
@@ -138,6 +142,8 @@ class Config:
     speed_spacing: float = SPEED_STEP
     gamma_rtol: float = GAMMA_RTOL
     max_iter: int = MAX_ITER
+    shape_starts: int = SHAPE_STARTS
+    random_starts: int = RANDOM_STARTS
     paper_coupling: bool = True
     n_jobs: int = 2
 
@@ -155,9 +161,9 @@ def quick_config(deck_file: str | None = None, **geometry) -> Config:
     its indices are not converged. ``geometry``: any other field of Config (e.g.
     flap_chord, pinion_radius, order, n_jobs).
     """
-    return Config(deck_file=deck_file, shares=(0.05, 0.1), step=8.0, resolution=2.0,
+    return Config(deck_file=deck_file, shares=(0.05, 0.1), window=2.0, resolution=1.0,
                   speed_spacing=2 * SPEED_STEP, gamma_rtol=1e-2, max_iter=10,
-                  **geometry)
+                  shape_starts=QUICK_STARTS, random_starts=QUICK_STARTS, **geometry)
 
 
 def _check_config(cfg: Config) -> None:
@@ -168,24 +174,23 @@ def _check_config(cfg: Config) -> None:
                 math.isfinite(value) and value > 0):
             raise ValueError(f"Config.{name}: expected a positive finite number, got {value!r}")
 
-    for name in ("flap_chord", "pinion_radius", "step", "resolution", "lowest_top",
+    for name in ("flap_chord", "pinion_radius", "window", "resolution", "lowest_top",
                  "speed_start", "speed_spacing", "gamma_rtol"):
         positive(name)
-    for name in ("start", "highest_top"):
-        if getattr(cfg, name) is not None:
-            positive(name)
-    for name in ("order", "max_iter", "n_jobs"):
+    if cfg.highest_top is not None:
+        positive("highest_top")
+    for name in ("order", "max_iter", "n_jobs", "shape_starts", "random_starts"):
         value = getattr(cfg, name)
+        least = 0 if name.endswith("_starts") else 1
         if isinstance(value, bool) or not isinstance(value, int) or (
-                value < 1 and not (name == "n_jobs" and value == -1)):
-            raise ValueError(f"Config.{name}: expected an integer >= 1, got {value!r}")
+                value < least and not (name == "n_jobs" and value == -1)):
+            raise ValueError(f"Config.{name}: expected an integer >= {least}, got {value!r}")
+    if cfg.shape_starts + cfg.random_starts < 1:
+        raise ValueError(f"Config.shape_starts, random_starts: expected at least one phase-1 "
+                         f"start, got {cfg.shape_starts} and {cfg.random_starts}")
     if not all(isinstance(s, (int, float)) and math.isfinite(s) and s > 0
                for s in cfg.shares):
         raise ValueError(f"Config.shares: expected positive finite shares, got {cfg.shares!r}")
-    ratio = cfg.step / cfg.resolution
-    if abs(ratio - round(ratio)) > SPEED_TOL * ratio:
-        raise ValueError(f"Config.step: expected a multiple of resolution {cfg.resolution}, "
-                         f"got {cfg.step}")
     if cfg.highest_top is not None and not cfg.lowest_top < cfg.highest_top:
         raise ValueError(f"Config.lowest_top: expected below highest_top {cfg.highest_top}, "
                          f"got {cfg.lowest_top}")
@@ -204,112 +209,6 @@ def top_design_speeds(top_speed: float, speed_start: float = SPEED_START,
 
 
 @dataclass(frozen=True)
-class _Task:
-    """One synthesis, with everything a worker process needs (picklable)."""
-
-    deck_file: str | None
-    conventions: tuple
-    flap_chord: float
-    pinion_radius: float
-    order: int
-    springs: bool
-    max_spring: float | None
-    top_speed: float
-    speed_start: float
-    speed_spacing: float
-    gamma_rtol: float
-    max_iter: int
-
-
-def synthesize_at(task: _Task) -> tuple[FrontierTrial, PassiveCompensator | None]:
-    """Run synth.synthesize at one top design speed: the trial's record and its design.
-
-    synth's verdict (NoDesignError: NoStabilizingCompensatorError when no initial
-    stabilising network exists, an infeasible convex step) means "no design" (failure
-    NO_DESIGN); any other synth error but a bad input (InvalidInputError, a bug here, is
-    raised) is a failure of the tool (TOOL_FAILURE: a solver without a usable answer, a norm
-    mismatch), which says nothing about whether a design exists. Either way its type and
-    message are recorded.
-    """
-    start = time.perf_counter()
-    conventions = Conventions(*task.conventions)
-    section = design_section(base_section(task.deck_file), task.flap_chord, conventions)
-    speeds = top_design_speeds(task.top_speed, task.speed_start, task.speed_spacing)
-    plants = plant_family(section, speeds, task.pinion_radius, conventions.coupling)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            design = synthesize(plants, order=task.order, symmetric=True,
-                                springs=task.springs,
-                                max_spring=task.max_spring if task.springs else None,
-                                gamma_rtol=task.gamma_rtol, max_iter=task.max_iter)
-        except InvalidInputError:
-            raise
-        except NoDesignError as error:
-            design, message, failure = None, f"{type(error).__name__}: {error}", NO_DESIGN
-        except SynthError as error:
-            design, message, failure = None, f"{type(error).__name__}: {error}", TOOL_FAILURE
-            logger.debug("frontier at U_top %g m/s: the tool failed: %s", task.top_speed,
-                         message)
-    seen = tuple(sorted({str(w.message) for w in caught}))
-    wall = time.perf_counter() - start
-    if design is None:
-        return FrontierTrial(top_speed=task.top_speed, exists=False, index=math.inf,
-                             converged=False, iterations=0, error=message, warnings=seen,
-                             wall_time=wall, failure=failure), None
-    return FrontierTrial(top_speed=task.top_speed, exists=True, index=float(design.index),
-                         converged=bool(design.converged), iterations=int(design.iterations),
-                         error="", failure="", warnings=seen,
-                         wall_time=wall), design.compensator
-
-
-class _Bracket:
-    """The search of one row on the grid U(k) = start + k resolution (k an integer).
-
-    Step k by step / resolution from 0 up while designs exist (down while they do not),
-    then bisect between the highest success ``ok`` and the lowest failure ``fail`` above
-    it until fail = ok + 1. Every new k lies strictly between them, so ok < fail always.
-    """
-
-    def __init__(self, cfg: Config, start: float, highest: float):
-        self.start, self.resolution = start, cfg.resolution
-        self.step = int(round(cfg.step / cfg.resolution))
-        self.low = math.ceil((cfg.lowest_top - start) / cfg.resolution - SPEED_TOL)
-        self.high = math.floor((highest - start) / cfg.resolution + SPEED_TOL)
-        self.ok: int | None = None
-        self.fail: int | None = None
-        self.trials: list[FrontierTrial] = []
-        self.designs: dict[int, tuple[FrontierTrial, PassiveCompensator]] = {}
-        self.next: int | None = min(max(0, self.low), self.high)
-
-    def speed(self, k: int) -> float:
-        return float(round(self.start + k * self.resolution, 9))
-
-    def record(self, k: int, trial: FrontierTrial, design) -> None:
-        self.trials.append(trial)
-        if trial.exists:
-            self.ok, self.designs[k] = k, (trial, design)
-        else:
-            self.fail = k
-        if self.ok is not None and self.fail is not None:
-            self.next = (self.ok + self.fail) // 2 if self.fail - self.ok > 1 else None
-        elif self.ok is not None:
-            up = min(self.ok + self.step, self.high)
-            self.next = up if up > self.ok else None
-        else:
-            down = max(self.fail - self.step, self.low)
-            self.next = down if down < self.fail else None
-
-    def remaining(self) -> int:
-        """An estimate of the syntheses still to run (for the progress bar)."""
-        if self.next is None:
-            return 0
-        if self.ok is not None and self.fail is not None:
-            return math.ceil(math.log2(self.fail - self.ok))
-        return 1 + math.ceil(math.log2(max(self.step, 1)))
-
-
-@dataclass(frozen=True)
 class _RowSpec:
     conventions: Conventions
     share: float
@@ -317,38 +216,52 @@ class _RowSpec:
     springs: bool
 
 
-def _search(cfg: Config, start: float, highest: float, specs: list[_RowSpec],
-            progress) -> list[_Bracket]:
-    """Every row's search, from ``start`` to at most ``highest`` [m/s], side by side: each
-    round runs the next synthesis of every row still searching, in parallel (joblib, one
-    pool for the whole search)."""
-    brackets = [_Bracket(cfg, start, highest) for _ in specs]
-    done = 0
-    with Parallel(n_jobs=cfg.n_jobs) as parallel:
-        while True:
-            active = [(i, b.next) for i, b in enumerate(brackets) if b.next is not None]
-            if not active:
-                break
-            if progress is not None:
-                progress(done, done + sum(b.remaining() for b in brackets))
-            tasks = [_Task(deck_file=cfg.deck_file,
-                           conventions=dataclasses.astuple(specs[i].conventions),
-                           flap_chord=cfg.flap_chord, pinion_radius=cfg.pinion_radius,
-                           order=cfg.order, springs=specs[i].springs,
-                           max_spring=specs[i].max_spring, top_speed=brackets[i].speed(k),
-                           speed_start=cfg.speed_start, speed_spacing=cfg.speed_spacing,
-                           gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
-                     for i, k in active]
-            outcomes = parallel(delayed(synthesize_at)(task) for task in tasks)
-            for (i, k), task, (trial, design) in zip(active, tasks, outcomes):
-                logger.info("%s share %g: U_top %.2f m/s %s", specs[i].conventions,
-                            specs[i].share, task.top_speed,
-                            f"index {trial.index:.4f}" if trial.exists else trial.error[:80])
-                brackets[i].record(k, trial, design)
-            done += len(active)
+@dataclass(frozen=True)
+class _RowTask:
+    """One row's search, with everything a worker process needs (picklable)."""
+
+    deck_file: str | None
+    conventions: tuple
+    flap_chord: float
+    pinion_radius: float
+    problem: TopSpeedProblem
+
+
+def search_row(task: _RowTask) -> TopSpeedOutcome:
+    """The highest U_top of one row (studies.top_speed.search_top_speed at the row's
+    geometry and conventions): its record and its verified design."""
+    conventions = Conventions(*task.conventions)
+    section = design_section(base_section(task.deck_file), task.flap_chord, conventions)
+    return search_top_speed(bridge_plants(section, task.pinion_radius, conventions.coupling),
+                            task.problem)
+
+
+def _search(cfg: Config, highest: float, specs: list[_RowSpec], divergences: list[float],
+            progress) -> list[TopSpeedOutcome]:
+    """Every row's search, up to at most ``highest`` and its static divergence [m/s], one
+    row per worker process (joblib)."""
+    points = top_design_speeds(highest, cfg.speed_start, cfg.speed_spacing)
+    tasks = [_RowTask(deck_file=cfg.deck_file, conventions=dataclasses.astuple(spec.conventions),
+                      flap_chord=cfg.flap_chord, pinion_radius=cfg.pinion_radius,
+                      problem=TopSpeedProblem(
+                          order=cfg.order, springs=spec.springs, max_spring=spec.max_spring,
+                          points=points, lower=float(cfg.lowest_top), upper=highest,
+                          window=float(cfg.window), resolution=float(cfg.resolution),
+                          static_divergence=divergence, gamma_rtol=cfg.gamma_rtol,
+                          max_iter=cfg.max_iter, shape_starts=cfg.shape_starts,
+                          random_starts=cfg.random_starts))
+             for spec, divergence in zip(specs, divergences)]
+    outcomes = []
     if progress is not None:
-        progress(done, done)
-    return brackets
+        progress(0, len(tasks))
+    for spec, outcome in zip(specs, Parallel(n_jobs=cfg.n_jobs, return_as="generator")(
+            delayed(search_row)(task) for task in tasks)):
+        logger.info("%s share %g: U_top %s m/s (%s)", spec.conventions, spec.share,
+                    outcome.record.top_speed, outcome.record.limited_by)
+        outcomes.append(outcome)
+        if progress is not None:
+            progress(len(outcomes), len(tasks))
+    return outcomes
 
 
 def _spring_network(springs) -> PassiveCompensator:
@@ -373,12 +286,18 @@ def speed_margin_of(top_speed: float | None, max_design_speed: float) -> float |
     return None if top_speed is None else top_speed / max_design_speed - 1.0
 
 
-def _row(cfg: Config, spec: _RowSpec, bracket: _Bracket, top_speed: float) -> FrontierRow:
+def _bound(spec: _RowSpec) -> tuple[float, float]:
+    """The row's largest springs on both racks [N/m per metre] (zeros without springs)."""
+    return (float(spec.max_spring or 0.0),) * 2
+
+
+def _row(cfg: Config, spec: _RowSpec, outcome: TopSpeedOutcome, top_speed: float) -> FrontierRow:
     """A row's frontier design evaluated, and its springs alone as a support; its speed
     margin over ``top_speed``, the deck's top default design speed [m/s]."""
     coupling, radius = spec.conventions.coupling, cfg.pinion_radius
     section = design_section(base_section(cfg.deck_file), cfg.flap_chord, spec.conventions)
-    trial, design = (None, None) if bracket.ok is None else bracket.designs[bracket.ok]
+    found = outcome.design
+    design = None if found is None else found.compensator
     critical, springs, shares = None, (), None
     if design is not None:
         critical = CriticalPoint.of(closed_loop_critical_speed(section, design, radius,
@@ -386,24 +305,19 @@ def _row(cfg: Config, spec: _RowSpec, bracket: _Bracket, top_speed: float) -> Fr
                                     sweep_end(section, design.springs, radius, coupling))
         springs = tuple(float(k) for k in design.springs)
         shares = SupportShares(**support_shares(section, springs, radius, coupling))
-    n_ports = design.n_channels if design is not None else 2
-    bound = (float(spec.max_spring or 0.0),) * n_ports   # zeros for a row without springs
-    support = springs if spec.springs and design is not None else bound
+    support = springs if spec.springs and design is not None else _bound(spec)
     network = _spring_network(support)
     end = sweep_end(section, support, radius, coupling)
     alone = first_instability(loop_coefficients(section, network, radius, coupling), upper=end)
-    reached = None if bracket.ok is None else bracket.speed(bracket.ok)
     return FrontierRow(
         share=float(spec.share), max_spring_stiffness=spec.max_spring,
-        springs_allowed=spec.springs, top_speed=reached,
-        first_failure=(None if bracket.ok is None or bracket.fail is None
-                       else bracket.speed(bracket.fail)),
-        index=math.inf if trial is None else trial.index,
+        springs_allowed=spec.springs, search=outcome.record,
+        index=math.inf if found is None else float(found.index),
+        converged=found is not None and bool(found.converged),
         compensator=design, critical=critical, spring_stiffness=springs,
         support_shares=shares, support_only_spring_stiffness=tuple(map(float, support)),
         support_only=CriticalPoint.of(alone, end),
-        divergence_speed=_static_divergence(section, bound, radius, coupling),
-        trials=tuple(bracket.trials), speed_margin=speed_margin_of(reached, top_speed))
+        speed_margin=speed_margin_of(outcome.record.top_speed, top_speed))
 
 
 def _highest_top(cfg: Config, base, specs: list[_RowSpec]) -> float:
@@ -431,7 +345,6 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     wall = time.perf_counter()
     base = base_section(cfg.deck_file)
     top_speed = float(design_speeds(base)[-1])
-    start = float(cfg.start if cfg.start is not None else top_speed)
     physical = design_section(base, cfg.flap_chord, PHYSICAL)
     shares = tuple(sorted(float(s) for s in cfg.shares))
     specs = [_RowSpec(PHYSICAL, 0.0, None, False)] + [
@@ -444,8 +357,11 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     if not cfg.lowest_top < highest:
         raise ValueError(f"Config.lowest_top: expected below the highest top speed "
                          f"{highest:g} m/s, got {cfg.lowest_top}")
-    brackets = _search(cfg, start, highest, specs, progress)
-    rows = [_row(cfg, spec, bracket, top_speed) for spec, bracket in zip(specs, brackets)]
+    divergences = [_static_divergence(design_section(base, cfg.flap_chord, spec.conventions),
+                                      _bound(spec), cfg.pinion_radius, spec.conventions.coupling)
+                   for spec in specs]
+    outcomes = _search(cfg, highest, specs, divergences, progress)
+    rows = [_row(cfg, spec, outcome, top_speed) for spec, outcome in zip(specs, outcomes)]
     paper = None
     if cfg.paper_coupling:
         section = design_section(base, cfg.flap_chord, PAPER)
@@ -462,12 +378,13 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     return FrontierResult(
         conventions=PHYSICAL, flap_chord=float(cfg.flap_chord),
         pinion_radius=float(cfg.pinion_radius), order=cfg.order,
-        search=TopSpeedSearch(start=start, step=float(cfg.step),
-                              resolution=float(cfg.resolution),
+        search=TopSpeedSearch(window=float(cfg.window), resolution=float(cfg.resolution),
                               lowest=float(cfg.lowest_top), highest=highest,
                               speed_start=float(cfg.speed_start),
                               speed_spacing=float(cfg.speed_spacing),
-                              gamma_rtol=float(cfg.gamma_rtol), max_iter=cfg.max_iter),
+                              gamma_rtol=float(cfg.gamma_rtol), max_iter=cfg.max_iter,
+                              shape_starts=cfg.shape_starts,
+                              random_starts=cfg.random_starts),
         divergence_speed=divergence_speed(physical),
         no_springs=rows[0], by_share=tuple(rows[1:len(shares) + 1]), paper_coupling=paper,
         wall_time=time.perf_counter() - wall)
@@ -537,7 +454,7 @@ def main(argv=None) -> int:
            else Config(deck_file=args.deck, **geometry))
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    with sweep_backend(args.scheduler), progress_bar("frontier syntheses") as progress:
+    with sweep_backend(args.scheduler), progress_bar("frontier rows") as progress:
         result = run(cfg, progress=progress)
     write_study(args.out, result, lambda d: plot(result, d), cfg,
                 wall_time=time.perf_counter() - start, scheduler=args.scheduler)
@@ -553,13 +470,10 @@ def main(argv=None) -> int:
               f"{_format(row.top_speed)}, speed margin {_format_margin(row)}, index "
               f"{row.index:.4f}, critical {critical}; springs alone "
               f"{_format(row.support_only.speed)} ({row.support_only.kind})")
-    failed = [(row.share, trial) for row in (result.no_springs,) + tuple(result.by_share)
-              + ((result.paper_coupling.no_springs,) if result.paper_coupling else ())
-              for trial in row.trials if trial.failure == TOOL_FAILURE]
-    if failed:
-        print(f"failures of the tool (numerical: counted as not reached, not evidence that "
-              f"no design exists; in result.json): {len(failed)}; first at share "
-              f"{failed[0][0]:g}, U_top {failed[0][1].top_speed:g} m/s: {failed[0][1].error}")
+    for row in (result.no_springs,) + tuple(result.by_share) + (
+            (result.paper_coupling.no_springs,) if result.paper_coupling else ()):
+        print(f"  share {row.share:g}: limited by {row.search.limited_by}: "
+              f"{row.search.limit[:300]}")
     if result.paper_coupling is not None:
         paper = result.paper_coupling
         print(f"paper's coupling: U_top {_format(paper.no_springs.top_speed)} without springs "

@@ -19,7 +19,7 @@ from .design import (DesignEntry, DesignOrFailure, DesignStudyResult, DesignVari
                      SpringRow, SpringSummary, TableRow, VariantFailure)
 from .evaluation import (DIVERGENCE_FREQUENCY, ContinuousIndex, CriticalKind, CriticalPoint,
                          Evaluation, ExactTheodorsen, Reverse, SpeedNorm, critical_kind)
-from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCouplingFrontier,
+from .frontier import (FrontierResult, FrontierRow, PaperCouplingFrontier,
                        QuarticSpringRow, TopSpeedSearch)
 from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
                  write_schema)
@@ -34,6 +34,7 @@ from .robustness import (AddedPlant, BracketRow, DesignNorms, GuaranteedMargins,
                          RobustDesign, RobustnessResult, Spread, WorstDiskMargin)
 from .shared import (Anchor, Conventions, Coupling, Curves, Geometry, Inertia, Locus,
                      SupportShares, VariantKey, VariantKind)
+from .top_speed import LimitedBy, TopSpeedLimit, TopSpeedTrial
 
 #: Each study's result type, by the folder the main job writes it into.
 RESULT_TYPES = {"open_loop": OpenLoopResult, "baseline": BaselineResult,
@@ -55,8 +56,8 @@ __all__ = [
     "SpringSummary", "DesignEntry", "VariantFailure", "DesignOrFailure", "DesignVariant",
     "TableRow", "GeometryTable", "DesignStudyResult",
     "PaperFigures", "Fig7Elements", "BaselineVariant", "BaselineResult",
-    "FrontierTrial", "TopSpeedSearch", "FrontierRow", "QuarticSpringRow",
-    "PaperCouplingFrontier", "FrontierResult",
+    "TopSpeedSearch", "FrontierRow", "QuarticSpringRow",
+    "PaperCouplingFrontier", "FrontierResult", "TopSpeedTrial", "LimitedBy", "TopSpeedLimit",
     "RMS_FIELDS", "RmsTable", "BuffetingDesign", "Turbulence", "HeavePitch",
     "HeavePitchInterval", "DesignSpectra",
     "Spectra", "SimulatedDesign", "Simulation", "ComparisonRow", "BuffetingTolerance",

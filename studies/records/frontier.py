@@ -3,53 +3,35 @@ certified passive design, without springs and per bound on the springs."""
 
 from __future__ import annotations
 
-from typing import Literal
-
 from pydantic import Field, model_validator
 
 from .base import Compensator, Finite, FloatOrInf, Record
 from .evaluation import CriticalPoint
 from .shared import Conventions, SupportShares
+from .top_speed import TopSpeedLimit, TopSpeedTrial
 
-__all__ = ["FrontierTrial", "TopSpeedSearch", "FrontierRow", "QuarticSpringRow",
+__all__ = ["TopSpeedSearch", "FrontierRow", "QuarticSpringRow",
            "PaperCouplingFrontier", "FrontierResult"]
-
-
-class FrontierTrial(Record):
-    """One synthesis with top design speed ``top_speed``."""
-
-    top_speed: Finite = Field(description="U_top [m/s]: the design speeds are U_i below it "
-                                          "plus U_top")
-    exists: bool = Field(description="synth.synthesize returned a design (certified "
-                                     "positive real and stable at every design speed)")
-    index: FloatOrInf = Field(description="its index (11) [-]; null: inf, no design")
-    converged: bool = Field(description="the loop stopped on its tolerance, not its "
-                                        "iteration cap (false without a design)")
-    iterations: int = Field(ge=0, description="0 without a design")
-    error: str = Field(description="\"\" for a design, else the synth error's type and "
-                                   "message")
-    failure: Literal["", "no_design", "tool_failure"] = Field(
-        description="\"\" for a design; no_design: synth's verdict that it found none; "
-                    "tool_failure: the synthesis failed for numerical reasons (no evidence "
-                    "either way; the search treats the speed as not reached)")
-    warnings: tuple[str, ...] = Field(description="what the synthesis warned")
-    wall_time: Finite = Field(description="[s]")
 
 
 class TopSpeedSearch(Record):
     """How U_top was searched (studies.frontier.Config), all speeds in m/s."""
 
-    start: Finite = Field(description="the first U_top tried")
-    step: Finite = Field(description="the step of U_top up (or down) to the first failure "
-                                     "(success)")
+    window: Finite = Field(description="each row's first range of U_top: this far below its "
+                                       "end (the static divergence with its largest springs, "
+                                       "or highest)")
     resolution: Finite = Field(description="the bisection's final bracket")
-    lowest: Finite = Field(description="the lowest U_top tried")
-    highest: Finite = Field(description="the highest U_top tried")
+    lowest: Finite = Field(description="the lowest U_top searched")
+    highest: Finite = Field(description="the highest U_top searched (a row ends lower at its "
+                                        "static divergence)")
     speed_start: Finite = Field(description="U_i = speed_start + k speed_spacing below "
                                             "U_top, plus U_top")
     speed_spacing: Finite
-    gamma_rtol: Finite = Field(description="the loop's stopping tolerance [-]")
-    max_iter: int = Field(ge=1, description="the loop's iteration cap")
+    gamma_rtol: Finite = Field(description="the loop's stopping tolerance at U_top [-]")
+    max_iter: int = Field(ge=1, description="the loop's iteration cap at U_top")
+    shape_starts: int = Field(ge=0, description="phase 1's starts from the shapes "
+                                                "(synth.stabilize)")
+    random_starts: int = Field(ge=0, description="phase 1's random starts")
 
 
 class FrontierRow(Record):
@@ -61,13 +43,13 @@ class FrontierRow(Record):
     max_spring_stiffness: Finite | None = Field(
         description="the equal rack spring of that share [N/m per metre of span]; null: no "
                     "springs allowed, or a coupling where springs support nothing")
-    top_speed: Finite | None = Field(description="the highest U_top with a design [m/s]; "
-                                                 "null: none down to the lowest tried")
-    first_failure: Finite | None = Field(
-        description="the lowest U_top above top_speed that was tried and gave no design "
-                    "[m/s]; null: none up to the highest tried, or no design at all")
+    search: TopSpeedLimit = Field(description="the search of U_top (studies.top_speed): its "
+                                              "trials, and what limits it")
     index: FloatOrInf = Field(description="the index (11) of the design at top_speed [-]; "
                                           "null: inf, no design")
+    converged: bool = Field(description="the loop's design at top_speed stopped on its "
+                                        "tolerance (false: on its cap, phase 1's compensator, "
+                                        "or no design)")
     compensator: Compensator | None = Field(description="that design; null: none")
     critical: CriticalPoint | None = Field(description="its closed loop's first instability "
                                                        "(quartic C); null: no design")
@@ -82,14 +64,31 @@ class FrontierRow(Record):
     support_only: CriticalPoint = Field(
         description="the first instability of the deck with just those springs and no "
                     "network (quartic C): below it the support alone is stable")
-    divergence_speed: FloatOrInf = Field(
-        description="open-loop static divergence of the deck with max_spring_stiffness on "
-                    "each rack [m/s]: no design of the row is stable above it; null: inf, "
-                    "none")
-    trials: tuple[FrontierTrial, ...] = Field(description="every synthesis, in the order run")
     speed_margin: Finite | None = Field(
         description="top_speed / max U_i - 1 [-], max U_i the deck's top default design "
                     "speed (negative: not even max U_i is reached); null: no design")
+
+    @property
+    def top_speed(self) -> float | None:
+        """The highest U_top with a certified design [m/s] (search.top_speed)."""
+        return self.search.top_speed
+
+    @property
+    def first_failure(self) -> float | None:
+        """The lowest U_top tried above it without a stabilising compensator (search)."""
+        return self.search.first_failure
+
+    @property
+    def divergence_speed(self) -> float:
+        """Open-loop static divergence of the deck with max_spring_stiffness on each rack
+        [m/s] (inf: none): no design of the row is stable above it (search.static_divergence,
+        the end of its search)."""
+        return self.search.static_divergence
+
+    @property
+    def trials(self) -> tuple[TopSpeedTrial, ...]:
+        """Every phase-1 trial of the search (search.trials)."""
+        return self.search.trials
 
     @model_validator(mode="after")
     def _design_fields_together(self) -> FrontierRow:

@@ -3,7 +3,6 @@ made without the search that found them."""
 
 import dataclasses
 import json
-import math
 import re
 
 import numpy as np
@@ -13,8 +12,7 @@ from models import closed_loop_poles, divergence_speed
 from studies import frontier
 from studies.designs import base_section, design_section, network_admittance
 from studies.exceptions import InvalidResultError
-from studies.records import FrontierResult, FrontierTrial, read_result
-from synth.certify.design import NORM_RTOL
+from studies.records import FrontierResult, read_result
 from synth.certify.positive_real import certify_compensator
 
 
@@ -51,7 +49,7 @@ def test_cli_writes_result_figure_and_meta(output, data):
     meta = json.loads((output / "meta.json").read_text())
     assert meta["figures"] == ["frontier.png"]
     # exact: the config's values, through JSON
-    assert meta["config"]["shares"] == [0.05, 0.1] and meta["config"]["resolution"] == 2.0
+    assert meta["config"]["shares"] == [0.05, 0.1] and meta["config"]["resolution"] == 1.0
     assert (data["conventions"]["inertia"], data["conventions"]["coupling"]) == (
         "physical", "grounded")
     assert data["flap_chord"] == 1.5579 and data["pinion_radius"] == 1.0
@@ -73,9 +71,9 @@ def test_a_mismatched_result_names_the_field(data, tmp_path):
     with pytest.raises(InvalidResultError, match=r"by_share\.1\.critical\.kind: Input should be"):
         read_result(FrontierResult, path)
     broken["by_share"][1]["critical"]["kind"] = data["by_share"][1]["critical"]["kind"]
-    del broken["no_springs"]["trials"]
+    del broken["no_springs"]["search"]["trials"]
     path.write_text(json.dumps(broken))
-    with pytest.raises(InvalidResultError, match=r"no_springs\.trials: Field required"):
+    with pytest.raises(InvalidResultError, match=r"no_springs\.search\.trials: Field required"):
         read_result(FrontierResult, path)
 
 
@@ -134,30 +132,22 @@ def test_frontier_designs_are_passive_and_stable_by_an_independent_check(result)
             assert row.support_shares.pitch <= row.share * (1 + 1e-6)
 
 
-@pytest.mark.parametrize("which", ["no_springs", "share_0.1"])
-def test_bisection_invariant(result, which):
-    """A design exists at U_top and none at U_top + resolution, re-run from scratch."""
-    row = result.no_springs if which == "no_springs" else next(
-        r for r in result.by_share if r.share == 0.1)
+def test_every_row_says_what_limits_it_and_reaches_the_statics(result):
+    """On the default deck phase 1 stabilises every row up to just below the static
+    divergence its springs allow (the proof that nothing passes it): each row is limited by
+    the statics, within one resolution below the bound, and its trials bracket it."""
     cfg = frontier.quick_config()
-    # the bisection's grid: one addition, a rounding
-    assert row.first_failure == pytest.approx(row.top_speed + cfg.resolution, rel=1e-12)
-    outcomes = []
-    for top_speed in (row.top_speed, row.top_speed + cfg.resolution):
-        task = frontier._Task(
-            deck_file=None, conventions=("physical", "grounded"), flap_chord=cfg.flap_chord,
-            pinion_radius=cfg.pinion_radius, order=cfg.order, springs=row.springs_allowed,
-            max_spring=row.max_spring_stiffness, top_speed=top_speed,
-            speed_start=cfg.speed_start,
-            speed_spacing=cfg.speed_spacing, gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
-        outcomes.append(frontier.synthesize_at(task))
-    (ok, design), (fail, none) = outcomes
-    # the same task again: the same number unless BLAS's thread count (a worker's or this
-    # process's) reorders sums, which moves the loop's Clarabel solves by rounding times
-    # their conditioning, up to their 1e-8 tolerances: NORM_RTOL
-    assert ok.exists and design is not None and ok.index == pytest.approx(row.index,
-                                                                          rel=NORM_RTOL)
-    assert not fail.exists and none is None and re.match(r"\w+Error: ", fail.error)
+    for row in _rows(result) + (result.paper_coupling.no_springs,):
+        search = row.search
+        assert search.limited_by == "static_divergence" and "static divergence" in search.limit
+        assert search.upper < row.divergence_speed == search.static_divergence
+        assert row.divergence_speed - cfg.resolution <= row.top_speed <= search.upper
+        successes = [t.top_speed for t in search.trials if t.stabilizes]
+        failures = [t.top_speed for t in search.trials if not t.stabilizes]
+        assert max(successes) == row.top_speed
+        assert not failures or min(failures) > row.top_speed
+        assert search.design_method in ("convex_concave", "phase1")
+        assert (search.design_method == "phase1") == bool(search.loop_error)
 
 
 def test_paper_coupling_springs_only_lower_divergence(result):
@@ -199,39 +189,6 @@ def test_figure_redraws_from_the_reloaded_result(result, tmp_path):
     assert path.name == "frontier.png" and path.stat().st_size > 10_000
 
 
-def _bracket(feasible, **fields):
-    """Drive the search of one row with a stand-in feasibility rule instead of synthesis,
-    from 69 m/s to at most 120 m/s."""
-    cfg = dataclasses.replace(frontier.Config(), **fields)
-    bracket = frontier._Bracket(cfg, 69.0, 120.0)
-    while bracket.next is not None:
-        k = bracket.next
-        u = bracket.speed(k)
-        exists = feasible(u)
-        bracket.record(k, FrontierTrial(top_speed=u, exists=exists,
-                                        index=1.0 if exists else math.inf, converged=exists,
-                                        iterations=int(exists), error="",
-                                        failure="" if exists else "no_design", warnings=(),
-                                        wall_time=0.0), object() if exists else None)
-    tried = [t.top_speed for t in bracket.trials]
-    top = None if bracket.ok is None else bracket.speed(bracket.ok)
-    failure = None if bracket.fail is None else bracket.speed(bracket.fail)
-    return top, failure, tried
-
-
-@pytest.mark.parametrize("limit, top, failure", [
-    (70.8, 70.5, 71.0),     # up, then bisected
-    (68.3, 68.0, 68.5),     # down, then bisected
-    (69.0, 69.0, 69.5),     # the start is the frontier
-    (500.0, 120.0, None),   # capped at the highest top speed
-    (2.0, None, 4.0),       # nothing down to lowest_top
-])
-def test_search_brackets_to_the_resolution(limit, top, failure):
-    found, first_failure, tried = _bracket(lambda u: u <= limit + 1e-12)
-    assert (found, first_failure) == (top, failure)
-    assert len(tried) == len(set(tried)) and tried[0] == 69.0
-
-
 def test_top_design_speeds():
     """U_top = 69 m/s gives the paper's 4, 9, ..., 69 m/s (Section 4)."""
     assert frontier.top_design_speeds(69.0) == tuple(float(u) for u in range(4, 70, 5))
@@ -241,7 +198,8 @@ def test_top_design_speeds():
 
 
 @pytest.mark.parametrize("fields, match", [
-    ({"step": 5.0, "resolution": 2.0}, r"Config\.step: expected a multiple of resolution"),
+    ({"window": 0.0}, r"Config\.window: expected a positive"),
+    ({"shape_starts": 0, "random_starts": 0}, r"Config\.shape_starts, random_starts"),
     ({"pinion_radius": -1.0}, r"Config\.pinion_radius: expected a positive"),
     ({"shares": (0.1, -0.1)}, r"Config\.shares"),
     ({"order": 0}, r"Config\.order"),

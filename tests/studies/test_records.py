@@ -21,13 +21,13 @@ from studies.records import (
     ContinuousIndex, Conventions, CostConfig, CostResult, CriticalPoint, CriticalSpeeds,
     Curves, DesignEntry, DesignNorms, DesignSpectra, DesignStudyResult, DesignVariant,
     Diagnostics, DivergenceRow, Evaluation, ExactTheodorsen, Feasibility, Fig7Elements,
-    FrontierResult, FrontierRow, FrontierTrial, Geometry, GeometryTable, GuaranteedMargins,
+    FrontierResult, FrontierRow, Geometry, GeometryTable, GuaranteedMargins,
     HeavePitch, HeavePitchInterval, Locus, MarginRow, MonteCarloDesign, MonteCarloSummary, NotRealised,
     OpenLoopResult, OrderRow, PaperCouplingFrontier, PaperFigures, PerChannel, Quantiles,
     QuarticSpringRow, Realised, Refinement, Reverse, RmsTable, RobustDesign, RobustnessResult,
     SimulatedDesign, Simulation, Spectra, SpeedNorm, SpeedRefinement, Spread, SpringRow,
-    SpringSummary, SupportShares, TableRow, TopSpeedSearch, Turbulence, VariantFailure,
-    VariantKey, WorstDiskMargin, read_result, schema_of, write_result, write_schema)
+    SpringSummary, SupportShares, TableRow, TopSpeedLimit, TopSpeedSearch, TopSpeedTrial,
+    Turbulence, VariantFailure, VariantKey, WorstDiskMargin, read_result, schema_of, write_result, write_schema)
 from studies.records.network import NetworkPart
 from models import BridgeSection, FlutterPoint
 from pydantic import TypeAdapter
@@ -141,30 +141,40 @@ def design_study() -> DesignStudyResult:
         locus=Locus.of((5.0, 10.0), [[-0.1 + 1j, -0.2], [-0.05 + 1.1j, -0.1]]))
 
 
+def top_speed_limit(designed=True, share=0.05) -> TopSpeedLimit:
+    trials = (TopSpeedTrial(top_speed=69.0, stabilizes=designed, margin=0.004 if designed
+                            else None, failing_speeds=() if designed else (69.0,),
+                            wall_time=0.5),)
+    if designed:
+        trials += (TopSpeedTrial(top_speed=71.0, stabilizes=False, margin=-0.01,
+                                 failing_speeds=(71.0,), wall_time=0.7),)
+    return TopSpeedLimit(
+        top_speed=69.0 if designed else None, first_failure=71.0 if designed else 69.0,
+        lower=67.0, upper=71.0, resolution=2.0,
+        static_divergence=69.6 if share else math.inf,
+        limited_by="phase1", limit="phase 1 found no stabilising compensator above 71",
+        design_method="convex_concave" if designed else "", loop_error="", trials=trials,
+        wall_time=1.2)
+
+
 def frontier_row(designed=True, share=0.05) -> FrontierRow:
-    trial = FrontierTrial(top_speed=69.0, exists=designed, index=11.6 if designed else math.inf,
-                          converged=designed, iterations=1 if designed else 0,
-                          error="" if designed else "NoStabilizingCompensatorError: none",
-                          failure="" if designed else "no_design", warnings=(),
-                          wall_time=0.5)
     return FrontierRow(
         share=share, springs_allowed=share > 0, max_spring_stiffness=578.2 if share else None,
-        top_speed=69.0 if designed else None, first_failure=71.0 if designed else None,
-        index=trial.index, compensator=LAG if designed else None,
+        search=top_speed_limit(designed, share), index=11.6 if designed else math.inf,
+        converged=designed, compensator=LAG if designed else None,
         critical=critical(69.6, 0.0) if designed else None,
         spring_stiffness=(578.2, 578.2) if designed else (),
         support_shares=SupportShares(pitch=0.05, heave=0.19) if designed else None,
         support_only_spring_stiffness=(578.2, 578.2),
-        support_only=critical(51.6, 0.73), divergence_speed=69.6 if share else math.inf,
-        trials=(trial,), speed_margin=0.0 if designed else None)
+        support_only=critical(51.6, 0.73), speed_margin=0.0 if designed else None)
 
 
 def frontier() -> FrontierResult:
     return FrontierResult(
         conventions=PHYSICAL, flap_chord=1.5579, pinion_radius=1.0, order=1,
-        search=TopSpeedSearch(start=69.0, step=8.0, resolution=2.0, lowest=4.0, highest=120.0,
+        search=TopSpeedSearch(window=4.0, resolution=2.0, lowest=4.0, highest=120.0,
                               speed_start=4.0, speed_spacing=10.0, gamma_rtol=0.01,
-                              max_iter=10),
+                              max_iter=10, shape_starts=1, random_starts=1),
         divergence_speed=68.3, no_springs=frontier_row(share=0.0),
         by_share=(frontier_row(), frontier_row(designed=False, share=0.1)),
         paper_coupling=PaperCouplingFrontier(

@@ -1,6 +1,6 @@
 """Numerical failures are not read as physics (issue 18 item 7): in the design studies'
-variants and spring searches and in the frontier, only synth's "no design" verdict
-(NoDesignError) means no design; any other SynthError is recorded as a failure of the tool
+variants and spring searches (and the top-speed searches: tests/studies/test_top_speed.py),
+only synth's "no design" verdict (NoDesignError) means no design; any other SynthError is recorded as a failure of the tool
 or raised, never taken for "no design"."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from studies import frontier, passive_design
+from studies import passive_design
 from studies.designs import Conventions
 from studies.records import (DesignVariant, Geometry, GeometryTable, TableRow, VariantFailure,
                              VariantKey)
@@ -97,30 +97,12 @@ def _variant(kind, conventions, outcome) -> DesignVariant:
     return DesignVariant(key=VariantKey(kind=kind, conventions=conventions), outcome=outcome)
 
 
-def _task(**fields) -> frontier._Task:
-    return frontier._Task(deck_file=None, conventions=("physical", "grounded", "inertial"),
-                          flap_chord=1.5579, pinion_radius=1.0, order=1, springs=False,
-                          max_spring=None, top_speed=69.0, speed_start=4.0, speed_spacing=20.0,
-                          gamma_rtol=1e-2, max_iter=5, **fields)
-
-
-@pytest.mark.parametrize("error, failure", [(NO_START, NO_DESIGN),
-                                            (SOLVER_FAILED, TOOL_FAILURE)])
-def test_a_frontier_trial_records_which_kind_of_failure_it_was(monkeypatch, error, failure):
-    monkeypatch.setattr(frontier, "synthesize", _raising(error))
-    trial, design = frontier.synthesize_at(_task())
-    assert design is None and not trial.exists
-    assert trial.failure == failure and trial.error.startswith(type(error).__name__)
-
-
 def test_the_main_job_s_report_lists_the_failures_of_the_tool():
     from studies.reproduce import _tool_failures_section
     study = SimpleNamespace(geometry_tables=(), variants=(
         _variant("independent", Conventions(),
                  VariantFailure(error="SolverFailedError: z", failure=TOOL_FAILURE)),))
-    trial = frontier.FrontierTrial(top_speed=71.0, exists=False, index=float("inf"),
-                                   converged=False, iterations=0, error="SolverFailedError: w",
-                                   warnings=(), wall_time=0.0, failure=TOOL_FAILURE)
+    trial = SimpleNamespace(top_speed=71.0, error="SolverFailedError: w", failure=TOOL_FAILURE)
     row = SimpleNamespace(share=0.1, trials=(trial,))
     result = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, trials=()), by_share=(row,),
                              paper_coupling=None)
