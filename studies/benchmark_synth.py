@@ -21,8 +21,19 @@ Three parts, each its own run (not timed tests: the numbers depend on the machin
   index and the wall time it needs to come within 0.1 % of the best index either finds
   (first-order symmetric designs, as the paper's).
 
-Usage: ``python -m studies.benchmark_synth --out DIR [--family F] [--profile | --compare]
-[--quick] [-v]``; DIR/result.json is studies.records.CostResult (its JSON Schema in
+* ``--phase1``: phase 1 of the synthesis (synth.stabilize) and the critical-parameter search
+  built on it (studies.top_speed, synth.max_stabilized_parameter): on the bridge families
+  (the Akashi-Kaikyo deck at the first-order headline geometry, flap chord 1.5180 m and
+  r = 1 m, U_i = 4..69 m/s, springs to ground bounded by the pitch support share 0.1, for
+  each mounting: the paper's model and the physical model on the inertial ground, the
+  compliant anchor, the deck hinge) and on synthetic families (synth.examples: siso, mimo
+  and narrow_band, which no shape of synth.initial stabilises; for the search, the narrow
+  band's unstable mode made ever less damped, and a divergent oscillator whose limit is
+  known), orders 1-3: whether the shapes and phase 1 stabilise the family, phase 1's margin
+  and cost, and the highest top parameter the search reaches, what limits it and its cost.
+
+Usage: ``python -m studies.benchmark_synth --out DIR [--family F] [--profile | --compare |
+--phase1] [--quick] [-v]``; DIR/result.json is studies.records.CostResult (its JSON Schema in
 DIR/schema.json), DIR/table.md its table in markdown (:func:`markdown_tables`, from the
 result alone), which the README quotes (``python -m studies.readme_tables --from DIR``).
 """
@@ -34,14 +45,23 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from studies.common import base_parser, cli, configure_logging, run_metadata, write_json_atomic
-from synth import local_search, synthesize
-from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
-from synth.examples import family_mimo, family_siso
-from synth.loop.step import CLARABEL_SETTINGS
+import control
+import numpy as np
 
-from .designs import PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section, plant_family
-from .records import Case, Comparison, CostConfig, CostResult, Profile, write_result
+from studies.common import base_parser, cli, configure_logging, run_metadata, write_json_atomic
+from synth import (NoStabilizingCompensatorError, initial_compensator, local_search, stabilize,
+                   synthesize)
+from synth.examples import (NARROW_BAND_MODES, family_mimo, family_narrow_band, family_siso,
+                            modal_plant)
+from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
+from synth.loop.step import CLARABEL_SETTINGS
+from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
+
+from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section,
+                      max_spring_for_share, plant_family)
+from .records import (Case, Comparison, CostConfig, CostResult, CriticalCase, PhaseOneCase,
+                      Profile, write_result)
+from .top_speed import TopSpeedProblem, bridge_plants, search_top_speed
 
 logger = logging.getLogger(__name__)
 
@@ -190,6 +210,130 @@ def run_compare(cfg: Config) -> CostResult:
     return cost_result(cfg, comparisons=rows)
 
 
+#: The bridge families of ``--phase1``: a mounting each (studies.designs.Conventions).
+BRIDGE_MOUNTINGS = {
+    "bridge: paper's model": Conventions("paper", "paper"),
+    "bridge: physical, inertial ground": Conventions("physical", "grounded"),
+    "bridge: compliant anchor": Conventions("physical", "grounded", "compliant"),
+    "bridge: deck hinge": Conventions("physical", "deck"),
+}
+#: Their geometry (flap chord, pinion radius) [m]: the main job's first-order headline.
+BRIDGE_GEOMETRY = (1.5180, 1.0)
+#: The bound on the springs' pitch support share (passive_design.Config.max_support_share).
+SUPPORT_SHARE = 0.1
+#: The bridge search: U_top in [4, 69] m/s, first [49, 69], to 0.5 m/s (no static bound is
+#: given, so that the search shows what phase 1 alone finds).
+BRIDGE_SEARCH = {"lower": 4.0, "upper": 69.0, "window": 20.0, "resolution": 0.5}
+#: The synthetic families of ``--phase1`` (plants per family) for phase 1 alone.
+SYNTHETIC_FAMILIES = {"siso": (family_siso, 14), "mimo": (family_mimo, 14),
+                      "narrow_band": (family_narrow_band, 3)}
+
+
+def narrow_band_plant(damping: float) -> control.StateSpace:
+    """The narrow band's plant (synth.examples.family_narrow_band) with its collocated mode
+    at 2 rad/s at damping ratio -``damping``: the larger the parameter, the less of the
+    narrow band in which a lead can stabilise it."""
+    return modal_plant(((1.0, -float(damping), 2.0),) + NARROW_BAND_MODES)
+
+
+def divergent_oscillator(p: float) -> control.StateSpace:
+    """P_p(s) = s / (s^2 - 0.02 s + (1 - p)): a damper stabilises it while p < 1; at p = 1
+    its stiffness vanishes, and no positive-real Y without a spring stabilises it from
+    there on (a static divergence at p = 1: the known limit)."""
+    return control.ss([[0.0, 1.0], [-(1.0 - p), 0.02]], [[0.0], [1.0]], [[0.0, 1.0]], [[0.0]])
+
+
+#: The synthetic searches: (family, design points, lower, upper, window, resolution).
+SYNTHETIC_SEARCHES = {
+    "narrow_band (damping ratio)": (narrow_band_plant,
+                                    tuple(np.round(np.arange(0.01, 0.305, 0.01), 10)),
+                                    0.01, 0.3, 0.29, 0.005),
+    "divergent oscillator": (divergent_oscillator,
+                             tuple(np.round(np.arange(0.05, 1.5, 0.1), 10)), 0.05, 1.45, 1.4,
+                             0.01),
+}
+
+
+def _bridge(name: str):
+    """(section, coupling, max_spring) of a bridge family."""
+    conventions = BRIDGE_MOUNTINGS[name]
+    chord, radius = BRIDGE_GEOMETRY
+    section = design_section(base_section(None), chord, conventions)
+    return (section, conventions.coupling,
+            max_spring_for_share(section, SUPPORT_SHARE, radius, conventions.coupling))
+
+
+def _phase1_case(family: str, plants, order: int, springs: bool,
+                 max_spring: float | None) -> PhaseOneCase:
+    """The shapes and phase 1 on one family, each timed."""
+    start = time.perf_counter()
+    try:
+        initial_compensator(plants, order=order, springs=springs, max_spring=max_spring)
+        shapes = True
+    except NoStabilizingCompensatorError:
+        shapes = False
+    shapes_time = time.perf_counter() - start
+    cpu = time.process_time()
+    result = stabilize(plants, order=order, springs=springs, max_spring=max_spring)
+    case = PhaseOneCase(family=family, order=order, n_plants=len(plants), springs=springs,
+                        shapes_stabilize=shapes, shapes_time=shapes_time,
+                        stabilizes=bool(result.stabilizes),
+                        margin=float(result.margin) if np.isfinite(result.margin) else None,
+                        source=result.source, iterations=int(result.iterations),
+                        time=float(result.time), cpu_time=time.process_time() - cpu)
+    logger.info("phase 1, %s, order %d: %s", family, order, result.summary())
+    return case
+
+
+def _critical_case(family: str, plant_of, order: int, springs: bool, max_spring, points,
+                   lower, upper, window, resolution) -> CriticalCase:
+    cpu = time.process_time()
+    outcome = search_top_speed(plant_of, TopSpeedProblem(
+        order=order, springs=springs, max_spring=max_spring, points=tuple(points),
+        lower=lower, upper=upper, window=window, resolution=resolution,
+        static_divergence=float("inf"), gamma_rtol=GAMMA_RTOL, max_iter=MAX_ITER,
+        shape_starts=SHAPE_STARTS, random_starts=RANDOM_STARTS))
+    logger.info("critical search, %s, order %d: top %s (%s)", family, order,
+                outcome.record.top_speed, outcome.record.limited_by)
+    return CriticalCase(family=family, order=order, springs=springs, search=outcome.record,
+                        index=float("inf") if outcome.design is None
+                        else float(outcome.design.index),
+                        cpu_time=time.process_time() - cpu)
+
+
+def run_phase1(cfg: Config, *, bridges=tuple(BRIDGE_MOUNTINGS),
+               synthetic=tuple(SYNTHETIC_FAMILIES),
+               searches=tuple(SYNTHETIC_SEARCHES)) -> CostResult:
+    """Phase 1 and the critical search on the families named, for ``cfg.orders``."""
+    phase1, critical = [], []
+    for name in bridges:
+        section, coupling, max_spring = _bridge(name)
+        plant_of = bridge_plants(section, BRIDGE_GEOMETRY[1], coupling)
+        plants = [plant_of(u) for u in PAPER_SPEEDS]
+        for order in cfg.orders:
+            phase1.append(_phase1_case(name, plants, order, True, max_spring))
+            critical.append(_critical_case(name, plant_of, order, True, max_spring,
+                                           PAPER_SPEEDS, **BRIDGE_SEARCH))
+    for name in synthetic:
+        family, n_plants = SYNTHETIC_FAMILIES[name]
+        for order in cfg.orders:
+            phase1.append(_phase1_case(name, family(n_plants), order, False, None))
+    for name in searches:
+        plant_of, points, lower, upper, window, resolution = SYNTHETIC_SEARCHES[name]
+        for order in cfg.orders:
+            critical.append(_critical_case(name, plant_of, order, False, None, points, lower,
+                                           upper, window, resolution))
+    return cost_result(cfg, phase1_cases=phase1, critical_cases=critical)
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
+def _number(value: float | None) -> str:
+    return "-" if value is None else f"{value:.4g}"
+
+
 def _seconds(value: float | None) -> str:
     return "never" if value is None else f"{value:.2f}"
 
@@ -220,6 +364,24 @@ def report(result: CostResult) -> str:
                          f"{_seconds(c.loop_time_to_target):>7} {c.slsqp_index:>11.6f} "
                          f"{c.slsqp_time:>8.1f} {_seconds(c.slsqp_time_to_target):>7} "
                          f"{ratio:>6}")
+    if result.phase1_cases:
+        lines.append(f"{'family':<34} {'order':>5} {'shapes':>6} {'phase 1':>7} "
+                     f"{'margin 1/s':>10} {'source':>12} {'wall s':>7} {'CPU s':>6}")
+        for c in result.phase1_cases:
+            margin = "-" if c.margin is None else f"{c.margin:.3g}"
+            lines.append(f"{c.family:<34} {c.order:>5} {_yes(c.shapes_stabilize):>6} "
+                         f"{_yes(c.stabilizes):>7} {margin:>10} {c.source:>12} "
+                         f"{c.time:>7.2f} {c.cpu_time:>6.2f}")
+    if result.critical_cases:
+        lines.append(f"{'family':<34} {'order':>5} {'top':>9} {'first fail':>10} "
+                     f"{'limited by':>17} {'trials':>6} {'design':>14} {'index':>9} "
+                     f"{'wall s':>7} {'CPU s':>6}")
+        for c in result.critical_cases:
+            s = c.search
+            lines.append(f"{c.family:<34} {c.order:>5} {_number(s.top_speed):>9} "
+                         f"{_number(s.first_failure):>10} {s.limited_by:>17} "
+                         f"{len(s.trials):>6} {s.design_method or '-':>14} {c.index:>9.4g} "
+                         f"{s.wall_time:>7.1f} {c.cpu_time:>6.1f}")
     return "\n".join(lines)
 
 
@@ -269,10 +431,17 @@ def main(argv=None) -> int:
                       help="where the time of one bridge design goes")
     part.add_argument("--compare", action="store_true",
                       help="the loop against multi-start SLSQP on the bridge plants")
+    part.add_argument("--phase1", action="store_true",
+                      help="phase 1 and the critical-parameter search on the bridge and "
+                           "synthetic families")
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     if args.compare:
         result = run_compare(part_config("comparisons", quick=args.quick))
+    elif args.phase1:
+        result = (run_phase1(Config(orders=(1,)), bridges=(), synthetic=("narrow_band",),
+                             searches=("divergent oscillator",))
+                  if args.quick else run_phase1(part_config("phase1_cases")))
     elif args.profile:
         result = run_profile(part_config("profiles"))
     else:

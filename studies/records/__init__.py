@@ -13,7 +13,7 @@ from .buffeting import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingT
                         ComparisonRow, DesignSpectra, HeavePitch, HeavePitchInterval, RmsTable,
                         SimulatedDesign, Simulation, Spectra, Turbulence)
 from .certificate import CertificateSummary, ChannelCertificate, Diagnostics
-from .cost import Case, Comparison, CostConfig, CostResult, Profile
+from .cost import Case, Comparison, CostConfig, CostResult, CriticalCase, PhaseOneCase, Profile
 from .design import (DesignEntry, DesignOrFailure, DesignStudyResult, DesignVariant,
                      DivergenceRow, Feasibility, GeometryTable, Refinement, SpeedRefinement,
                      SpringRow, SpringSummary, TableRow, VariantFailure)
@@ -66,7 +66,7 @@ __all__ = [
     "MarginRow", "Quantiles", "Spread", "MonteCarloDesign", "MonteCarloSummary",
     "AddedPlant", "RobustDesign", "RobustnessResult",
     "CriticalSpeeds", "FlutterReducedVelocity", "TabulatedAerodynamics", "OpenLoopResult",
-    "CostConfig", "Case", "Profile", "Comparison", "CostResult",
+    "CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase", "CostResult",
     "PartCost", "MainJobCostResult",
     "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "schema_of", "write_schema",
     "write_result", "read_result",

@@ -6,8 +6,10 @@ from __future__ import annotations
 from pydantic import Field
 
 from .base import Finite, FloatOrInf, Record
+from .top_speed import TopSpeedLimit
 
-__all__ = ["CostConfig", "Case", "Profile", "Comparison", "CostResult"]
+__all__ = ["CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase",
+           "CostResult"]
 
 
 class CostConfig(Record):
@@ -68,10 +70,47 @@ class Comparison(Record):
         return self.slsqp_time_to_target / self.loop_time_to_target
 
 
+class PhaseOneCase(Record):
+    """Phase 1 (synth.stabilize) and the shapes (synth.initial_compensator) on one family."""
+
+    family: str = Field(description="the plant family (benchmark_synth: a bridge mounting or "
+                                    "a synthetic family)")
+    order: int = Field(ge=1, description="per channel (with springs, counting the pole at 0)")
+    n_plants: int = Field(ge=1)
+    springs: bool = Field(description="springs to ground allowed (Y = K/s + Y0)")
+    shapes_stabilize: bool = Field(description="a shape of synth.initial stabilises every "
+                                               "plant")
+    shapes_time: Finite = Field(description="wall time of the shapes' search [s]")
+    stabilizes: bool = Field(description="phase 1 found a stabilising compensator")
+    margin: Finite | None = Field(description="phase 1's best margin, -max_i spectral "
+                                              "abscissa [1/s]; null: not finite")
+    source: str = Field(description="the start phase 1's answer came from (warm[k], "
+                                    "shape[k], random[k], continuation)")
+    iterations: int = Field(ge=0, description="BFGS iterations over every start")
+    time: Finite = Field(description="phase 1's wall time [s]")
+    cpu_time: Finite = Field(description="phase 1's CPU time in this process [s]")
+
+
+class CriticalCase(Record):
+    """The critical-parameter search (studies.top_speed, synth.max_stabilized_parameter) on
+    one family: the highest top parameter phase 1 reaches, and the loop's design there."""
+
+    family: str
+    order: int = Field(ge=1)
+    springs: bool
+    search: TopSpeedLimit = Field(description="the search (parameters in the family's units: "
+                                              "m/s on the bridge)")
+    index: FloatOrInf = Field(description="the design's index at the top [-]; null: inf, none")
+    cpu_time: Finite = Field(description="the search's CPU time in this process [s]")
+
+
 class CostResult(Record):
-    """One part of the benchmark: cases, profiles or comparisons (the others empty)."""
+    """One part of the benchmark: cases, profiles, comparisons or phase 1's cases (the
+    others empty)."""
 
     config: CostConfig
     cases: tuple[Case, ...] = ()
     profiles: tuple[Profile, ...] = ()
     comparisons: tuple[Comparison, ...] = ()
+    phase1_cases: tuple[PhaseOneCase, ...] = ()
+    critical_cases: tuple[CriticalCase, ...] = ()

@@ -58,3 +58,22 @@ def test_comparison_round_trip_keeps_a_target_never_reached():
     back = CostResult.model_validate_json(json.dumps(data))
     assert back == result and back.comparisons[0].speed_up is None
     assert result.config.geometries == benchmark_synth.Config().geometries
+
+
+def test_quick_phase1_benchmark_records_phase1_where_the_shapes_fail(tmp_path, capsys):
+    """The narrow band (synth.examples) has no stabilising shape but a stabilising
+    first-order network, which phase 1 finds; the search on the divergent oscillator stops
+    at its known limit p = 1 (a static divergence), within its resolution, and says that
+    phase 1 found nothing above it."""
+    assert benchmark_synth.main(["--out", str(tmp_path), "--quick", "--phase1"]) == 0
+    result = read_result(CostResult, tmp_path / "result.json")
+    (case,) = result.phase1_cases
+    assert (case.family, case.order) == ("narrow_band", 1)
+    assert not case.shapes_stabilize and case.stabilizes and case.margin > 0
+    (search,) = result.critical_cases
+    limit = search.search
+    assert limit.limited_by == "phase1" and "static divergence" in limit.limit
+    assert 1.0 - limit.resolution <= limit.top_speed < 1.0 < limit.first_failure
+    assert search.cpu_time > 0 and limit.wall_time > 0
+    out = capsys.readouterr().out
+    assert "narrow_band" in out and "divergent oscillator" in out
