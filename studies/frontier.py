@@ -5,14 +5,14 @@
 
 At one geometry (both flap chords ``flap_chord``, pinions of radius ``pinion_radius``) and
 the physically consistent model (flap inertia "physical", coupling "grounded", errata
-E3/E4), the study finds the highest top design speed U_top for which synth.synthesize
-returns a design, i.e. a symmetric passive compensator, certified positive real, with every
-closed loop stable at the design speeds U_i = 4, 9, ... below U_top plus U_top itself.
-U_top starts at the deck's top default design speed (69 m/s on the paper's deck), steps up
-by ``step`` until a synthesis fails (or down until one succeeds), and is then bisected
-between the last success and the first failure to ``resolution``, on the grid
-start + k resolution, so that a design exists at U_top and none at U_top + resolution
-(both tried). This is done
+E3/E4), the study finds the highest top design speed U_top with a certified design, i.e. a
+symmetric passive compensator, certified positive real, with every closed loop stable at the
+design speeds U_i = 4, 9, ... below U_top plus U_top itself, by the critical-speed search of
+studies.top_speed (synth.max_stabilized_parameter: bisection on U_top with phase 1, which
+asks whether a stabilising positive-real compensator exists, to ``resolution``; then the
+convex-concave loop's design at the highest success). Each row's range of U_top ends just
+below the static divergence its springs allow (below) and is searched first in the
+``window`` below that end. This is done
 
 * without springs (finite Y(0): the network exerts no static force, so the static
   divergence of the deck with free flaps bounds it), and
@@ -39,15 +39,15 @@ Under the paper's torque-only coupling ("paper", "paper") the frontier without s
 computed too, with the open-loop divergence speed of the deck with each row's rack spring,
 which only lowers it there (a spring pulls the flaps, not the deck).
 
-"No design" means synth.synthesize found none (synth's NoDesignError; on the default deck
-always its initial search: NoStabilizingCompensatorError), not a proof that none exists;
-a synthesis that fails for numerical reasons is recorded as a failure of the tool (the
-trial's ``failure``), counts as not reached, and is reported. The proof comes from
+A phase-1 failure means phase 1 found no stabilising compensator, not a proof that none
+exists; a search that fails for numerical reasons is recorded as a failure of the tool
+(the row's ``search.limited_by`` "tool_failure") and reported. The proof comes from
 statics: a passive network acts statically only through its springs K <= max_spring, so
 no design is stable above the open-loop divergence speed of the deck with springs
 max_spring on the racks (with the grounded coupling it rises with K; each row's
-``divergence_speed``); on the default deck every frontier lies within one resolution
-below it.
+``divergence_speed``), which is where each row's search ends; each row says what limits
+it (``search.limited_by``, ``search.limit``). On the default deck phase 1 stabilises every
+row up to that end, so every frontier is the statics' bound to the resolution.
 
 DIR/result.json is studies.records.FrontierResult (its JSON Schema in DIR/schema.json); the
 top design speed U_top is ``top_speed`` there. DIR/frontier.png shows U_top against the
@@ -149,17 +149,16 @@ class Config:
 
 
 def quick_config(deck_file: str | None = None, **geometry) -> Config:
-    """A reduced run for CI and the quick main job (about 5-10 s on 2 cores).
+    """A reduced run for CI and the quick main job (about 12 s of CPU).
 
-    What it reduces: two shares (0.05, 0.1) instead of four; U_top stepped by 8 m/s and
-    bisected to 2 m/s instead of 5 and 0.5; every other design speed (4, 14, 24, ... below
-    U_top, plus U_top) instead of every one; the loop stopped at gamma_rtol 1e-2 or 10
-    iterations. On the default deck every failure is synth's initial search finding no
-    stabilising network (NoStabilizingCompensatorError), which the loop's tolerance does
-    not touch, so the quick frontier is the full one rounded down to the coarser grid
-    (67, 69, 69 m/s against 68, 69.5, 70.5 m/s without springs and at shares 0.05, 0.1);
-    its indices are not converged. ``geometry``: any other field of Config (e.g.
-    flap_chord, pinion_radius, order, n_jobs).
+    What it reduces: two shares (0.05, 0.1) instead of four; a window of 2 m/s and a
+    resolution of 1 m/s instead of 5 and 0.5; every other design speed (4, 14, 24, ...
+    below U_top, plus U_top) instead of every one; phase 1 from one shape and one random
+    start instead of three each; the loop stopped at gamma_rtol 1e-2 or 10 iterations. On
+    the default deck phase 1 stabilises every row up to its range's end, just below the
+    static divergence, as in the full frontier (the range's end moves with the resolution:
+    0.01 m/s below it instead of 0.005); its indices are not converged. ``geometry``: any
+    other field of Config (e.g. flap_chord, pinion_radius, order, n_jobs).
     """
     return Config(deck_file=deck_file, shares=(0.05, 0.1), window=2.0, resolution=1.0,
                   speed_spacing=2 * SPEED_STEP, gamma_rtol=1e-2, max_iter=10,
