@@ -33,9 +33,10 @@ Three parts, each its own run (not timed tests: the numbers depend on the machin
   and cost, and the highest top parameter the search reaches, what limits it and its cost.
 
 Usage: ``python -m studies.benchmark_synth --out DIR [--family F] [--profile | --compare |
---phase1] [--quick] [-v]``; DIR/result.json is studies.records.CostResult (its JSON Schema in
-DIR/schema.json), DIR/table.md its table in markdown (:func:`markdown_tables`, from the
-result alone), which the README quotes (``python -m studies.readme_tables --from DIR``).
+--phase1 [--jobs N]] [--quick] [-v]``; DIR/result.json is studies.records.CostResult (its
+JSON Schema in DIR/schema.json), DIR/table.md its table in markdown (:func:`markdown_tables`,
+from the result alone), which the README quotes (``python -m studies.readme_tables --from
+DIR``).
 """
 
 from __future__ import annotations
@@ -47,8 +48,10 @@ from pathlib import Path
 
 import control
 import numpy as np
+from joblib import Parallel, delayed
 
-from studies.common import base_parser, cli, configure_logging, run_metadata, write_json_atomic
+from studies.common import (base_parser, cli, configure_logging, positive_integer, run_metadata,
+                            write_json_atomic)
 from synth import (NoStabilizingCompensatorError, initial_compensator, local_search, stabilize,
                    synthesize)
 from synth.examples import (NARROW_BAND_MODES, family_mimo, family_narrow_band, family_siso,
@@ -57,10 +60,11 @@ from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
 from synth.loop.step import CLARABEL_SETTINGS
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 
-from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section, design_section,
-                      max_spring_for_share, plant_family)
-from .records import (Case, Comparison, CostConfig, CostResult, CriticalCase, PhaseOneCase,
-                      Profile, write_result)
+from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
+                      closed_loop_critical_speed, design_section, max_spring_for_share,
+                      plant_family, sweep_end)
+from .records import (Case, Comparison, CostConfig, CostResult, CriticalCase, CriticalPoint,
+                      PhaseOneCase, Profile, write_result)
 from .top_speed import TopSpeedProblem, bridge_plants, search_top_speed
 
 logger = logging.getLogger(__name__)
@@ -286,7 +290,9 @@ def _phase1_case(family: str, plants, order: int, springs: bool,
 
 
 def _critical_case(family: str, plant_of, order: int, springs: bool, max_spring, points,
-                   lower, upper, window, resolution) -> CriticalCase:
+                   lower, upper, window, resolution, critical=None) -> CriticalCase:
+    """The search on one family; ``critical``: compensator -> CriticalPoint of its design
+    (bridge families), or None."""
     cpu = time.process_time()
     outcome = search_top_speed(plant_of, TopSpeedProblem(
         order=order, springs=springs, max_spring=max_spring, points=tuple(points),
@@ -295,35 +301,51 @@ def _critical_case(family: str, plant_of, order: int, springs: bool, max_spring,
         shape_starts=SHAPE_STARTS, random_starts=RANDOM_STARTS))
     logger.info("critical search, %s, order %d: top %s (%s)", family, order,
                 outcome.record.top_speed, outcome.record.limited_by)
+    design = outcome.design
     return CriticalCase(family=family, order=order, springs=springs, search=outcome.record,
-                        index=float("inf") if outcome.design is None
-                        else float(outcome.design.index),
+                        index=float("inf") if design is None else float(design.index),
+                        critical=None if design is None or critical is None
+                        else critical(design.compensator),
                         cpu_time=time.process_time() - cpu)
 
 
-def run_phase1(cfg: Config, *, bridges=tuple(BRIDGE_MOUNTINGS),
-               synthetic=tuple(SYNTHETIC_FAMILIES),
-               searches=tuple(SYNTHETIC_SEARCHES)) -> CostResult:
-    """Phase 1 and the critical search on the families named, for ``cfg.orders``."""
-    phase1, critical = [], []
-    for name in bridges:
+def _phase1_task(kind: str, name: str, order: int) -> PhaseOneCase | CriticalCase:
+    """One case of ``--phase1`` (module level, so that joblib can run it in a worker):
+    ``kind`` "bridge" (phase 1 on the U_i), "bridge_search", "synthetic" or "search"."""
+    if kind in ("bridge", "bridge_search"):
         section, coupling, max_spring = _bridge(name)
         plant_of = bridge_plants(section, BRIDGE_GEOMETRY[1], coupling)
-        plants = [plant_of(u) for u in PAPER_SPEEDS]
-        for order in cfg.orders:
-            phase1.append(_phase1_case(name, plants, order, True, max_spring))
-            critical.append(_critical_case(name, plant_of, order, True, max_spring,
-                                           PAPER_SPEEDS, **BRIDGE_SEARCH))
-    for name in synthetic:
+        if kind == "bridge":
+            return _phase1_case(name, [plant_of(u) for u in PAPER_SPEEDS], order, True,
+                                max_spring)
+        radius = BRIDGE_GEOMETRY[1]
+
+        def critical(comp):
+            return CriticalPoint.of(closed_loop_critical_speed(section, comp, radius, coupling),
+                                    sweep_end(section, comp.springs, radius, coupling))
+        return _critical_case(name, plant_of, order, True, max_spring, PAPER_SPEEDS,
+                              **BRIDGE_SEARCH, critical=critical)
+    if kind == "synthetic":
         family, n_plants = SYNTHETIC_FAMILIES[name]
-        for order in cfg.orders:
-            phase1.append(_phase1_case(name, family(n_plants), order, False, None))
-    for name in searches:
-        plant_of, points, lower, upper, window, resolution = SYNTHETIC_SEARCHES[name]
-        for order in cfg.orders:
-            critical.append(_critical_case(name, plant_of, order, False, None, points, lower,
-                                           upper, window, resolution))
-    return cost_result(cfg, phase1_cases=phase1, critical_cases=critical)
+        return _phase1_case(name, family(n_plants), order, False, None)
+    plant_of, points, lower, upper, window, resolution = SYNTHETIC_SEARCHES[name]
+    return _critical_case(name, plant_of, order, False, None, points, lower, upper, window,
+                          resolution)
+
+
+def run_phase1(cfg: Config, *, bridges=tuple(BRIDGE_MOUNTINGS),
+               synthetic=tuple(SYNTHETIC_FAMILIES), searches=tuple(SYNTHETIC_SEARCHES),
+               n_jobs: int = 1) -> CostResult:
+    """Phase 1 and the critical search on the families named, for ``cfg.orders``, the
+    cases in ``n_jobs`` processes (each case's CPU time is its own process's)."""
+    # the searches on the bridge first: the longest, so that the processes end together
+    tasks = ([("bridge_search", name, order) for name in bridges for order in cfg.orders]
+             + [("bridge", name, order) for name in bridges for order in cfg.orders]
+             + [("synthetic", name, order) for name in synthetic for order in cfg.orders]
+             + [("search", name, order) for name in searches for order in cfg.orders])
+    cases = Parallel(n_jobs=n_jobs)(delayed(_phase1_task)(*task) for task in tasks)
+    return cost_result(cfg, phase1_cases=[c for c in cases if isinstance(c, PhaseOneCase)],
+                       critical_cases=[c for c in cases if isinstance(c, CriticalCase)])
 
 
 def _yes(flag: bool) -> str:
@@ -378,10 +400,12 @@ def report(result: CostResult) -> str:
                      f"{'wall s':>7} {'CPU s':>6}")
         for c in result.critical_cases:
             s = c.search
+            critical = ("" if c.critical is None else
+                        f"critical {_number(c.critical.speed)} m/s ({c.critical.kind})")
             lines.append(f"{c.family:<34} {c.order:>5} {_number(s.top_speed):>9} "
                          f"{_number(s.first_failure):>10} {s.limited_by:>17} "
                          f"{len(s.trials):>6} {s.design_method or '-':>14} {c.index:>9.4g} "
-                         f"{s.wall_time:>7.1f} {c.cpu_time:>6.1f}")
+                         f"{s.wall_time:>7.1f} {c.cpu_time:>6.1f}  {critical}")
     return "\n".join(lines)
 
 
@@ -434,6 +458,8 @@ def main(argv=None) -> int:
     part.add_argument("--phase1", action="store_true",
                       help="phase 1 and the critical-parameter search on the bridge and "
                            "synthetic families")
+    parser.add_argument("--jobs", type=positive_integer, default=2, metavar="N",
+                        help="processes of --phase1's cases (default 2)")
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     if args.compare:
@@ -441,7 +467,7 @@ def main(argv=None) -> int:
     elif args.phase1:
         result = (run_phase1(Config(orders=(1,)), bridges=(), synthetic=("narrow_band",),
                              searches=("divergent oscillator",))
-                  if args.quick else run_phase1(part_config("phase1_cases")))
+                  if args.quick else run_phase1(part_config("phase1_cases"), n_jobs=args.jobs))
     elif args.profile:
         result = run_profile(part_config("profiles"))
     else:

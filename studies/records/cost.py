@@ -6,6 +6,7 @@ from __future__ import annotations
 from pydantic import Field
 
 from .base import Finite, FloatOrInf, Record
+from .evaluation import CriticalPoint
 from .top_speed import TopSpeedLimit
 
 __all__ = ["CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase",
@@ -101,6 +102,9 @@ class CriticalCase(Record):
     search: TopSpeedLimit = Field(description="the search (parameters in the family's units: "
                                               "m/s on the bridge)")
     index: FloatOrInf = Field(description="the design's index at the top [-]; null: inf, none")
+    critical: CriticalPoint | None = Field(
+        description="the design's closed-loop first instability (quartic C; bridge "
+                    "families); null: a synthetic family, or no design")
     cpu_time: Finite = Field(description="the search's CPU time in this process [s]")
 
 
