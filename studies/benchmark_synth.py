@@ -27,7 +27,7 @@ Three parts, each its own run (not timed tests: the numbers depend on the machin
   r = 1 m, U_i = 4..69 m/s, springs to ground bounded by the pitch support share 0.1, for
   each mounting: the paper's model and the physical model on the inertial ground, the
   compliant anchor, the deck hinge) and on synthetic families (synth.examples: siso, mimo
-  and narrow_band, which no shape of synth.initial stabilises; for the search, the narrow
+  and narrow_band, which no shape of synth.start.initial stabilises; for the search, the narrow
   band's unstable mode made ever less damped, and a divergent oscillator whose limit is
   known), orders 1-3: whether the shapes and phase 1 stabilise the family, phase 1's margin
   and cost, and the highest top parameter the search reaches, what limits it and its cost.

@@ -79,7 +79,7 @@ class PhaseOneCase(Record):
     order: int = Field(ge=1, description="per channel (with springs, counting the pole at 0)")
     n_plants: int = Field(ge=1)
     springs: bool = Field(description="springs to ground allowed (Y = K/s + Y0)")
-    shapes_stabilize: bool = Field(description="a shape of synth.initial stabilises every "
+    shapes_stabilize: bool = Field(description="a shape of synth.start.initial stabilises every "
                                                "plant")
     shapes_time: Finite = Field(description="wall time of the shapes' search [s]")
     stabilizes: bool = Field(description="phase 1 found a stabilising compensator")
