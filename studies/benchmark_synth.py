@@ -107,7 +107,8 @@ class Config:
 
 
 #: The parts of the benchmark: the record's field each one fills, and its option.
-PARTS = {"cases": "", "profiles": " --profile", "comparisons": " --compare"}
+PARTS = {"cases": "", "profiles": " --profile", "comparisons": " --compare",
+         "phase1_cases": " --phase1"}
 
 
 def part_config(part: str, *, quick: bool = False, family: str = "siso") -> Config:
@@ -116,7 +117,7 @@ def part_config(part: str, *, quick: bool = False, family: str = "siso") -> Conf
         return (Config(orders=(1,), slsqp_starts=2, geometries=COMPARE_GEOMETRIES[:1],
                        gamma_rtol=COMPARE_GAMMA_RTOL, max_iter=COMPARE_MAX_ITER) if quick else
                 Config(orders=(1, 2), gamma_rtol=COMPARE_GAMMA_RTOL, max_iter=COMPARE_MAX_ITER))
-    if part == "profiles":
+    if part in ("profiles", "phase1_cases"):
         return Config()
     return (Config(n_plants=(2, 4), orders=(1, 2), family=family) if quick
             else Config(family=family))
@@ -442,6 +443,22 @@ def markdown_tables(result: CostResult) -> dict[str, str]:
               f"{c.loop_time:.2f}", _seconds(c.loop_time_to_target), f"{c.slsqp_index:.6f}",
               f"{c.slsqp_time:.1f}", _seconds(c.slsqp_time_to_target),
               "-" if c.speed_up is None else f"{c.speed_up:.1f}") for c in result.comparisons])
+    if result.phase1_cases:
+        # one part, one command: phase 1's cases, then the searches (both tables in its block)
+        tables["phase1_cases"] = _markdown(
+            ("family", "order", "shapes stabilise", "phase 1 stabilises", "margin [1/s]",
+             "phase 1 [s]"),
+            [(c.family, str(c.order), _yes(c.shapes_stabilize), _yes(c.stabilizes),
+              _number(c.margin), f"{c.time:.1f}") for c in result.phase1_cases]
+        ) + "\n\n" + _markdown(
+            ("family", "order", "top", "first failure", "limited by", "phase-1 trials",
+             "design", "index", "critical [m/s] (kind)", "search [s]"),
+            [(c.family, str(c.order), _number(c.search.top_speed),
+              _number(c.search.first_failure), c.search.limited_by, str(len(c.search.trials)),
+              c.search.design_method or "-", f"{c.index:.4g}",
+              "-" if c.critical is None
+              else f"{_number(c.critical.speed)} ({c.critical.kind})",
+              f"{c.search.wall_time:.1f}") for c in result.critical_cases])
     return tables
 
 

@@ -87,6 +87,9 @@ def _full_run_rows(part: str, cfg) -> int:
         return len(benchmark_synth.PROFILE_CASES)
     if part == "comparisons":
         return len(cfg.geometries) * len(cfg.orders)
+    if part == "phase1_cases":
+        return ((len(benchmark_synth.BRIDGE_MOUNTINGS) + len(benchmark_synth.SYNTHETIC_FAMILIES))
+                * len(cfg.orders))
     sizes = [n for n in cfg.n_plants
              if cfg.family != "bridge" or n <= len(benchmark_synth.PAPER_SPEEDS)]
     return len(sizes) * len(cfg.orders)
