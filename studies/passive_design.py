@@ -51,6 +51,7 @@ from synth import (NoDesignError, NotPositiveRealError, NotRealizableError, Pass
 from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
 from synth.networks.elements import UNITS
 from synth.serialization import number_or
+from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 
 from .common import PointStore, check_support_share
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
@@ -63,8 +64,9 @@ from .records import (CertificateSummary, Curves, DesignEntry, DesignNetwork, De
                       DesignVariant, Diagnostics, DivergenceRow, Feasibility, Geometry,
                       GeometryTable, NotRealised, PerChannel, Realised, Refinement,
                       SpeedRefinement, SpringRow, SpringSummary, SupportShares, TableRow,
-                      VariantFailure, VariantKey)
+                      TopSpeedLimit, VariantFailure, VariantKey)
 from .tolerances import at_most, is_close
+from .top_speed import TopSpeedOutcome, TopSpeedProblem, bridge_plants, search_top_speed
 
 logger = logging.getLogger(__name__)
 
@@ -892,8 +894,10 @@ def _speed_refined(cfg: Config, params: dict, comp: PassiveCompensator,
 
 
 def _spring_summary(cfg: Config, conventions: Conventions, params: dict,
-                    comp: PassiveCompensator, evidence: Feasibility | None) -> SpringSummary:
-    """The springs of a design, their support shares, and divergence and flutter apart."""
+                    comp: PassiveCompensator, evidence: Feasibility | None,
+                    top_speed_search: TopSpeedLimit | None = None) -> SpringSummary:
+    """The springs of a design, their support shares, and divergence and flutter apart; the
+    top-speed search that set its U_i, if one did."""
     section = design_section(base_section(cfg.deck_file), params["flap_chord"], conventions)
     r, coupling = params["pinion_radius"], conventions.coupling
     springs = comp.springs
@@ -908,7 +912,8 @@ def _spring_summary(cfg: Config, conventions: Conventions, params: dict,
         max_spring_stiffness=share_bound, divergence_speed=divergence["quartic"],
         divergence_speed_exact=divergence["exact"],
         flutter_speed=closed_loop_flutter_speed(section, comp, r, coupling),
-        top_speed=float(max(cfg.speeds)), evidence=evidence)
+        top_speed=float(max(cfg.speeds)), evidence=evidence,
+        top_speed_search=top_speed_search)
 
 
 def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_dir):
@@ -942,42 +947,33 @@ def _static_limit(evidence: Feasibility, max_spring: float | None) -> float:
                if max_spring is None or at_most(row.spring_stiffness, max_spring))
 
 
-def _top_speeds(cfg: Config, params: dict, conventions: Conventions, limit: float, *,
-                known_none: tuple = ()) -> tuple[tuple, object]:
-    """The longest run of the U_i, from the lowest, below ``limit`` [m/s] for which a design
-    with springs exists at the headline geometry, and that design (synth's PassiveDesign of
-    `_spring_design` at the headline geometry for that run; None for an empty run).
+#: The top-speed search of a design with springs that meets not every U_i (studies.top_speed):
+#: first in the TOP_SPEED_WINDOW [m/s] below the end of its range (the highest U_i, or just
+#: below the static limit its admissible springs allow), bisected to TOP_SPEED_RESOLUTION
+#: [m/s]; the compliant anchor's limit (66-67 m/s) lies in that window below 69 m/s.
+TOP_SPEED_WINDOW = 15.0
+TOP_SPEED_RESOLUTION = 0.5
 
-    Bisection on the number of speeds, which assumes that a design for some U_i exists for
-    fewer too (the tests re-run the next longer run to check the answer). Only synth's
-    verdict (NoDesignError) means "none for these speeds"; any other SynthError is a failure
-    of the tool and is raised. ``known_none``: a run of U_i for which that synthesis (at the
-    headline geometry, these options) has already found no design; it is not solved again.
-    Each solve is deterministic, so the design returned is the one a new solve for its run
-    would give, and `spring_variant` uses it instead of solving it again.
-    """
-    speeds = tuple(u for u in cfg.speeds if u < limit)
-    at_geometry = dataclasses.replace(cfg, spring_search=False)
-    designs = {}
 
-    def exists(count: int) -> bool:
-        if speeds[:count] == tuple(known_none):
-            return False
-        try:
-            designs[count], _, _ = _spring_design(
-                dataclasses.replace(at_geometry, speeds=speeds[:count]), params, conventions,
-                None)
-        except NoDesignError:
-            return False
-        return True
-
-    if speeds and exists(len(speeds)):
-        return speeds, designs[len(speeds)]
-    lo, hi = 0, len(speeds)                # lo = 0 or exists(lo); not exists(hi)
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        lo, hi = (mid, hi) if exists(mid) else (lo, mid)
-    return speeds[:lo], designs.get(lo)
+def _top_speed_search(cfg: Config, params: dict, conventions: Conventions,
+                      static_limit: float) -> TopSpeedOutcome:
+    """The highest top design speed U_top at the headline geometry for which a design with
+    springs exists, and that design (studies.top_speed: synth.max_stabilized_parameter on
+    U -> plant, with the U_i below U_top plus U_top as its design speeds, then the loop's
+    design at U_top, verified); the range [min U_i, max U_i] ends just below
+    ``static_limit`` [m/s] if that is lower. A phase-1 failure is evidence, not proof; the
+    record says what limits U_top (``limited_by``)."""
+    section = design_section(base_section(cfg.deck_file), params["flap_chord"], conventions)
+    speeds = tuple(float(u) for u in cfg.speeds)
+    problem = TopSpeedProblem(
+        order=cfg.order, springs=True,
+        max_spring=_spring_options_of(cfg, conventions)(params)["max_spring"], points=speeds,
+        lower=min(speeds), upper=max(speeds), window=TOP_SPEED_WINDOW,
+        resolution=TOP_SPEED_RESOLUTION, static_divergence=static_limit,
+        gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter, shape_starts=SHAPE_STARTS,
+        random_starts=RANDOM_STARTS)
+    return search_top_speed(bridge_plants(section, params["pinion_radius"],
+                                          conventions.coupling), problem)
 
 
 def spring_variant(cfg: Config, params: dict, conventions: Conventions,
@@ -987,15 +983,16 @@ def spring_variant(cfg: Config, params: dict, conventions: Conventions,
     With ``cfg.spring_search`` (and a ``store_dir`` to resume from, if given) chord and r are
     searched as for the headline (grid, then refinement), the spring bounded at every point
     by the pitch support share; otherwise the design is made at the headline geometry. When
-    no design meets every U_i, the static evidence is recorded (divergence with the rack
-    springs, the stiffest admissible one among them) and the design is made for the longest
-    run of U_i for which one exists at the headline geometry, below the static limit the
-    evidence shows (:func:`_top_speeds`; SpringSummary.top_speed and .evidence); a
-    VariantFailure only if there is none at all, or if the tool failed on the way (its
-    ``failure`` says which).
+    no design meets every U_i (the shapes of synth.initial_compensator find no stabilising
+    start), the static evidence is recorded (divergence with the rack springs, the stiffest
+    admissible one among them) and the design is made at the highest top design speed that
+    the critical-speed search reaches at the headline geometry, below the static limit the
+    evidence shows (:func:`_top_speed_search`; SpringSummary.top_speed, .top_speed_search,
+    which says what limits it, and .evidence); a VariantFailure (with the search) only if
+    there is none at all, or if the tool failed on the way (its ``failure`` says which).
     """
     start = time.perf_counter()
-    evidence = None
+    evidence, top = None, None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -1011,16 +1008,18 @@ def spring_variant(cfg: Config, params: dict, conventions: Conventions,
                     dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
                     conventions, params["pinion_radius"],
                     springs=RACK_SPRINGS + (() if stiffest is None else (stiffest,)))
-                # at the headline geometry the design for every U_i just failed: the
-                # bisection does not solve it again
-                speeds, design = _top_speeds(
-                    cfg, params, conventions, _static_limit(evidence, stiffest),
-                    known_none=() if cfg.spring_search else tuple(cfg.speeds))
-                if not speeds:
-                    return VariantFailure(error=message, conventions=conventions,
-                                          feasibility=evidence)
-                cfg = dataclasses.replace(cfg, speeds=speeds)
-                found, refinement = params, None     # the bisection's design for them
+                search = _top_speed_search(cfg, params, conventions,
+                                           _static_limit(evidence, stiffest))
+                top = search.record
+                if search.design is None:
+                    failed = top.limited_by == "tool_failure"
+                    return VariantFailure(
+                        error=top.limit if failed else f"{message}; {top.limit}",
+                        failure=TOOL_FAILURE if failed else NO_DESIGN, conventions=conventions,
+                        feasibility=evidence, top_speed_search=top)
+                cfg = dataclasses.replace(cfg, speeds=tuple(
+                    u for u in cfg.speeds if u < top.top_speed) + (top.top_speed,))
+                design, found, refinement = search.design, params, None
                 if cfg.spring_search:                # chord and r searched at those U_i
                     design, found, refinement = _spring_design(cfg, params, conventions,
                                                                store_dir)
@@ -1033,7 +1032,7 @@ def spring_variant(cfg: Config, params: dict, conventions: Conventions,
                          time.perf_counter() - start, refinement=refinement,
                          warnings=tuple(sorted({str(w.message) for w in caught})),
                          springs=_spring_summary(cfg, conventions, found, design.compensator,
-                                                 evidence))
+                                                 evidence, top))
 
 
 def plot(result: DesignStudyResult, out: Path) -> list[Path]:

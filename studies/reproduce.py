@@ -603,8 +603,9 @@ def _spring_section(studies, speeds) -> list[str]:
              "deck file's [anchor] if it has one, else mass 10% of the deck's, frequency the "
              "deck's heave frequency, damping 2%: models.default_anchor) and the deck itself "
              "(coupling \"deck\": the network "
-             "works across the flap hinge). Where no design meets every U_i the design is for "
-             "the U_i up to 'top U_i' and the static evidence is quoted.", "",
+             "works across the flap hinge). Where no design meets every U_i the design is made "
+             "at the highest top speed the critical-speed search reaches ('top U_i': the U_i "
+             "below it plus it), and the static evidence and what limits it are quoted.", "",
              "| design | model | top U_i [m/s] | index | critical [m/s] | divergence / flutter "
              "[m/s] | exact C: stable, critical [m/s] | K [N/m per m] | pitch / heave share | "
              "network |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -621,7 +622,7 @@ def _spring_section(studies, speeds) -> list[str]:
         exact_text = ("not evaluated" if exact is None else
                       f"{_fmt(exact.stable)}, {_fmt(exact.critical.speed, 2)}")
         lines.append(
-            f"| {name} | {model} | {sp.top_speed:g} | {_fmt(variant.index)} | "
+            f"| {name} | {model} | {sp.top_speed:.4g} | {_fmt(variant.index)} | "
             f"{_critical(ev)} | {_fmt(sp.divergence_speed, 2)} / "
             f"{_fmt(sp.flutter_speed, 2)} | {exact_text} | "
             f"{', '.join(f'{k:.4g}' for k in sp.spring_stiffness)} | "
@@ -633,14 +634,17 @@ def _spring_section(studies, speeds) -> list[str]:
                           if sp.max_spring_stiffness is None
                           or at_most(x.spring_stiffness, sp.max_spring_stiffness)]
             best = max(admissible, key=lambda x: x.divergence_speed)
+            search = sp.top_speed_search
             notes.append(f"- {name}, {model}: no design found for every U_i up to "
                          f"{max(speeds):g} m/s. Statics: with an admissible rack spring "
                          f"(tabulated up to {best.spring_stiffness:.4g} N/m) the deck diverges "
                          f"at {best.divergence_speed:.2f} m/s at most (exact C "
-                         f"{_fmt(best.divergence_speed_exact, 2)} m/s); below that, the "
-                         f"synthesis (its initial search) finds a stabilising network only for "
-                         f"U_i up to {sp.top_speed:g} m/s, which is evidence, not a proof, "
-                         "that none exists above.")
+                         f"{_fmt(best.divergence_speed_exact, 2)} m/s). The critical-speed "
+                         f"search (phase 1, then the loop) reaches U_top = "
+                         f"{sp.top_speed:.2f} m/s (the U_i below it plus it), limited by "
+                         f"{search.limited_by.replace('_', ' ')}: {search.limit[:300]}"
+                         + (" (evidence, not a proof, that none exists above)"
+                            if search.limited_by == "phase1" else "") + ".")
         if exact is not None and not exact.stable and variant.conventions.coupling == "paper":
             table = min(result.feasibility.divergence_by_chord,
                         key=lambda r: abs(r.flap_chord - variant.flap_chord))
@@ -811,8 +815,8 @@ def _tool_failures_section(studies, frontier_result: FrontierResult) -> list[str
              for where in passive_design.tool_failures(result)]
     rows = (frontier_result.no_springs,) + tuple(frontier_result.by_share) + (
         (frontier_result.paper_coupling.no_springs,) if frontier_result.paper_coupling else ())
-    found += [f"frontier, share {row.share:g}, U_top {trial.top_speed:g} m/s: {trial.error}"
-              for row in rows for trial in row.trials if trial.failure == TOOL_FAILURE]
+    found += [f"frontier, share {row.share:g}: {row.search.limit}"
+              for row in rows if row.search.limited_by == "tool_failure"]
     lines = ["", "## Failures of the tool", ""]
     if not found:
         return lines + ["None: every solve without a design ended in the synthesis's verdict "
@@ -831,7 +835,8 @@ def _frontier_section(result: FrontierResult) -> list[str]:
              f"first-order headline geometry (chord {result.flap_chord:.4f} m, r = "
              f"{result.pinion_radius:g} m), physically consistent model, design speeds "
              f"{result.search.speed_start:g} + k {result.search.speed_spacing:g} "
-             f"below U_top plus U_top, U_top bisected to {result.search.resolution:g} m/s "
+             f"below U_top plus U_top, U_top by the critical-speed search (phase 1, then the "
+             f"loop), bisected to {result.search.resolution:g} m/s "
              "(the reduced form of `python -m studies.frontier`, which uses every U_i, "
              "0.5 m/s and four shares). 'Support alone' is the first unstable speed of the "
              "deck with the same springs and no dampers; 'divergence' the static divergence "
@@ -839,15 +844,16 @@ def _frontier_section(result: FrontierResult) -> list[str]:
              "The speed margin is U_top / max U_i - 1: the largest `--speed-margin` of the "
              "design studies that a design of the row's kind meets at this geometry, to the "
              "resolution of this search.", "",
-             "| pitch share | max K [N/m per m] | U_top [m/s] | speed margin | index at U_top | "
-             "critical [m/s] (kind) | support alone [m/s] | divergence [m/s] |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| pitch share | max K [N/m per m] | U_top [m/s] | limited by | speed margin | "
+             "index at U_top | critical [m/s] (kind) | support alone [m/s] | divergence [m/s] |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         margin = "-" if row.speed_margin is None else f"{100 * row.speed_margin:+.2f}%"
         critical = ("- (-)" if row.critical is None
                     else f"{_fmt(row.critical.speed, 2)} ({row.critical.kind})")
         lines.append(f"| {row.share:g} | {_fmt(row.max_spring_stiffness, 1)} | "
-                     f"{_fmt(row.top_speed, 1)} | {margin} | "
+                     f"{_fmt(row.top_speed, 2)} | {row.search.limited_by.replace('_', ' ')} | "
+                     f"{margin} | "
                      f"{_fmt(row.index)} | {critical} | {_fmt(row.support_only.speed, 2)} | "
                      f"{_fmt(row.divergence_speed, 2)} |")
     paper = result.paper_coupling

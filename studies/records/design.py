@@ -12,6 +12,7 @@ from .certificate import CertificateSummary, Diagnostics
 from .evaluation import Evaluation
 from .network import DesignNetwork
 from .shared import Conventions, Curves, Geometry, Locus, SupportShares, VariantKey
+from .top_speed import TopSpeedLimit
 
 __all__ = ["Refinement", "SpeedRefinement", "SpringRow", "DivergenceRow", "Feasibility",
            "SpringSummary", "DesignEntry", "VariantFailure", "DesignOrFailure",
@@ -110,8 +111,13 @@ class SpringSummary(Record):
     evidence: Feasibility | None = Field(
         description="null: the design meets every U_i of the study; else the static "
                     "evidence (with the stiffest admissible spring among its rack springs) of "
-                    "why none does, the design then being the best one for the U_i below the "
-                    "static limit that evidence shows")
+                    "why none does, the design then being made at the highest top speed "
+                    "the critical-speed search reaches below the static limit that evidence "
+                    "shows (top_speed_search)")
+    top_speed_search: TopSpeedLimit | None = Field(
+        None, description="null: the design meets every U_i of the study; else the "
+                          "critical-speed search (studies.top_speed) that set top_speed, with "
+                          "what limits it (limited_by, limit)")
 
 
 class DesignEntry(Record):
@@ -167,6 +173,9 @@ class VariantFailure(Record):
     conventions: Conventions | None = Field(None, description="null: the headline's")
     feasibility: Feasibility | None = Field(None, description="null: not tabulated "
                                                               "(independent channels)")
+    top_speed_search: TopSpeedLimit | None = Field(
+        None, description="a design with springs: the critical-speed search that found no "
+                          "top speed with a design, and what limits it; null: none ran")
 
 
 def _outcome(value: Any) -> str:

@@ -27,12 +27,6 @@ class TopSpeedTrial(Record):
         description="the design speeds its best compensator left unstable [m/s]")
     wall_time: Finite = Field(description="[s]")
 
-    @property
-    def failure(self) -> str:
-        """A phase-1 trial is never a failure of the tool (an error of the search is the
-        search's own ``limited_by`` "tool_failure"): always ""."""
-        return ""
-
 
 #: What limits a top speed: the statics (no passive network with the admissible springs is
 #: stable above the static divergence), phase 1 (it found no stabilising compensator above

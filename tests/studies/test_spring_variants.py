@@ -3,8 +3,9 @@
 At the paper's chord and r = 1 m, first order, on the paper's U_i = 4..69 m/s (the physics
 depends on the top speed, so the speeds are not reduced): the physically consistent model has
 a certified design with pitch support share <= 0.1, stable with the quartic and the exact C;
-the paper's model with the exact C has none (a spring cannot help there); the deck-mounted
-networks meet only lower top speeds, with the static evidence recorded.
+the paper's model with the exact C has none (a spring cannot help there); the compliant
+anchor and the deck-mounted networks meet only lower top speeds (the critical-speed search's),
+with the static evidence recorded.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from models import divergence_speed
 from studies import passive_design
 from studies.designs import Conventions, base_section, design_section, support_shares
 from studies.records import DesignEntry, SupportShares, VariantFailure
-from synth import synthesize
 from synth.certify.norms import HINF_RTOL
 
 PARAMS = {"flap_chord": 1.5579, "pinion_radius": 1.0}
@@ -74,37 +74,22 @@ def test_paper_model_with_exact_c_has_no_stable_design_and_springs_lower_diverge
 @pytest.mark.parametrize("name", ["inertia=physical,coupling=grounded,springs,anchor=compliant",
                                   "inertia=physical,coupling=deck,springs"])
 def test_other_mountings_meet_a_lower_top_speed_with_the_static_evidence(variants, name):
+    """Below 69 m/s, at the top speed of the critical-speed search (studies.top_speed): the
+    design's U_i are those below it plus it, the design is certified and stable there, and
+    the search says what limits it, its first failure within its resolution above."""
     entry = variants[name]
     assert isinstance(entry, DesignEntry)
-    springs = entry.springs
+    springs, search = entry.springs, entry.springs.top_speed_search
     assert springs.top_speed < 69.0 and springs.evidence is not None
+    assert search.top_speed == springs.top_speed
     assert entry.certificate.passed and entry.evaluation.stable
-    assert max(entry.evaluation.wind_speeds) == springs.top_speed
+    assert entry.evaluation.wind_speeds == tuple(
+        u for u in CFG.speeds if u < springs.top_speed) + (springs.top_speed,)
     assert entry.evaluation.critical.speed > springs.top_speed
-    # one more design speed has no design (the search's claim, re-run here)
-    speeds = tuple(u for u in CFG.speeds if u <= springs.top_speed + 5.0)
-    again = passive_design.spring_variant(dataclasses.replace(CFG, speeds=speeds), PARAMS,
-                                          CONVENTIONS[name], None)
-    assert isinstance(again, VariantFailure) or again.springs.top_speed == springs.top_speed
-
-
-def test_the_top_speed_search_solves_each_run_once_and_keeps_its_design(monkeypatch):
-    """The bisection's design for the top run is the variant's (no solve again), and the
-    run of every U_i, which failed before the bisection, is not solved a second time."""
-    name = "inertia=physical,coupling=deck,springs"
-    solved = []
-
-    def recording(plants, **options):
-        solved.append(len(plants))
-        return synthesize(plants, **options)
-    monkeypatch.setattr(passive_design, "synthesize", recording)
-    entry = passive_design.spring_variant(CFG, PARAMS, CONVENTIONS[name], None)
-    assert len(solved) == len(set(solved)) and solved[0] == len(CFG.speeds)
-    # a fresh solve for the top run gives the same compensator (each solve is deterministic)
-    top = tuple(u for u in CFG.speeds if u <= entry.springs.top_speed)
-    again, _, _ = passive_design._spring_design(dataclasses.replace(CFG, speeds=top), PARAMS,
-                                                CONVENTIONS[name], None)
-    assert again.compensator == entry.compensator
+    assert search.limited_by in ("phase1", "static_divergence") and search.limit
+    assert springs.top_speed < search.first_failure <= springs.top_speed + search.resolution
+    failures = [t.top_speed for t in search.trials if not t.stabilizes]
+    assert min(failures) == search.first_failure
 
 
 def test_a_design_with_springs_round_trips_through_json(variants):

@@ -32,32 +32,20 @@ SOLVER_FAILED = SolverFailedError("convex-concave step: Clarabel returned status
 NO_START = NoStabilizingCompensatorError("no damper or lead/lag network stabilises plant 3")
 
 
-def test_the_spring_search_s_bisection_does_not_read_a_solver_failure_as_no_design(
-        monkeypatch):
-    """_top_speeds bisects on "a design exists for the first n U_i": a solver failure there
-    is raised, where it used to end the bisection as if no design existed."""
-    monkeypatch.setattr(passive_design, "_spring_design", _raising(SOLVER_FAILED))
-    with pytest.raises(SolverFailedError, match="numerical_error"):
-        passive_design._top_speeds(CFG, PARAMS, Conventions("physical", "grounded"), 80.0)
-    monkeypatch.setattr(passive_design, "_spring_design", _raising(NO_START))
-    assert passive_design._top_speeds(CFG, PARAMS, Conventions("physical", "grounded"),
-                                      80.0) == ((), None)
-
-
-def test_a_spring_variant_whose_solver_fails_is_a_failure_of_the_tool(monkeypatch):
+def test_a_spring_variant_whose_top_speed_search_fails_is_a_failure_of_the_tool(monkeypatch):
     """The first design fails by verdict (so the static evidence is gathered and the
-    bisection starts), then the solver fails: the variant says the tool failed."""
-    calls = []
-
-    def spring_design(*args, **kwargs):
-        calls.append(args)
-        raise NO_START if len(calls) == 1 else SOLVER_FAILED
-    monkeypatch.setattr(passive_design, "_spring_design", spring_design)
+    critical-speed search starts), then the search's solver fails: the variant says the
+    tool failed, and its search record says so too."""
+    from studies import top_speed
+    monkeypatch.setattr(passive_design, "_spring_design", _raising(NO_START))
+    monkeypatch.setattr(top_speed, "max_stabilized_parameter", _raising(SOLVER_FAILED))
     entry = passive_design.spring_variant(CFG, PARAMS, Conventions("physical", "grounded"),
                                           None)
     assert isinstance(entry, VariantFailure)
-    assert entry.failure == TOOL_FAILURE and entry.error.startswith("SolverFailedError: ")
+    assert entry.failure == TOOL_FAILURE and "SolverFailedError: " in entry.error
     assert entry.conventions == Conventions("physical", "grounded")
+    assert entry.top_speed_search.limited_by == "tool_failure"
+    assert entry.feasibility is not None            # the static evidence, gathered first
 
 
 def test_a_variant_without_a_stabilising_start_is_no_design(monkeypatch):
@@ -102,15 +90,16 @@ def test_the_main_job_s_report_lists_the_failures_of_the_tool():
     study = SimpleNamespace(geometry_tables=(), variants=(
         _variant("independent", Conventions(),
                  VariantFailure(error="SolverFailedError: z", failure=TOOL_FAILURE)),))
-    trial = SimpleNamespace(top_speed=71.0, error="SolverFailedError: w", failure=TOOL_FAILURE)
-    row = SimpleNamespace(share=0.1, trials=(trial,))
-    result = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, trials=()), by_share=(row,),
-                             paper_coupling=None)
+    clean_search = SimpleNamespace(limited_by="static_divergence", limit="static divergence")
+    row = SimpleNamespace(share=0.1, search=SimpleNamespace(
+        limited_by="tool_failure", limit="failure of the tool: SolverFailedError: w"))
+    result = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, search=clean_search),
+                             by_share=(row,), paper_coupling=None)
     lines = _tool_failures_section([("first order", study)], result)
     assert "## Failures of the tool" in lines
     assert "- first order: variant independent: SolverFailedError: z" in lines
-    assert "- frontier, share 0.1, U_top 71 m/s: SolverFailedError: w" in lines
+    assert "- frontier, share 0.1: failure of the tool: SolverFailedError: w" in lines
     clean = SimpleNamespace(geometry_tables=(), variants=())
-    quiet = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, trials=()), by_share=(),
-                            paper_coupling=None)
+    quiet = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, search=clean_search),
+                            by_share=(), paper_coupling=None)
     assert _tool_failures_section([("first order", clean)], quiet)[-1].startswith("None: ")
