@@ -447,18 +447,19 @@ def markdown_tables(result: CostResult) -> dict[str, str]:
         # one part, one command: phase 1's cases, then the searches (both tables in its block)
         tables["phase1_cases"] = _markdown(
             ("family", "order", "shapes stabilise", "phase 1 stabilises", "margin [1/s]",
-             "phase 1 [s]"),
+             "phase 1 wall [s]", "phase 1 CPU [s]"),
             [(c.family, str(c.order), _yes(c.shapes_stabilize), _yes(c.stabilizes),
-              _number(c.margin), f"{c.time:.1f}") for c in result.phase1_cases]
+              _number(c.margin), f"{c.time:.1f}", f"{c.cpu_time:.1f}")
+             for c in result.phase1_cases]
         ) + "\n\n" + _markdown(
             ("family", "order", "top", "first failure", "limited by", "phase-1 trials",
-             "design", "index", "critical [m/s] (kind)", "search [s]"),
+             "design", "index", "critical [m/s] (kind)", "search wall [s]", "search CPU [s]"),
             [(c.family, str(c.order), _number(c.search.top_speed),
               _number(c.search.first_failure), c.search.limited_by, str(len(c.search.trials)),
               c.search.design_method or "-", f"{c.index:.4g}",
               "-" if c.critical is None
               else f"{_number(c.critical.speed)} ({c.critical.kind})",
-              f"{c.search.wall_time:.1f}") for c in result.critical_cases])
+              f"{c.search.wall_time:.1f}", f"{c.cpu_time:.1f}") for c in result.critical_cases])
     return tables
 
 
