@@ -13,14 +13,14 @@ from .buffeting import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingT
                         ComparisonRow, DesignSpectra, HeavePitch, HeavePitchInterval, RmsTable,
                         SimulatedDesign, Simulation, Spectra, Turbulence)
 from .certificate import CertificateSummary, ChannelCertificate, Diagnostics
-from .cost import Case, Comparison, CostConfig, CostResult, Profile
+from .cost import Case, Comparison, CostConfig, CostResult, CriticalCase, PhaseOneCase, Profile
 from .design import (DesignEntry, DesignOrFailure, DesignStudyResult, DesignVariant,
                      DivergenceRow, Feasibility, GeometryTable, LocalOptimum, Refinement,
                      SpeedRefinement, SpringRow, SpringSummary, TableRow, VariantFailure,
                      local_optima_of)
 from .evaluation import (DIVERGENCE_FREQUENCY, ContinuousIndex, CriticalKind, CriticalPoint,
                          Evaluation, ExactTheodorsen, Reverse, SpeedNorm, critical_kind)
-from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCouplingFrontier,
+from .frontier import (FrontierResult, FrontierRow, PaperCouplingFrontier,
                        QuarticSpringRow, TopSpeedSearch)
 from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
                  write_schema)
@@ -35,6 +35,7 @@ from .robustness import (AddedPlant, BracketRow, DesignNorms, GuaranteedMargins,
                          RobustDesign, RobustnessResult, Spread, WorstDiskMargin)
 from .shared import (Anchor, Conventions, Coupling, Curves, Geometry, Inertia, Locus,
                      SupportShares, VariantKey, VariantKind)
+from .top_speed import LimitedBy, TopSpeedLimit, TopSpeedTrial
 
 #: Each study's result type, by the folder the main job writes it into.
 RESULT_TYPES = {"open_loop": OpenLoopResult, "baseline": BaselineResult,
@@ -57,8 +58,8 @@ __all__ = [
     "SpringSummary", "DesignEntry", "VariantFailure", "DesignOrFailure", "DesignVariant",
     "TableRow", "GeometryTable", "DesignStudyResult",
     "PaperFigures", "Fig7Elements", "BaselineVariant", "BaselineResult",
-    "FrontierTrial", "TopSpeedSearch", "FrontierRow", "QuarticSpringRow",
-    "PaperCouplingFrontier", "FrontierResult",
+    "TopSpeedSearch", "FrontierRow", "QuarticSpringRow",
+    "PaperCouplingFrontier", "FrontierResult", "TopSpeedTrial", "LimitedBy", "TopSpeedLimit",
     "RMS_FIELDS", "RmsTable", "BuffetingDesign", "Turbulence", "HeavePitch",
     "HeavePitchInterval", "DesignSpectra",
     "Spectra", "SimulatedDesign", "Simulation", "ComparisonRow", "BuffetingTolerance",
@@ -67,7 +68,7 @@ __all__ = [
     "MarginRow", "Quantiles", "Spread", "MonteCarloDesign", "MonteCarloSummary",
     "AddedPlant", "RobustDesign", "RobustnessResult",
     "CriticalSpeeds", "FlutterReducedVelocity", "TabulatedAerodynamics", "OpenLoopResult",
-    "CostConfig", "Case", "Profile", "Comparison", "CostResult",
+    "CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase", "CostResult",
     "PartCost", "MainJobCostResult",
     "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "schema_of", "write_schema",
     "write_result", "read_result",

@@ -1,15 +1,14 @@
 """Numerical failures are not read as physics (issue 18 item 7): in the design studies'
-variants and spring searches and in the frontier, only synth's "no design" verdict
-(NoDesignError) means no design; any other SynthError is recorded as a failure of the tool
+variants and spring searches (and the top-speed searches: tests/studies/test_top_speed.py),
+only synth's "no design" verdict (NoDesignError) means no design; any other SynthError is recorded as a failure of the tool
 or raised, never taken for "no design"."""
 
 from __future__ import annotations
 
 from types import SimpleNamespace
 
-import pytest
 
-from studies import frontier, passive_design
+from studies import passive_design
 from studies.designs import Conventions
 from studies.records import (DesignVariant, Geometry, GeometryTable, TableRow, VariantFailure,
                              VariantKey)
@@ -32,32 +31,20 @@ SOLVER_FAILED = SolverFailedError("convex-concave step: Clarabel returned status
 NO_START = NoStabilizingCompensatorError("no damper or lead/lag network stabilises plant 3")
 
 
-def test_the_spring_search_s_bisection_does_not_read_a_solver_failure_as_no_design(
-        monkeypatch):
-    """_top_speeds bisects on "a design exists for the first n U_i": a solver failure there
-    is raised, where it used to end the bisection as if no design existed."""
-    monkeypatch.setattr(passive_design, "_spring_design", _raising(SOLVER_FAILED))
-    with pytest.raises(SolverFailedError, match="numerical_error"):
-        passive_design._top_speeds(CFG, PARAMS, Conventions("physical", "grounded"), 80.0)
-    monkeypatch.setattr(passive_design, "_spring_design", _raising(NO_START))
-    assert passive_design._top_speeds(CFG, PARAMS, Conventions("physical", "grounded"),
-                                      80.0) == ((), None)
-
-
-def test_a_spring_variant_whose_solver_fails_is_a_failure_of_the_tool(monkeypatch):
+def test_a_spring_variant_whose_top_speed_search_fails_is_a_failure_of_the_tool(monkeypatch):
     """The first design fails by verdict (so the static evidence is gathered and the
-    bisection starts), then the solver fails: the variant says the tool failed."""
-    calls = []
-
-    def spring_design(*args, **kwargs):
-        calls.append(args)
-        raise NO_START if len(calls) == 1 else SOLVER_FAILED
-    monkeypatch.setattr(passive_design, "_spring_design", spring_design)
+    critical-speed search starts), then the search's solver fails: the variant says the
+    tool failed, and its search record says so too."""
+    from studies import top_speed
+    monkeypatch.setattr(passive_design, "_spring_design", _raising(NO_START))
+    monkeypatch.setattr(top_speed, "max_stabilized_parameter", _raising(SOLVER_FAILED))
     entry = passive_design.spring_variant(CFG, PARAMS, Conventions("physical", "grounded"),
                                           None)
     assert isinstance(entry, VariantFailure)
-    assert entry.failure == TOOL_FAILURE and entry.error.startswith("SolverFailedError: ")
+    assert entry.failure == TOOL_FAILURE and "SolverFailedError: " in entry.error
     assert entry.conventions == Conventions("physical", "grounded")
+    assert entry.top_speed_search.limited_by == "tool_failure"
+    assert entry.feasibility is not None            # the static evidence, gathered first
 
 
 def test_a_variant_without_a_stabilising_start_is_no_design(monkeypatch):
@@ -97,38 +84,21 @@ def _variant(kind, conventions, outcome) -> DesignVariant:
     return DesignVariant(key=VariantKey(kind=kind, conventions=conventions), outcome=outcome)
 
 
-def _task(**fields) -> frontier._Task:
-    return frontier._Task(deck_file=None, conventions=("physical", "grounded", "inertial"),
-                          flap_chord=1.5579, pinion_radius=1.0, order=1, springs=False,
-                          max_spring=None, top_speed=69.0, speed_start=4.0, speed_spacing=20.0,
-                          gamma_rtol=1e-2, max_iter=5, **fields)
-
-
-@pytest.mark.parametrize("error, failure", [(NO_START, NO_DESIGN),
-                                            (SOLVER_FAILED, TOOL_FAILURE)])
-def test_a_frontier_trial_records_which_kind_of_failure_it_was(monkeypatch, error, failure):
-    monkeypatch.setattr(frontier, "synthesize", _raising(error))
-    trial, design = frontier.synthesize_at(_task())
-    assert design is None and not trial.exists
-    assert trial.failure == failure and trial.error.startswith(type(error).__name__)
-
-
 def test_the_main_job_s_report_lists_the_failures_of_the_tool():
     from studies.reproduce import _tool_failures_section
     study = SimpleNamespace(geometry_tables=(), variants=(
         _variant("independent", Conventions(),
                  VariantFailure(error="SolverFailedError: z", failure=TOOL_FAILURE)),))
-    trial = frontier.FrontierTrial(top_speed=71.0, exists=False, index=float("inf"),
-                                   converged=False, iterations=0, error="SolverFailedError: w",
-                                   warnings=(), wall_time=0.0, failure=TOOL_FAILURE)
-    row = SimpleNamespace(share=0.1, trials=(trial,))
-    result = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, trials=()), by_share=(row,),
-                             paper_coupling=None)
+    clean_search = SimpleNamespace(limited_by="static_divergence", limit="static divergence")
+    row = SimpleNamespace(share=0.1, search=SimpleNamespace(
+        limited_by="tool_failure", limit="failure of the tool: SolverFailedError: w"))
+    result = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, search=clean_search),
+                             by_share=(row,), paper_coupling=None)
     lines = _tool_failures_section([("first order", study)], result)
     assert "## Failures of the tool" in lines
     assert "- first order: variant independent: SolverFailedError: z" in lines
-    assert "- frontier, share 0.1, U_top 71 m/s: SolverFailedError: w" in lines
+    assert "- frontier, share 0.1: failure of the tool: SolverFailedError: w" in lines
     clean = SimpleNamespace(geometry_tables=(), variants=())
-    quiet = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, trials=()), by_share=(),
-                            paper_coupling=None)
+    quiet = SimpleNamespace(no_springs=SimpleNamespace(share=0.0, search=clean_search),
+                            by_share=(), paper_coupling=None)
     assert _tool_failures_section([("first order", clean)], quiet)[-1].startswith("None: ")
