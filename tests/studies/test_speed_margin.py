@@ -31,7 +31,7 @@ class _Started(Exception):
 def _stop_at_first_work(monkeypatch):
     def started(*args, **kwargs):
         raise _Started
-    monkeypatch.setattr(passive_design, "evaluate", started)
+    monkeypatch.setattr(passive_design, "paper_index", started)   # run()'s first work
 
 
 def _free_divergence(chord):

@@ -23,7 +23,7 @@ class _Started(Exception):
 def stop_at_first_work(monkeypatch):
     def started(*args, **kwargs):
         raise _Started
-    monkeypatch.setattr(passive_design, "evaluate", started)
+    monkeypatch.setattr(passive_design, "paper_index", started)   # run()'s first work
 
 
 def _largest_free_divergence() -> float:
