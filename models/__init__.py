@@ -42,7 +42,7 @@ from .tabulated_aero import HYBRID_ASSUMPTION, TabulatedDeckLoads, tabulated_dec
 from .theodorsen import (QUARTIC_DENOMINATOR, QUARTIC_NUMERATOR, quartic_realization,
                          theodorsen, theodorsen_quartic)
 from .tmd import (TMD_FLAPS, tmd_critical_speed, tmd_divergence_speed, tmd_flutter_point_exact,
-                  tmd_model, tmd_state_matrix)
+                  tmd_model, tmd_state_matrix, tmd_state_matrix_coefficients)
 from .thin_aerofoil import TFunctions, YFunctions, t_functions, y_functions
 from .gust import GustLoadFit, fit_gust_loads, gust_loads, sears, section_gust_loads
 from .turbulence import ShapingFilter, TurbulenceParameters, shaping_filter, von_karman_spectrum
@@ -70,7 +70,7 @@ __all__ = [
     "QUARTIC_DENOMINATOR", "QUARTIC_NUMERATOR", "quartic_realization", "theodorsen",
     "theodorsen_quartic",
     "TMD_FLAPS", "tmd_critical_speed", "tmd_divergence_speed", "tmd_flutter_point_exact",
-    "tmd_model", "tmd_state_matrix",
+    "tmd_model", "tmd_state_matrix", "tmd_state_matrix_coefficients",
     "TFunctions", "YFunctions", "t_functions", "y_functions",
     "GustLoadFit", "fit_gust_loads", "gust_loads", "sears", "section_gust_loads",
     "ShapingFilter", "TurbulenceParameters", "shaping_filter", "von_karman_spectrum",

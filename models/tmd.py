@@ -40,10 +40,11 @@ from .analysis import (FLUTTER_SEARCH_FACTOR, CriticalSpeedNotFoundError, Flutte
                        first_unstable_speed)
 from .exceptions import InvalidParameterError
 from .parameters import BridgeSection
-from .plant import (AeroelasticModel, _check_wind_speed, _frozen, _state_space_matrices,
-                    open_loop_model)
+from .plant import (AeroelasticModel, _check_wind_speed, _frozen, _state_space_coefficients,
+                    _state_space_matrices, open_loop_model)
 
-__all__ = ["TMD_FLAPS", "tmd_model", "tmd_state_matrix", "tmd_critical_speed",
+__all__ = ["TMD_FLAPS", "tmd_model", "tmd_state_matrix", "tmd_state_matrix_coefficients",
+           "tmd_critical_speed",
            "tmd_divergence_speed", "tmd_flutter_point_exact"]
 
 #: The flap variants of the TMD baseline: the flaps free on their hinges (the proof-mass
@@ -148,6 +149,24 @@ def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, flaps: str) -
     """
     wind_speed = _check_wind_speed(wind_speed)
     return _state_space_matrices(tmd_model(section, flaps=flaps), wind_speed)[0]
+
+
+def tmd_state_matrix_coefficients(section: BridgeSection, *, flaps: str) -> tuple:
+    """(A_0, A_1, A_2) with `tmd_state_matrix`(section, U, flaps=flaps) = A_0 + U A_1 + U^2 A_2
+    for every U (quartic C): the polynomial the exact crossing test takes.
+
+    Parameters
+    ----------
+    section, flaps
+        As in `tmd_model`.
+
+    Raises
+    ------
+    InvalidParameterError
+        As `tmd_model`.
+    """
+    A, _, _ = _state_space_coefficients(tmd_model(section, flaps=flaps))
+    return tuple(_frozen(Ak) for Ak in A)
 
 
 def tmd_divergence_speed(section: BridgeSection, *, flaps: str,

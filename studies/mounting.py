@@ -1,0 +1,602 @@
+"""Flaps on each mounting of the networks' far side, against a TMD of the same mass (issue 21).
+
+    python -m studies.mounting --out DIR [--deck FILE] [--mass-ratios LIST] [--orders LIST]
+                               [--damping-margin Z] [--quick] [-v]
+
+Model: the physically consistent one (flap inertia "physical"; coupling "grounded" wherever
+the far side is grounded, "deck" across the hinge). Geometry: both flap chords 1.5579 m (the
+paper's) and pinion radius r = 1 m (the headline bound), fixed: the geometry is not searched
+here, the mass's tuning is. Mountings:
+
+* "ground": the inertial ground, the reference (no mass);
+* "anchor": a compliant ground anchor per rack (a mass on a spring and damper to the ground);
+* "proof": a proof mass per rack carried by the deck at the hinge line (`models.plant`);
+* "hinge": the network across the flap hinge (coupling "deck", no mass);
+* and the TMD baseline: the same proof masses with no network, flaps free or locked
+  (`models.tmd`), tuned on a coarse and then a fine grid over (omega_a / omega_h, zeta_a)
+  for the highest margin critical speed (`studies.tmd_tuning`; no synthesis).
+
+Each mass m_a (one per rack, two in all) is `mass_ratio` times the deck's mass per metre m_d.
+For each mounting, mass and order the design is the certified one that maximises the top
+design speed U_top (synth.max_stabilized_parameter: one PR compensator stabilising the
+plants at 4, 9, ... below U_top and at U_top; then the loop's index there). A mass's tuning
+is a design variable: the candidates are a grid of factors around a start (the tuned free-flap
+TMD for a proof mass, `models.default_anchor`'s frequency and damping for a ground anchor),
+each judged by phase 1's U_top at order 1, the start first, so ties keep the start.
+
+The critical speeds are reported two ways: exact (the first crossing, `first_instability`) and
+with a damping margin (`studies.damping_margin`: where the critical mode's damping ratio
+falls below zeta_m); the mountings are compared on the margin value. A design stable at its
+design speeds can still have an instability window between them; where its exact critical
+speed lies below U_top, that speed is added to the design speeds and the search run again
+(`window_rounds` times). A proof-mass design also has the TMD start as a candidate, a damper
+of `TMD_START_DAMPING` c_a on each rack (Y = 0 is the TMD itself, and a damper that small is
+positive real and moves no critical speed by a printed digit): the row is the candidate with
+the highest margin speed, so the proof-mass flap design is never below its TMD start.
+
+DIR/result.json is studies.records.MountingResult (its schema in DIR/schema.json);
+DIR/mounting.png the critical speed against mass ratio per mounting, DIR/tmd_tuning.png the
+TMD tuning grids, DIR/meta.json the configuration.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from models import AnchorParameters, BridgeSection, divergence_speed, linearize
+from synth import PassiveCompensator, max_stabilized_parameter, realize_admittance, verify_design
+from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
+from synth.networks.elements import Element, Network
+
+from .common import base_parser, cli, configure_logging, progress_bar, write_study
+from .damping_margin import DEFAULT_DAMPING_MARGIN, margin_critical_speed
+from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, design_section,
+                      first_instability, loop_coefficients, sweep_end)
+from .exceptions import InvalidConfigError
+from .records import (AnchorTuning, Conventions, MountingResult, MountingRow, RoundedDesign,
+                      TmdRow, TuningGrid, critical_kind)
+from .tmd_tuning import tune
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["Config", "quick_config", "reduced_config", "run", "plot", "main",
+           "round_significant", "rounded_compensator", "TMD_START_DAMPING"]
+
+#: The model of every design: physical flap inertia; the coupling is per mounting.
+PHYSICAL = Conventions("physical", "grounded")
+HINGE = Conventions("physical", "deck")
+
+#: The TMD start's damper on each rack, relative to the suspension's damper c_a: PR (a damper),
+#: and so small that the loop is the TMD's to ~1e-6 relative in every matrix entry it touches.
+TMD_START_DAMPING = 1e-6
+#: The top design speed stays this far below the static divergence ceiling [m/s]: a plant
+#: at the ceiling itself has a pole at s = 0 that no network without springs moves.
+CEILING_GAP = 0.1
+#: Three significant digits: "as built hardware would have them" (issue 21 item 5).
+SIGNIFICANT_DIGITS = 3
+
+
+@dataclass(frozen=True)
+class Config:
+    """Every knob of the study.
+
+    deck_file : optional TOML deck; None = Akashi-Kaikyo defaults.
+    flap_chord, pinion_radius : the fixed geometry [m] (the paper's chord, r = 1 m).
+    mass_ratios : each mass over the deck's mass per metre m_d [-], each > 0.
+    orders : McMillan degrees of Y per channel, each >= 1.
+    damping_margin : zeta_m [-] of the margin critical speeds, in (0, 1).
+    tmd_frequency_ratios, tmd_damping_ratios : the TMD's coarse grid, omega_a / omega_h [-]
+        (> 0) and zeta_a [-] (in [0, 1)).
+    tmd_fine_count : points per axis of the fine grid around the coarse optimum (1: none).
+    anchor_frequency_factors, anchor_damping_factors : the flap designs' tuning candidates,
+        factors on the start's omega_a and zeta_a (each > 0; 1 keeps the start).
+    resolution : bisection resolution of U_top of the designs [m/s].
+    search_resolution : that of the tuning candidates' phase-1 searches [m/s].
+    window_rounds : re-designs with an instability window's speed added (see the module).
+    gamma_rtol, max_iter : the loop's stopping rule.
+    """
+
+    deck_file: str | None = None
+    flap_chord: float = 1.5579
+    pinion_radius: float = 1.0
+    mass_ratios: tuple = (0.005, 0.01, 0.02, 0.05, 0.1)
+    orders: tuple = (1, 2, 3)
+    damping_margin: float = DEFAULT_DAMPING_MARGIN
+    tmd_frequency_ratios: tuple = (0.6, 0.8, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5)
+    tmd_damping_ratios: tuple = (0.02, 0.05, 0.1, 0.2, 0.3)
+    tmd_fine_count: int = 5
+    anchor_frequency_factors: tuple = (0.8, 1.0, 1.25)
+    anchor_damping_factors: tuple = (0.5, 1.0, 2.0)
+    resolution: float = 0.5
+    search_resolution: float = 1.0
+    window_rounds: int = 1
+    gamma_rtol: float = GAMMA_RTOL
+    max_iter: int = MAX_ITER
+
+
+def quick_config(deck_file: str | None = None) -> Config:
+    """One mass ratio (2 %), order 1, a 3 x 2 coarse and a 3 x 3 fine TMD grid, the tuning
+    start alone, U_top to 2 m/s, no window round, the loop stopped at 1e-2 or 10 steps."""
+    return Config(deck_file=deck_file, mass_ratios=(0.02,), orders=(1,),
+                  tmd_frequency_ratios=(1.0, 1.5, 2.0), tmd_damping_ratios=(0.05, 0.2),
+                  tmd_fine_count=3, anchor_frequency_factors=(1.0,),
+                  anchor_damping_factors=(1.0,), resolution=2.0, search_resolution=2.0,
+                  window_rounds=0, gamma_rtol=1e-2, max_iter=10)
+
+
+def reduced_config(deck_file: str | None = None) -> Config:
+    """The main job's reduced form: the full study's grids at one mass ratio (2 %) and
+    order 1, the tuning start alone."""
+    return Config(deck_file=deck_file, mass_ratios=(0.02,), orders=(1,),
+                  anchor_frequency_factors=(1.0,), anchor_damping_factors=(1.0,))
+
+
+def _check_config(cfg: Config) -> None:
+    """Validate once at the public entry; the message names the field."""
+    def numbers(name, accept, expected):
+        values = getattr(cfg, name)
+        values = values if isinstance(values, tuple) else (values,)
+        for v in values:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
+                    math.isfinite(v) and accept(v)):
+                raise InvalidConfigError(f"Config.{name}: expected {expected}, found {v!r}")
+        if not values:
+            raise InvalidConfigError(f"Config.{name}: expected at least one value, found none")
+
+    numbers("mass_ratios", lambda v: v > 0, "mass ratios > 0 (each mass over m_d)")
+    numbers("tmd_frequency_ratios", lambda v: v > 0,
+            "frequency ratios omega_a / omega_h > 0")
+    numbers("tmd_damping_ratios", lambda v: 0 <= v < 1, "damping ratios zeta_a in [0, 1)")
+    numbers("damping_margin", lambda v: 0 < v < 1, "a damping ratio zeta_m in (0, 1)")
+    for name in ("anchor_frequency_factors", "anchor_damping_factors"):
+        numbers(name, lambda v: v > 0, "factors > 0")
+    for name in ("flap_chord", "pinion_radius", "resolution", "search_resolution",
+                 "gamma_rtol"):
+        numbers(name, lambda v: v > 0, "a positive finite number")
+    for name, minimum in (("orders", 1), ("tmd_fine_count", 1), ("window_rounds", 0),
+                          ("max_iter", 1)):
+        values = getattr(cfg, name)
+        for v in values if isinstance(values, tuple) else (values,):
+            if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+                raise InvalidConfigError(f"Config.{name}: expected integers >= {minimum}, "
+                                         f"found {v!r}")
+
+
+# -- critical speeds --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Speeds:
+    critical: object            # models.FlutterPoint or None
+    margin: float | None
+    searched_up_to: float
+
+    @property
+    def objective(self) -> float:
+        return self.searched_up_to if self.margin is None else self.margin
+
+
+def _loop_speeds(section, comp, radius, coupling, zeta_m) -> _Speeds:
+    coefficients = loop_coefficients(section, comp, radius, coupling)
+    end = sweep_end(section, comp.springs, radius, coupling)
+    critical = first_instability(coefficients, upper=end)
+    return _Speeds(critical, margin_critical_speed(coefficients, critical, zeta_m,
+                                                   lower=SEARCH_LOWER), end)
+
+
+# -- rounding ---------------------------------------------------------------------------------
+def round_significant(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
+    """`value` to `digits` significant digits (0 stays 0)."""
+    if value == 0.0 or not math.isfinite(value):
+        return float(value)
+    return float(f"{value:.{digits - 1}e}")
+
+
+def _rational(node) -> tuple[np.ndarray, np.ndarray]:
+    """(num, den) polynomials, highest power first, of a series-parallel network's Y(s)."""
+    if isinstance(node, Element):
+        if node.kind == "spring":
+            return np.array([node.value]), np.array([1.0, 0.0])
+        if node.kind == "inerter":
+            return np.array([node.value, 0.0]), np.array([1.0])
+        return np.array([node.value]), np.array([1.0])
+    parts = [_rational(p) for p in node.parts]
+    num, den = parts[0]
+    for n, d in parts[1:]:
+        if node.connection == "parallel":         # Y1 + Y2
+            num, den = np.polyadd(np.polymul(num, d), np.polymul(n, den)), np.polymul(den, d)
+        else:                                     # Y1 Y2 / (Y1 + Y2)
+            num, den = (np.polymul(num, n),
+                        np.polyadd(np.polymul(num, d), np.polymul(n, den)))
+    return num, den
+
+
+def _rounded_node(node):
+    if isinstance(node, Element):
+        return Element(node.kind, round_significant(node.value))
+    return Network(node.connection, tuple(_rounded_node(p) for p in node.parts))
+
+
+def rounded_compensator(comp: PassiveCompensator) -> tuple[PassiveCompensator, str]:
+    """The compensator of `comp`'s realised networks with every element value rounded to
+    three significant digits ("elements"), or, where a channel's network is not
+    series-parallel, its coefficients rounded ("coefficients")."""
+    nums, dens, how = [], [], "elements"
+    for num, den in zip(comp.num, comp.den):
+        network = realize_admittance(num, den).network
+        if isinstance(network, (Element, Network)):
+            n, d = _rational(_rounded_node(network))
+            scale = d[0]
+            nums.append(tuple(float(v) for v in n / scale))
+            dens.append(tuple(float(v) for v in d / scale))
+        else:
+            how = "coefficients"
+            nums.append(tuple(round_significant(v) for v in num))
+            dens.append(tuple(round_significant(v) for v in den))
+    return PassiveCompensator(num=tuple(nums), den=tuple(dens)), how
+
+
+def _rounded_anchor(anchor: AnchorParameters | None) -> AnchorParameters | None:
+    if anchor is None:
+        return None
+    return dataclasses.replace(anchor, mass=round_significant(anchor.mass),
+                               frequency=round_significant(anchor.frequency),
+                               damping_ratio=round_significant(anchor.damping_ratio))
+
+
+# -- designs ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Mount:
+    """A mounting at one mass and tuning: its section and coupling."""
+
+    name: str
+    section: BridgeSection
+    coupling: str
+    mass_ratio: float | None
+
+    @property
+    def conventions(self) -> Conventions:
+        return HINGE if self.coupling == "deck" else PHYSICAL
+
+
+def _points(top: float) -> tuple[float, ...]:
+    """The design points 4, 9, ... below `top`."""
+    count = int(math.floor((top - SPEED_START) / SPEED_STEP)) + 1
+    return tuple(SPEED_START + SPEED_STEP * k for k in range(max(count, 1)))
+
+
+def _plant_of(mount: _Mount, radius: float):
+    def plant(speed):
+        return linearize(mount.section, float(speed), pinion_radius=radius,
+                         coupling=mount.coupling)
+    return plant
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    design: object               # synth.PassiveDesign
+    top_speed: float
+    limit: str
+    method: str
+    speeds: _Speeds
+
+
+def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float) -> list[_Candidate]:
+    """max_stabilized_parameter's designs: the first, then one per window round."""
+    upper = ceiling - CEILING_GAP
+    points = _points(upper)
+    out = []
+    for _ in range(cfg.window_rounds + 1):
+        result = max_stabilized_parameter(
+            _plant_of(mount, cfg.pinion_radius), points, order=order,
+            resolution=cfg.resolution, lower=SPEED_START, upper=upper,
+            gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+        if result.design is None:
+            break
+        speeds = _loop_speeds(mount.section, result.design.compensator, cfg.pinion_radius,
+                              mount.coupling, cfg.damping_margin)
+        method = "phase1" if result.loop_error else "loop"
+        out.append(_Candidate(result.design, float(result.top), result.limit, method, speeds))
+        window = speeds.critical
+        if window is None or not window.speed < result.top - cfg.resolution:
+            break
+        points = tuple(sorted(set(points) | {round(float(window.speed), 3)}))
+    return out
+
+
+def _tmd_start(cfg: Config, mount: _Mount, ceiling: float) -> _Candidate | None:
+    """The TMD start: a damper of TMD_START_DAMPING c_a on each rack, verified on the design
+    points below its own first instability."""
+    c = TMD_START_DAMPING * mount.section.anchor.damping
+    if not c > 0:
+        return None
+    comp = PassiveCompensator.symmetric((c,), (1.0,), 2)
+    speeds = _loop_speeds(mount.section, comp, cfg.pinion_radius, mount.coupling,
+                          cfg.damping_margin)
+    stable_to = ceiling if speeds.critical is None else speeds.critical.speed
+    points = tuple(p for p in _points(ceiling - CEILING_GAP) if p < stable_to)
+    if not points:
+        return None
+    plants = [_plant_of(mount, cfg.pinion_radius)(p) for p in points]
+    design = verify_design(plants, comp, gamma_history=(), solver_statuses=(),
+                           iteration_times=(), iterations=0, converged=False,
+                           method="tmd_start", start="tmd_start")
+    return _Candidate(design, points[-1], "the TMD start: a damper of "
+                      f"{TMD_START_DAMPING:g} c_a, stable below {stable_to:.4f} m/s",
+                      "tmd_start", speeds)
+
+
+def _tuned_mount(name, base_section_, mass, frequency, damping, mass_ratio) -> _Mount:
+    anchor = AnchorParameters(mass=mass, frequency=frequency, damping_ratio=damping,
+                              carried_by="deck" if name == "proof" else "ground")
+    return _Mount(name, dataclasses.replace(base_section_, anchor=anchor), "grounded",
+                  mass_ratio)
+
+
+def _choose_tuning(cfg: Config, name, section, mass, start, mass_ratio, ceiling) -> _Mount:
+    """The tuning candidate with the highest phase-1 U_top at order 1 (the start first)."""
+    omega, zeta = start
+    candidates = [(omega * f, min(zeta * g, 0.99)) for f in cfg.anchor_frequency_factors
+                  for g in cfg.anchor_damping_factors]
+    candidates.sort(key=lambda c: (c != (omega, zeta)))     # the start first
+    if len(candidates) == 1:
+        return _tuned_mount(name, section, mass, *candidates[0], mass_ratio)
+    best, best_top = None, -math.inf
+    upper = ceiling - CEILING_GAP
+    for frequency, damping in candidates:
+        mount = _tuned_mount(name, section, mass, frequency, damping, mass_ratio)
+        result = max_stabilized_parameter(
+            _plant_of(mount, cfg.pinion_radius), _points(upper), order=1,
+            resolution=cfg.search_resolution, lower=SPEED_START, upper=upper, run_loop=False)
+        top = -math.inf if result.top is None else result.top
+        logger.info("%s mass %g: tuning (%.4g rad/s, %.4g): U_top %g", name, mass_ratio,
+                    frequency, damping, top)
+        if top > best_top:
+            best, best_top = mount, top
+    return best
+
+
+def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float | None):
+    candidates = _synthesized(cfg, mount, order, ceiling)
+    if mount.name == "proof":
+        start = _tmd_start(cfg, mount, ceiling)
+        candidates += [] if start is None else [start]
+    if not candidates:
+        return None
+    chosen = max(candidates, key=lambda c: c.speeds.objective)   # first of equals
+    design, speeds = chosen.design, chosen.speeds
+    comp = design.compensator
+    rounded_comp, how = rounded_compensator(comp)
+    anchor = mount.section.anchor
+    rounded_section = dataclasses.replace(mount.section, anchor=_rounded_anchor(anchor))
+    rounded = _loop_speeds(rounded_section, rounded_comp, cfg.pinion_radius, mount.coupling,
+                           cfg.damping_margin)
+    certified = (all(c.passed for c in design.certificates)
+                 and max(design.spectral_abscissae) < 0.0)
+    benefit = (None if tmd_best is None or speeds.margin is None
+               else speeds.margin - tmd_best)
+    return MountingRow(
+        mounting=mount.name, mass_ratio=mount.mass_ratio, order=order,
+        critical_speed=None if speeds.critical is None else float(speeds.critical.speed),
+        critical_speed_margin=speeds.margin, kind=critical_kind(speeds.critical),
+        searched_up_to=speeds.searched_up_to, top_speed=chosen.top_speed,
+        index=float(design.index), certified=bool(certified), method=chosen.method,
+        limit=chosen.limit, compensator=comp, flap_chord=float(cfg.flap_chord),
+        pinion_radius=float(cfg.pinion_radius),
+        anchor=None if anchor is None else AnchorTuning(
+            mass=anchor.mass, frequency=anchor.frequency, damping_ratio=anchor.damping_ratio),
+        conventions=mount.conventions, tmd_benefit=benefit,
+        rounded=RoundedDesign(
+            rounding=how, compensator=rounded_comp,
+            critical_speed=None if rounded.critical is None else float(rounded.critical.speed),
+            critical_speed_margin=rounded.margin, kind=critical_kind(rounded.critical)))
+
+
+def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
+    rows, grids, best = [], [], {}
+    mass = ratio * section.deck.mass
+    for flaps in ("free", "locked"):
+        point, stages = tune(section, mass, flaps, coarse_ratios=cfg.tmd_frequency_ratios,
+                             coarse_dampings=cfg.tmd_damping_ratios,
+                             fine_count=cfg.tmd_fine_count, zeta_m=cfg.damping_margin)
+        best[flaps] = point
+        rows.append(TmdRow(
+            mass_ratio=float(ratio),
+            critical_speed=None if point.critical is None else float(point.critical.speed),
+            critical_speed_margin=point.margin_speed, kind=critical_kind(point.critical),
+            frequency=point.frequency, damping_ratio=point.damping_ratio, flaps=flaps,
+            flap_chord=float(cfg.flap_chord), divergence_speed=float(point.divergence_speed)))
+        grids += [TuningGrid(mass_ratio=float(ratio), flaps=flaps, stage=stage,
+                             frequency_ratios=tuple(map(float, ratios)),
+                             damping_ratios=tuple(map(float, dampings)),
+                             margin_speeds=tuple(tuple(p.margin_speed for p in line)
+                                                 for line in points))
+                  for stage, ratios, dampings, points in stages]
+    return rows, grids, best
+
+
+def run(cfg: Config, *, progress=None) -> MountingResult:
+    """The study (module docstring); ``progress(done, total)`` after each row.
+
+    Raises
+    ------
+    InvalidConfigError
+        A bad field of ``cfg`` (named).
+    """
+    _check_config(cfg)
+    wall = time.perf_counter()
+    base = base_section(cfg.deck_file)
+    section = design_section(base, cfg.flap_chord, PHYSICAL)
+    ceiling = float(divergence_speed(section))
+    ratios = tuple(sorted(float(r) for r in cfg.mass_ratios))
+    orders = tuple(sorted(set(cfg.orders)))
+    total = len(orders) * (2 + 2 * len(ratios))
+    done = 0
+
+    def step():
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total)
+
+    rows, tmd, grids = [], [], []
+    for name, coupling in (("ground", "grounded"), ("hinge", "deck")):
+        mount = _Mount(name, section, coupling, None)
+        for order in orders:
+            row = _row(cfg, mount, order, ceiling, None)
+            rows += [] if row is None else [row]
+            step()
+    default = base.anchor if base.anchor is not None and not base.anchor.is_proof_mass else None
+    for ratio in ratios:
+        mass = ratio * section.deck.mass
+        tmd_rows, tmd_grids, best = _tmd_rows(cfg, section, ratio)
+        tmd += tmd_rows
+        grids += tmd_grids
+        tmd_best = max((p.margin_speed for p in best.values() if p.margin_speed is not None),
+                       default=None)
+        starts = {"anchor": ((default.frequency, default.damping_ratio) if default else
+                             (section.deck.heave_frequency, 0.02)),
+                  "proof": (best["free"].frequency, best["free"].damping_ratio)}
+        for name, start in starts.items():
+            mount = _choose_tuning(cfg, name, section, mass, start, ratio, ceiling)
+            for order in orders:
+                row = _row(cfg, mount, order, ceiling, tmd_best)
+                rows += [] if row is None else [row]
+                step()
+    return MountingResult(ceiling=ceiling, damping_margin=float(cfg.damping_margin),
+                          tmd_start_damping=TMD_START_DAMPING, mountings=tuple(rows),
+                          tmd=tuple(tmd), tuning_grids=tuple(grids),
+                          wall_time=time.perf_counter() - wall)
+
+
+# -- figures ----------------------------------------------------------------------------------
+def _best_by_ratio(result: MountingResult, name: str) -> tuple[list, list]:
+    best = {}
+    for row in result.mountings:
+        if row.mounting == name and row.critical_speed_margin is not None:
+            key = row.mass_ratio
+            best[key] = max(best.get(key, -math.inf), row.critical_speed_margin)
+    keys = sorted(k for k in best if k is not None)
+    return keys, [best[k] for k in keys]
+
+
+def plot(result: MountingResult, out: Path) -> list[Path]:
+    """DIR/mounting.png (margin critical speed against mass ratio, the best order per
+    mounting) and DIR/tmd_tuning.png (the TMD grids), from the result alone."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    figure, axis = plt.subplots(figsize=(6.6, 4.6))
+    for name, style in (("proof", "o-C0"), ("anchor", "s-C1")):
+        x, y = _best_by_ratio(result, name)
+        axis.plot([100 * v for v in x], y, style[:-2], color=style[-2:],
+                  label=f"flaps on a {'proof mass' if name == 'proof' else 'ground anchor'}")
+    for flaps, style in (("free", "v--"), ("locked", "^--")):
+        rows = sorted((r for r in result.tmd if r.flaps == flaps), key=lambda r: r.mass_ratio)
+        axis.plot([100 * r.mass_ratio for r in rows],
+                  [math.nan if r.critical_speed_margin is None else r.critical_speed_margin
+                   for r in rows], style, color="C3" if flaps == "free" else "C4",
+                  label=f"TMD, flaps {flaps}")
+    for name, color, label in (("ground", "k", "inertial ground (no mass)"),
+                               ("hinge", "C2", "hinge network (no mass)")):
+        speeds = [r.critical_speed_margin for r in result.mountings
+                  if r.mounting == name and r.critical_speed_margin is not None]
+        if speeds:
+            axis.axhline(max(speeds), color=color, ls="-.", lw=0.9, label=label)
+    axis.axhline(result.ceiling, color="0.5", ls=":", lw=1.0,
+                 label=f"static divergence ceiling {result.ceiling:.2f} m/s")
+    axis.set(xscale="log", xlabel="each mass / deck mass per metre [%]",
+             ylabel=f"critical speed, damping margin {100 * result.damping_margin:g} % [m/s]",
+             title="Flaps on each mounting against a TMD of the same mass")
+    axis.grid(True, lw=0.3, which="both")
+    axis.legend(fontsize=7, loc="best")
+    figure.tight_layout()
+    paths = [out / "mounting.png"]
+    figure.savefig(paths[0], dpi=130)
+    plt.close(figure)
+
+    fine = [g for g in result.tuning_grids if g.stage == "fine"] or list(result.tuning_grids)
+    if fine:
+        figure, axes = plt.subplots(1, len(fine), figsize=(3.2 * len(fine), 3.2), squeeze=False)
+        for axis, grid in zip(axes[0], fine):
+            values = np.array([[math.nan if v is None else v for v in line]
+                               for line in grid.margin_speeds])
+            mesh = axis.pcolormesh(grid.damping_ratios, grid.frequency_ratios, values,
+                                   shading="nearest")
+            figure.colorbar(mesh, ax=axis, label="margin speed [m/s]")
+            axis.set(xlabel="zeta_a", ylabel="omega_a / omega_h",
+                     title=f"{100 * grid.mass_ratio:g} %, flaps {grid.flaps}")
+        figure.tight_layout()
+        paths.append(out / "tmd_tuning.png")
+        figure.savefig(paths[1], dpi=110)
+        plt.close(figure)
+    return paths
+
+
+# -- CLI --------------------------------------------------------------------------------------
+def _list_of(kind, what):
+    def parse(text: str):
+        import argparse
+        try:
+            values = tuple(kind(v) for v in text.split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a comma list of {what}, got "
+                                             f"{text!r}") from None
+        return values
+    return parse
+
+
+def _fmt(value, digits=2) -> str:
+    return "none" if value is None else f"{value:.{digits}f}"
+
+
+@cli
+def main(argv=None) -> int:
+    parser = base_parser(__doc__.splitlines()[0])
+    parser.add_argument("--deck", type=str, default=None, help="TOML deck file")
+    parser.add_argument("--mass-ratios", type=_list_of(float, "mass ratios (fractions of m_d)"),
+                        default=None, help="each mass over the deck's mass per metre, a comma "
+                                           "list of fractions (default 0.005,0.01,0.02,0.05,0.1)")
+    parser.add_argument("--orders", type=_list_of(int, "integers"), default=None,
+                        help="orders of Y per channel (default 1,2,3)")
+    parser.add_argument("--damping-margin", type=float, default=None,
+                        help=f"zeta_m of the margin speeds (default {DEFAULT_DAMPING_MARGIN})")
+    args = parser.parse_args(argv)
+    configure_logging(args.verbose)
+    cfg = quick_config(args.deck) if args.quick else Config(deck_file=args.deck)
+    changes = {k: v for k, v in (("mass_ratios", args.mass_ratios), ("orders", args.orders),
+                                 ("damping_margin", args.damping_margin)) if v is not None}
+    cfg = dataclasses.replace(cfg, **changes)
+    _check_config(cfg)
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    with progress_bar("mounting designs") as progress:
+        result = run(cfg, progress=progress)
+    write_study(args.out, result, lambda d: plot(result, d), cfg,
+                wall_time=time.perf_counter() - start)
+    print(f"static divergence ceiling {result.ceiling:.2f} m/s; damping margin "
+          f"{100 * result.damping_margin:g} %")
+    for row in result.tmd:
+        print(f"TMD {100 * row.mass_ratio:g} % flaps {row.flaps}: margin "
+              f"{_fmt(row.critical_speed_margin)} m/s, exact {_fmt(row.critical_speed)} m/s "
+              f"({row.kind}), omega_a {row.frequency:.4f} rad/s, zeta_a {row.damping_ratio:.4f}")
+    for row in result.mountings:
+        mass = "-" if row.mass_ratio is None else f"{100 * row.mass_ratio:g} %"
+        print(f"{row.mounting} {mass} order {row.order}: margin "
+              f"{_fmt(row.critical_speed_margin)} m/s, exact {_fmt(row.critical_speed)} m/s "
+              f"({row.kind}), index {row.index:.4g}, {row.method}, rounded "
+              f"{_fmt(row.rounded.critical_speed_margin)} m/s, over the TMD "
+              f"{_fmt(row.tmd_benefit)} m/s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,127 @@
+"""The mounting study's record (studies.mounting): flaps on each mounting of the networks'
+far side, and the tuned mass damper of the same mass."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from .base import Compensator, Finite, FloatOrInf, Record
+from .evaluation import CriticalKind
+from .shared import Conventions
+
+__all__ = ["Mounting", "AnchorTuning", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+           "MountingResult"]
+
+#: Where a network's far side is: the inertial ground (no mass), a compliant ground anchor,
+#: a proof mass carried by the deck, or the flap hinge (a hinge impedance, no mass).
+Mounting = Literal["ground", "anchor", "proof", "hinge"]
+
+
+class AnchorTuning(Record):
+    """A mass per rack and its suspension (models.AnchorParameters)."""
+
+    mass: Finite = Field(description="m_a [kg/m], each of the two masses")
+    frequency: Finite = Field(description="omega_a [rad/s]")
+    damping_ratio: Finite = Field(description="zeta_a [-]")
+
+
+class RoundedDesign(Record):
+    """A chosen design with its element values rounded to three significant digits."""
+
+    rounding: Literal["elements", "coefficients"] = Field(
+        description="elements: every spring, damper and inerter of the realised network "
+                    "(synth.realize_admittance) and the anchor's mass, frequency and damping "
+                    "ratio rounded; coefficients: the network is not series-parallel, so the "
+                    "admittance's coefficients are rounded instead")
+    compensator: Compensator = Field(description="the admittance of the rounded network")
+    critical_speed: Finite | None = Field(description="exact first instability [m/s]; null: "
+                                                      "kind none")
+    critical_speed_margin: Finite | None = Field(
+        description="the margin critical speed [m/s] (studies.damping_margin)")
+    kind: CriticalKind = Field(description="what the exact first instability is")
+
+
+class MountingRow(Record):
+    """The certified design that maximises the critical speed on one mounting, mass and
+    order (issue 21 item 6)."""
+
+    mounting: Mounting = Field(description="where the networks' far side is")
+    mass_ratio: Finite | None = Field(description="each mass m_a over the deck's mass per "
+                                                  "metre m_d [-]; null: no mass")
+    order: int = Field(ge=1, description="McMillan degree of each channel's Y")
+    critical_speed: Finite | None = Field(
+        description="exact first instability of the loop (quartic C, the crossing test) "
+                    "[m/s]; null: stable up to searched_up_to (kind none)")
+    critical_speed_margin: Finite | None = Field(
+        description="where the critical mode's damping ratio falls below damping_margin "
+                    "[m/s] (studies.damping_margin); <= critical_speed")
+    kind: CriticalKind = Field(description="what the exact first instability is")
+    searched_up_to: Finite = Field(description="end of the critical-speed search [m/s]")
+    top_speed: Finite = Field(description="the design's top design speed U_top [m/s] (the "
+                                          "plants it was designed on: 4, 9, ... below it and "
+                                          "U_top)")
+    index: FloatOrInf = Field(description="index (11) over the design speeds [-] (exact "
+                                          "norms); null: inf")
+    certified: bool = Field(description="every channel passed the positive-real certificate "
+                                        "and every design plant's loop is stable")
+    method: str = Field(description="how the design was made: loop (the convex-concave "
+                                    "loop from phase 1), phase1 (the loop failed: phase 1's "
+                                    "compensator verified), tmd_start (the TMD start, a "
+                                    "damper of tmd_start_damping, beat every synthesis)")
+    limit: str = Field(description="what limits U_top (synth.max_stabilized_parameter)")
+    compensator: Compensator = Field(description="the design at full precision")
+    flap_chord: Finite = Field(description="both flaps' chord [m]")
+    pinion_radius: Finite = Field(description="pinion radius r [m]")
+    anchor: AnchorTuning | None = Field(description="the chosen mass and suspension; null: "
+                                                    "no mass")
+    conventions: Conventions = Field(description="inertia and coupling of the model")
+    tmd_benefit: Finite | None = Field(
+        description="critical_speed_margin minus the better TMD's (free or locked flaps) of "
+                    "the same mass [m/s]; null: no mass or no value")
+    rounded: RoundedDesign = Field(description="the design as built to three digits")
+
+
+class TmdRow(Record):
+    """The best-tuned TMD of one mass with the flaps free or locked (issue 21 item 6)."""
+
+    mass_ratio: Finite = Field(description="each TMD's mass over m_d [-]")
+    critical_speed: Finite | None = Field(description="exact first instability [m/s]")
+    critical_speed_margin: Finite | None = Field(description="margin critical speed [m/s], "
+                                                             "the tuning's objective")
+    kind: CriticalKind
+    frequency: Finite = Field(description="omega_a [rad/s] of the best tuning")
+    damping_ratio: Finite = Field(description="zeta_a [-] of the best tuning")
+    flaps: Literal["free", "locked"]
+    flap_chord: Finite = Field(description="[m]")
+    divergence_speed: FloatOrInf = Field(description="static divergence of the section with "
+                                                     "its TMDs [m/s]; null: inf")
+
+
+class TuningGrid(Record):
+    """The evidence of a tuning: the margin critical speed on a grid of (omega_a, zeta_a)."""
+
+    mass_ratio: Finite
+    flaps: Literal["free", "locked"]
+    stage: Literal["coarse", "fine"]
+    frequency_ratios: tuple[Finite, ...] = Field(description="omega_a / omega_h [-]")
+    damping_ratios: tuple[Finite, ...] = Field(description="zeta_a [-]")
+    margin_speeds: tuple[tuple[Finite | None, ...], ...] = Field(
+        description="[frequency][damping] margin critical speed [m/s]; null: stable up to "
+                    "the search's end")
+
+
+class MountingResult(Record):
+    """studies.mounting: what flaps add over a TMD of the same mass."""
+
+    ceiling: Finite = Field(description="static divergence of the section with free flaps "
+                                        "(quartic C) [m/s]: no network without springs "
+                                        "passes it")
+    damping_margin: Finite = Field(description="zeta_m [-] of the margin critical speeds")
+    tmd_start_damping: Finite = Field(
+        description="the TMD start's damper, relative to the suspension's c_a [-]")
+    mountings: tuple[MountingRow, ...]
+    tmd: tuple[TmdRow, ...]
+    tuning_grids: tuple[TuningGrid, ...]
+    wall_time: Finite = Field(description="[s]")
