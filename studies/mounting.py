@@ -22,7 +22,8 @@ design speed U_top (synth.max_stabilized_parameter: one PR compensator stabilisi
 plants at 4, 9, ... below U_top and at U_top; then the loop's index there). A mass's tuning
 is a design variable: the candidates are a grid of factors around a start (the tuned free-flap
 TMD for a proof mass, `models.default_anchor`'s frequency and damping for a ground anchor),
-each judged by phase 1's U_top at order 1, the start first, so ties keep the start.
+each judged by phase 1's U_top at order 1 (a star: the start, its omega_a scaled at its
+zeta_a, its zeta_a scaled at its omega_a), the start first, so ties keep the start.
 
 The critical speeds are reported two ways: exact (the first crossing, `first_instability`) and
 with a damping margin (`studies.damping_margin`: where the critical mode's damping ratio
@@ -97,7 +98,9 @@ class Config:
         (> 0) and zeta_a [-] (in [0, 1)).
     tmd_fine_count : points per axis of the fine grid around the coarse optimum (1: none).
     anchor_frequency_factors, anchor_damping_factors : the flap designs' tuning candidates,
-        factors on the start's omega_a and zeta_a (each > 0; 1 keeps the start).
+        a star around the start: each factor on the start's omega_a at its zeta_a, and on
+        its zeta_a at its omega_a (each > 0; 1 is the start itself).
+    speed_spacing : the design points' spacing [m/s] (4, 4 + spacing, ... below U_top).
     resolution : bisection resolution of U_top of the designs [m/s].
     search_resolution : that of the tuning candidates' phase-1 searches [m/s].
     window_rounds : re-designs with an instability window's speed added (see the module).
@@ -115,6 +118,7 @@ class Config:
     tmd_fine_count: int = 5
     anchor_frequency_factors: tuple = (0.8, 1.0, 1.25)
     anchor_damping_factors: tuple = (0.5, 1.0, 2.0)
+    speed_spacing: float = SPEED_STEP
     resolution: float = 0.5
     search_resolution: float = 1.0
     window_rounds: int = 1
@@ -124,12 +128,13 @@ class Config:
 
 def quick_config(deck_file: str | None = None) -> Config:
     """One mass ratio (2 %), order 1, a 3 x 2 coarse and a 3 x 3 fine TMD grid, the tuning
-    start alone, U_top to 2 m/s, no window round, the loop stopped at 1e-2 or 10 steps."""
+    start alone, design points 10 m/s apart, U_top to 4 m/s, no window round, the loop
+    stopped at 1e-2 or 3 steps."""
     return Config(deck_file=deck_file, mass_ratios=(0.02,), orders=(1,),
                   tmd_frequency_ratios=(1.0, 1.5, 2.0), tmd_damping_ratios=(0.05, 0.2),
                   tmd_fine_count=3, anchor_frequency_factors=(1.0,),
-                  anchor_damping_factors=(1.0,), resolution=2.0, search_resolution=2.0,
-                  window_rounds=0, gamma_rtol=1e-2, max_iter=10)
+                  anchor_damping_factors=(1.0,), speed_spacing=10.0, resolution=4.0,
+                  search_resolution=4.0, window_rounds=0, gamma_rtol=1e-2, max_iter=3)
 
 
 def reduced_config(deck_file: str | None = None) -> Config:
@@ -158,7 +163,8 @@ def _check_config(cfg: Config) -> None:
     numbers("damping_margin", lambda v: 0 < v < 1, "a damping ratio zeta_m in (0, 1)")
     for name in ("anchor_frequency_factors", "anchor_damping_factors"):
         numbers(name, lambda v: v > 0, "factors > 0")
-    for name in ("flap_chord", "pinion_radius", "resolution", "search_resolution",
+    for name in ("flap_chord", "pinion_radius", "speed_spacing", "resolution",
+                 "search_resolution",
                  "gamma_rtol"):
         numbers(name, lambda v: v > 0, "a positive finite number")
     for name, minimum in (("orders", 1), ("tmd_fine_count", 1), ("window_rounds", 0),
@@ -265,10 +271,10 @@ class _Mount:
         return HINGE if self.coupling == "deck" else PHYSICAL
 
 
-def _points(top: float) -> tuple[float, ...]:
-    """The design points 4, 9, ... below `top`."""
-    count = int(math.floor((top - SPEED_START) / SPEED_STEP)) + 1
-    return tuple(SPEED_START + SPEED_STEP * k for k in range(max(count, 1)))
+def _points(top: float, spacing: float) -> tuple[float, ...]:
+    """The design points 4, 4 + spacing, ... up to `top` [m/s]."""
+    count = int(math.floor((top - SPEED_START) / spacing)) + 1
+    return tuple(SPEED_START + spacing * k for k in range(max(count, 1)))
 
 
 def _plant_of(mount: _Mount, radius: float):
@@ -290,7 +296,7 @@ class _Candidate:
 def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float) -> list[_Candidate]:
     """max_stabilized_parameter's designs: the first, then one per window round."""
     upper = ceiling - CEILING_GAP
-    points = _points(upper)
+    points = _points(upper, cfg.speed_spacing)
     out = []
     for _ in range(cfg.window_rounds + 1):
         result = max_stabilized_parameter(
@@ -320,7 +326,7 @@ def _tmd_start(cfg: Config, mount: _Mount, ceiling: float) -> _Candidate | None:
     speeds = _loop_speeds(mount.section, comp, cfg.pinion_radius, mount.coupling,
                           cfg.damping_margin)
     stable_to = ceiling if speeds.critical is None else speeds.critical.speed
-    points = tuple(p for p in _points(ceiling - CEILING_GAP) if p < stable_to)
+    points = tuple(p for p in _points(ceiling - CEILING_GAP, cfg.speed_spacing) if p < stable_to)
     if not points:
         return None
     plants = [_plant_of(mount, cfg.pinion_radius)(p) for p in points]
@@ -342,9 +348,9 @@ def _tuned_mount(name, base_section_, mass, frequency, damping, mass_ratio) -> _
 def _choose_tuning(cfg: Config, name, section, mass, start, mass_ratio, ceiling) -> _Mount:
     """The tuning candidate with the highest phase-1 U_top at order 1 (the start first)."""
     omega, zeta = start
-    candidates = [(omega * f, min(zeta * g, 0.99)) for f in cfg.anchor_frequency_factors
-                  for g in cfg.anchor_damping_factors]
-    candidates.sort(key=lambda c: (c != (omega, zeta)))     # the start first
+    candidates = [(omega, zeta)]                             # the start first
+    candidates += [(omega * f, zeta) for f in cfg.anchor_frequency_factors if f != 1.0]
+    candidates += [(omega, min(zeta * g, 0.99)) for g in cfg.anchor_damping_factors if g != 1.0]
     if len(candidates) == 1:
         return _tuned_mount(name, section, mass, *candidates[0], mass_ratio)
     best, best_top = None, -math.inf
@@ -352,7 +358,7 @@ def _choose_tuning(cfg: Config, name, section, mass, start, mass_ratio, ceiling)
     for frequency, damping in candidates:
         mount = _tuned_mount(name, section, mass, frequency, damping, mass_ratio)
         result = max_stabilized_parameter(
-            _plant_of(mount, cfg.pinion_radius), _points(upper), order=1,
+            _plant_of(mount, cfg.pinion_radius), _points(upper, cfg.speed_spacing), order=1,
             resolution=cfg.search_resolution, lower=SPEED_START, upper=upper, run_loop=False)
         top = -math.inf if result.top is None else result.top
         logger.info("%s mass %g: tuning (%.4g rad/s, %.4g): U_top %g", name, mass_ratio,
