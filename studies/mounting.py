@@ -286,6 +286,7 @@ def _plant_of(mount: _Mount, radius: float):
 
 @dataclass(frozen=True)
 class _Candidate:
+    mount: _Mount
     design: object               # synth.PassiveDesign
     top_speed: float
     limit: str
@@ -308,7 +309,8 @@ def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float) -> list
         speeds = _loop_speeds(mount.section, result.design.compensator, cfg.pinion_radius,
                               mount.coupling, cfg.damping_margin)
         method = "phase1" if result.loop_error else "loop"
-        out.append(_Candidate(result.design, float(result.top), result.limit, method, speeds))
+        out.append(_Candidate(mount, result.design, float(result.top), result.limit, method,
+                              speeds))
         window = speeds.critical
         if window is None or not window.speed < result.top - cfg.resolution:
             break
@@ -333,7 +335,7 @@ def _tmd_start(cfg: Config, mount: _Mount, ceiling: float) -> _Candidate | None:
     design = verify_design(plants, comp, gamma_history=(), solver_statuses=(),
                            iteration_times=(), iterations=0, converged=False,
                            method="tmd_start", start="tmd_start")
-    return _Candidate(design, points[-1], "the TMD start: a damper of "
+    return _Candidate(mount, design, points[-1], "the TMD start: a damper of "
                       f"{TMD_START_DAMPING:g} c_a, stable below {stable_to:.4f} m/s",
                       "tmd_start", speeds)
 
@@ -368,15 +370,18 @@ def _choose_tuning(cfg: Config, name, section, mass, start, mass_ratio, ceiling)
     return best
 
 
-def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float | None):
+def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float | None,
+         tmd_mount: _Mount | None = None):
+    """The row of `mount` at `order`: the best of its syntheses and, with `tmd_mount` (the
+    proof masses at the tuned TMD's own tuning), the TMD start."""
     candidates = _synthesized(cfg, mount, order, ceiling)
-    if mount.name == "proof":
-        start = _tmd_start(cfg, mount, ceiling)
+    if tmd_mount is not None:
+        start = _tmd_start(cfg, tmd_mount, ceiling)
         candidates += [] if start is None else [start]
     if not candidates:
         return None
     chosen = max(candidates, key=lambda c: c.speeds.objective)   # first of equals
-    design, speeds = chosen.design, chosen.speeds
+    design, speeds, mount = chosen.design, chosen.speeds, chosen.mount
     comp = design.compensator
     rounded_comp, how = rounded_compensator(comp)
     anchor = mount.section.anchor
@@ -469,10 +474,12 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
         starts = {"anchor": ((default.frequency, default.damping_ratio) if default else
                              (section.deck.heave_frequency, 0.02)),
                   "proof": (best["free"].frequency, best["free"].damping_ratio)}
+        tmd_mount = _tuned_mount("proof", section, mass, *starts["proof"], ratio)
         for name, start in starts.items():
             mount = _choose_tuning(cfg, name, section, mass, start, ratio, ceiling)
             for order in orders:
-                row = _row(cfg, mount, order, ceiling, tmd_best)
+                row = _row(cfg, mount, order, ceiling, tmd_best,
+                           tmd_mount if name == "proof" else None)
                 rows += [] if row is None else [row]
                 step()
     return MountingResult(ceiling=ceiling, damping_margin=float(cfg.damping_margin),
