@@ -53,8 +53,10 @@ from pathlib import Path
 import numpy as np
 
 from models import AnchorParameters, BridgeSection, divergence_speed, linearize
-from synth import PassiveCompensator, max_stabilized_parameter, realize_admittance, verify_design
+from synth import (InvalidInputError, PassiveCompensator, SynthError, max_stabilized_parameter,
+                   realize_admittance, synthesize, verify_design)
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
+from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 from synth.networks.elements import Element, Network
 
 from .common import base_parser, cli, configure_logging, progress_bar, write_study
@@ -81,6 +83,8 @@ TMD_START_DAMPING = 1e-6
 #: The top design speed stays this far below the static divergence ceiling [m/s]: a plant
 #: at the ceiling itself has a pole at s = 0 that no network without springs moves.
 CEILING_GAP = 0.1
+#: How many times U_top steps down by one resolution where the tool fails at it.
+BACKOFFS = 3
 #: Three significant digits: "as built hardware would have them" (issue 21 item 5).
 SIGNIFICANT_DIGITS = 3
 
@@ -104,6 +108,7 @@ class Config:
     resolution : bisection resolution of U_top of the designs [m/s].
     search_resolution : that of the tuning candidates' phase-1 searches [m/s].
     window_rounds : re-designs with an instability window's speed added (see the module).
+    shape_starts, random_starts : phase 1's starts per trial (synth.start.stabilize).
     gamma_rtol, max_iter : the loop's stopping rule.
     """
 
@@ -120,21 +125,24 @@ class Config:
     anchor_damping_factors: tuple = (0.5, 1.0, 2.0)
     speed_spacing: float = SPEED_STEP
     resolution: float = 0.5
-    search_resolution: float = 1.0
+    search_resolution: float = 2.0
     window_rounds: int = 1
+    shape_starts: int = SHAPE_STARTS
+    random_starts: int = RANDOM_STARTS
     gamma_rtol: float = GAMMA_RTOL
     max_iter: int = MAX_ITER
 
 
 def quick_config(deck_file: str | None = None) -> Config:
     """One mass ratio (2 %), order 1, a 3 x 2 coarse and a 3 x 3 fine TMD grid, the tuning
-    start alone, design points 10 m/s apart, U_top to 4 m/s, no window round, the loop
-    stopped at 1e-2 or 3 steps."""
+    start alone, design points 10 m/s apart, U_top to 4 m/s, no window round, phase 1 from
+    two shapes and no random start, the loop stopped at 1e-2 or 3 steps."""
     return Config(deck_file=deck_file, mass_ratios=(0.02,), orders=(1,),
                   tmd_frequency_ratios=(1.0, 1.5, 2.0), tmd_damping_ratios=(0.05, 0.2),
                   tmd_fine_count=3, anchor_frequency_factors=(1.0,),
                   anchor_damping_factors=(1.0,), speed_spacing=10.0, resolution=4.0,
-                  search_resolution=4.0, window_rounds=0, gamma_rtol=1e-2, max_iter=3)
+                  search_resolution=4.0, window_rounds=0, shape_starts=2, random_starts=0,
+                  gamma_rtol=1e-2, max_iter=3)
 
 
 def reduced_config(deck_file: str | None = None) -> Config:
@@ -168,7 +176,7 @@ def _check_config(cfg: Config) -> None:
                  "gamma_rtol"):
         numbers(name, lambda v: v > 0, "a positive finite number")
     for name, minimum in (("orders", 1), ("tmd_fine_count", 1), ("window_rounds", 0),
-                          ("max_iter", 1)):
+                          ("shape_starts", 0), ("random_starts", 0), ("max_iter", 1)):
         values = getattr(cfg, name)
         for v in values if isinstance(values, tuple) else (values,):
             if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
@@ -294,28 +302,69 @@ class _Candidate:
     speeds: _Speeds
 
 
-def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float) -> list[_Candidate]:
-    """max_stabilized_parameter's designs: the first, then one per window round."""
+def _design_at(cfg: Config, plants, order: int, start: PassiveCompensator):
+    """The loop from phase 1's compensator at U_top, or, if the loop fails, phase 1's
+    compensator verified as it is (as synth.max_stabilized_parameter does): (design,
+    method, errors). A failure of the tool in both gives design None."""
+    errors = []
+    try:
+        design = synthesize(plants, order=order, symmetric=True, initial=start,
+                            gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+        return design, "loop", errors
+    except InvalidInputError:
+        raise
+    except SynthError as error:
+        errors.append(f"loop: {type(error).__name__}: {error}")
+    try:
+        design = verify_design(plants, start, gamma_history=(), solver_statuses=(),
+                               iteration_times=(), iterations=0, converged=False,
+                               method="phase1", start="phase1")
+        return design, "phase1", errors
+    except InvalidInputError:
+        raise
+    except SynthError as error:
+        errors.append(f"phase 1 verified: {type(error).__name__}: {error}")
+    return None, "", errors
+
+
+def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float):
+    """max_stabilized_parameter's U_top (phase 1), then the loop's design there: the first,
+    then one per window round; where the tool fails at U_top (a loop and a verification
+    that both fail, e.g. two exact norms of a ~1e5 sensitivity that disagree), U_top steps
+    down by one resolution, at most BACKOFFS times. Returns (candidates, tool failures)."""
     upper = ceiling - CEILING_GAP
     points = _points(upper, cfg.speed_spacing)
-    out = []
+    plant_of = _plant_of(mount, cfg.pinion_radius)
+    out, failures = [], []
     for _ in range(cfg.window_rounds + 1):
-        result = max_stabilized_parameter(
-            _plant_of(mount, cfg.pinion_radius), points, order=order,
-            resolution=cfg.resolution, lower=SPEED_START, upper=upper,
-            gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
-        if result.design is None:
+        top_upper, design = upper, None
+        for _ in range(BACKOFFS + 1):
+            result = max_stabilized_parameter(
+                plant_of, points, order=order, resolution=cfg.resolution, lower=SPEED_START,
+                upper=top_upper, run_loop=False, shape_starts=cfg.shape_starts,
+                random_starts=cfg.random_starts)
+            if result.top is None:
+                break
+            plants = [plant_of(p) for p in result.parameters]
+            design, method, errors = _design_at(cfg, plants, order,
+                                                result.stabilization.compensator)
+            failures += [f"{mount.name} order {order} at U_top {result.top:g} m/s: {e}"
+                         for e in errors]
+            if design is not None:
+                break
+            top_upper = result.top - cfg.resolution
+            if top_upper < SPEED_START:
+                break
+        if design is None:
             break
-        speeds = _loop_speeds(mount.section, result.design.compensator, cfg.pinion_radius,
+        speeds = _loop_speeds(mount.section, design.compensator, cfg.pinion_radius,
                               mount.coupling, cfg.damping_margin)
-        method = "phase1" if result.loop_error else "loop"
-        out.append(_Candidate(mount, result.design, float(result.top), result.limit, method,
-                              speeds))
+        out.append(_Candidate(mount, design, float(result.top), result.limit, method, speeds))
         window = speeds.critical
         if window is None or not window.speed < result.top - cfg.resolution:
             break
         points = tuple(sorted(set(points) | {round(float(window.speed), 3)}))
-    return out
+    return out, failures
 
 
 def _tmd_start(cfg: Config, mount: _Mount, ceiling: float) -> _Candidate | None:
@@ -361,7 +410,8 @@ def _choose_tuning(cfg: Config, name, section, mass, start, mass_ratio, ceiling)
         mount = _tuned_mount(name, section, mass, frequency, damping, mass_ratio)
         result = max_stabilized_parameter(
             _plant_of(mount, cfg.pinion_radius), _points(upper, cfg.speed_spacing), order=1,
-            resolution=cfg.search_resolution, lower=SPEED_START, upper=upper, run_loop=False)
+            resolution=cfg.search_resolution, lower=SPEED_START, upper=upper, run_loop=False,
+            shape_starts=cfg.shape_starts, random_starts=cfg.random_starts)
         top = -math.inf if result.top is None else result.top
         logger.info("%s mass %g: tuning (%.4g rad/s, %.4g): U_top %g", name, mass_ratio,
                     frequency, damping, top)
@@ -374,11 +424,12 @@ def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float
          tmd_mount: _Mount | None = None):
     """The row of `mount` at `order`: the best of its syntheses and, with `tmd_mount` (the
     proof masses at the tuned TMD's own tuning), the TMD start."""
-    candidates = _synthesized(cfg, mount, order, ceiling)
+    candidates, failures = _synthesized(cfg, mount, order, ceiling)
     if tmd_mount is not None:
         start = _tmd_start(cfg, tmd_mount, ceiling)
         candidates += [] if start is None else [start]
     if not candidates:
+        logger.info("%s order %d: no design (%s)", mount.name, order, failures)
         return None
     chosen = max(candidates, key=lambda c: c.speeds.objective)   # first of equals
     design, speeds, mount = chosen.design, chosen.speeds, chosen.mount
@@ -402,7 +453,7 @@ def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float
         pinion_radius=float(cfg.pinion_radius),
         anchor=None if anchor is None else AnchorTuning(
             mass=anchor.mass, frequency=anchor.frequency, damping_ratio=anchor.damping_ratio),
-        conventions=mount.conventions, tmd_benefit=benefit,
+        conventions=mount.conventions, tmd_benefit=benefit, tool_failures=tuple(failures),
         rounded=RoundedDesign(
             rounding=how, compensator=rounded_comp,
             critical_speed=None if rounded.critical is None else float(rounded.critical.speed),

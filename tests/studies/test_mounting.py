@@ -1,0 +1,179 @@
+"""The mounting study (studies.mounting): the quick run end to end, the TMD as the proof mass's
+special case, the never-below-TMD construction, margin <= exact speeds, rounding, typed errors;
+and the damping-margin speed against a closed form."""
+
+import dataclasses
+import json
+import math
+
+import jsonschema
+import numpy as np
+import pytest
+
+from models import AnchorParameters, FlutterPoint, tmd_critical_speed
+from studies import mounting
+from studies.damping_margin import margin_critical_speed
+from studies.designs import design_section, loop_coefficients
+from studies.exceptions import InvalidConfigError
+from studies.records import RESULT_FILE, SCHEMA_FILE, MountingResult, read_result, schema_of
+from synth import PassiveCompensator
+
+
+@pytest.fixture(scope="module")
+def output(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mounting")
+    assert mounting.main(["--out", str(out), "--quick"]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def result(output):
+    return read_result(MountingResult, output / RESULT_FILE)
+
+
+def _section(row):
+    section = design_section(mounting.base_section(None), row.flap_chord, mounting.PHYSICAL)
+    if row.anchor is None:
+        return section
+    return dataclasses.replace(section, anchor=AnchorParameters(
+        mass=row.anchor.mass, frequency=row.anchor.frequency,
+        damping_ratio=row.anchor.damping_ratio,
+        carried_by="deck" if row.mounting == "proof" else "ground"))
+
+
+def test_cli_writes_a_result_that_its_schema_validates(output, result):
+    schema = json.loads((output / SCHEMA_FILE).read_text())
+    assert schema == schema_of(MountingResult)
+    data = json.loads((output / RESULT_FILE).read_text())
+    jsonschema.validators.validator_for(schema)(schema).validate(data)
+    assert json.loads(result.model_dump_json()) == data      # exact: shortest float reprs
+    meta = json.loads((output / "meta.json").read_text())
+    assert meta["figures"] == ["mounting.png", "tmd_tuning.png"]
+    assert (output / "mounting.png").stat().st_size > 10_000
+    assert {row.mounting for row in result.mountings} == {"ground", "anchor", "proof", "hinge"}
+    assert {(row.mass_ratio, row.flaps) for row in result.tmd} == {(0.02, "free"),
+                                                                    (0.02, "locked")}
+    assert result.damping_margin == 0.005
+
+
+def test_every_design_is_certified(result):
+    assert all(row.certified for row in result.mountings)
+
+
+def test_margin_speed_is_never_above_the_exact_one(result):
+    rows = list(result.mountings) + list(result.tmd)
+    for row in rows:
+        assert row.critical_speed is not None
+        assert row.critical_speed_margin <= row.critical_speed
+    for row in result.mountings:
+        assert row.rounded.critical_speed_margin <= row.rounded.critical_speed
+
+
+def test_the_proof_mass_flaps_are_never_below_the_tmd(result):
+    """The TMD with free flaps is the proof-mass loop with Y = 0, the proof-mass rows' TMD
+    start; the row is the best candidate, so it is not below that TMD."""
+    free = {row.mass_ratio: row for row in result.tmd if row.flaps == "free"}
+    proof = [row for row in result.mountings if row.mounting == "proof"]
+    assert proof
+    for row in proof:
+        # the TMD start's damper moves the margin speed by O(1e-6 c_a): far below 1e-4 m/s
+        assert row.critical_speed_margin >= free[row.mass_ratio].critical_speed_margin - 1e-4
+        best = max(r.critical_speed_margin for r in result.tmd if r.mass_ratio == row.mass_ratio)
+        assert row.tmd_benefit == pytest.approx(row.critical_speed_margin - best, abs=1e-12)
+
+
+def test_tmd_row_is_the_proof_loop_with_a_vanishing_damper(result):
+    """The TMD's exact critical speed (the crossing test on its own matrices) against the
+    proof-mass loop closed by the TMD start, and against models.tmd_critical_speed's sweep."""
+    row = next(r for r in result.tmd if r.flaps == "free")
+    section = design_section(mounting.base_section(None), row.flap_chord, mounting.PHYSICAL)
+    tuned = dataclasses.replace(section, anchor=AnchorParameters(
+        mass=row.mass_ratio * section.deck.mass, frequency=row.frequency,
+        damping_ratio=row.damping_ratio, carried_by="deck"))
+    c = mounting.TMD_START_DAMPING * tuned.anchor.damping
+    loop = mounting._loop_speeds(tuned, PassiveCompensator.symmetric((c,), (1.0,), 2), 1.0,
+                                 "grounded", result.damping_margin)
+    # a damper of 1e-6 c_a perturbs A by ~1e-6 of the suspension's terms; the crossing moves
+    # by that times its sensitivity, well below 1e-3 m/s
+    assert loop.critical.speed == pytest.approx(row.critical_speed, abs=1e-3)
+    swept = tmd_critical_speed(tuned, flaps="free", lower=4.0)
+    # the sweep bisects its bracket to models.first_unstable_speed's tolerance (< 1e-6 m/s)
+    assert swept.speed == pytest.approx(row.critical_speed, abs=1e-4)
+
+
+def test_rounded_designs_are_reported(result):
+    for row in result.mountings:
+        assert row.rounded.rounding in ("elements", "coefficients")
+        # three significant digits move an element by < 0.5e-2 relative: the critical speed
+        # moves by a few m/s at most on these loops (a loose bound that catches a mix-up)
+        assert abs(row.rounded.critical_speed - row.critical_speed) < 5.0
+
+
+def test_round_significant_reference_values():
+    # exact decimal reference values, by hand
+    assert mounting.round_significant(9157.3) == 9160.0
+    assert mounting.round_significant(0.0012345) == 0.00123
+    assert mounting.round_significant(-35412.0) == -35400.0
+    assert mounting.round_significant(0.0) == 0.0
+
+
+def test_rounding_a_network_of_three_digit_elements_changes_nothing():
+    """Y = c1 + (k c2 / (c2 s + k))? A damper c1 in parallel with a spring k in series with
+    a damper c2: its elements have three digits already, so rounding leaves Y as it is."""
+    k, c1, c2 = 9160.0, 1230.0, 35400.0
+    # Y = c1 + k c2 / (c2 s + k) = (c1 c2 s + c1 k + k c2) / (c2 s + k), monic in s
+    num = (c1, (c1 * k + k * c2) / c2)
+    den = (1.0, k / c2)
+    comp = PassiveCompensator.symmetric(num, den, 2)
+    rounded, how = mounting.rounded_compensator(comp)
+    assert how == "elements"
+    s = np.array([0.1j, 1j, 10j])
+    for (n0, d0), (n1, d1) in zip(zip(comp.num, comp.den), zip(rounded.num, rounded.den)):
+        # the realisation's self-check holds to 1e-8 (synth.networks.check); rounding to
+        # three digits of values that have three digits returns them to ~1e-16 relative
+        np.testing.assert_allclose(np.polyval(n1, s) / np.polyval(d1, s),
+                                   np.polyval(n0, s) / np.polyval(d0, s), rtol=1e-7)
+
+
+def test_margin_speed_against_a_closed_form():
+    """A(U) = [[-a, -w], [w, -a]] with a = g (U_c - U): eigenvalues -a +- j w, so
+    zeta = a / sqrt(a^2 + w^2), and zeta = zeta_m at a = zeta_m w / sqrt(1 - zeta_m^2)."""
+    g, w, critical, zeta_m = 0.01, 0.7, 50.0, 0.005
+    A0 = np.array([[-g * critical, -w], [w, -g * critical]])
+    A1 = np.array([[g, 0.0], [0.0, g]])
+    point = FlutterPoint(speed=critical, frequency=w)
+    found = margin_critical_speed((A0, A1), point, zeta_m, lower=4.0)
+    expected = critical - zeta_m * w / math.sqrt(1 - zeta_m**2) / g
+    # the bisection stops at SPEED_XTOL = 1e-6 m/s
+    assert found == pytest.approx(expected, abs=2e-6)
+    # a divergence has no damping-ratio warning: its margin speed is its exact speed
+    assert margin_critical_speed((A0, A1), FlutterPoint(speed=30.0, frequency=0.0), zeta_m,
+                                 lower=4.0) == 30.0
+    assert margin_critical_speed((A0, A1), None, zeta_m, lower=4.0) is None
+
+
+@pytest.mark.parametrize("field, value, match", [
+    ("mass_ratios", (0.0,), r"Config\.mass_ratios: expected mass ratios > 0.*found 0\.0"),
+    ("mass_ratios", (-0.01,), r"Config\.mass_ratios: expected mass ratios > 0.*-0\.01"),
+    ("tmd_damping_ratios", (1.0,), r"Config\.tmd_damping_ratios: expected damping ratios "
+                                   r"zeta_a in \[0, 1\), found 1\.0"),
+    ("tmd_damping_ratios", (-0.1,), r"Config\.tmd_damping_ratios: .*found -0\.1"),
+    ("tmd_frequency_ratios", (0.0,), r"Config\.tmd_frequency_ratios: expected frequency "
+                                     r"ratios omega_a / omega_h > 0, found 0\.0"),
+    ("damping_margin", 1.0, r"Config\.damping_margin: expected a damping ratio"),
+    ("orders", (0,), r"Config\.orders: expected integers >= 1, found 0"),
+])
+def test_bad_configs_are_typed_errors(field, value, match):
+    cfg = dataclasses.replace(mounting.quick_config(), **{field: value})
+    with pytest.raises(InvalidConfigError, match=match):
+        mounting.run(cfg)
+
+
+def test_bad_cli_arguments_are_one_line_errors(tmp_path, capsys):
+    assert mounting.main(["--out", str(tmp_path), "--quick", "--mass-ratios", "-0.01"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Config.mass_ratios" in err and "-0.01" in err
+    with pytest.raises(SystemExit) as stop:        # argparse's own one-line error
+        mounting.main(["--out", str(tmp_path), "--quick", "--mass-ratios", "a,b"])
+    assert stop.value.code == 2
+    assert "expected a comma list" in capsys.readouterr().err
