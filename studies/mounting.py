@@ -47,6 +47,7 @@ import logging
 import math
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -308,8 +309,11 @@ def _design_at(cfg: Config, plants, order: int, start: PassiveCompensator):
     method, errors). A failure of the tool in both gives design None."""
     errors = []
     try:
-        design = synthesize(plants, order=order, symmetric=True, initial=start,
-                            gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            design = synthesize(plants, order=order, symmetric=True, initial=start,
+                                gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter)
+        errors += [f"loop warned: {w.message}" for w in caught]
         return design, "loop", errors
     except InvalidInputError:
         raise
@@ -349,7 +353,7 @@ def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float):
             design, method, errors = _design_at(cfg, plants, order,
                                                 result.stabilization.compensator)
             failures += [f"{mount.name} order {order} at U_top {result.top:g} m/s: {e}"
-                         for e in errors]
+                         for e in errors]       # the loop's warnings too (diagnostics)
             if design is not None:
                 break
             top_upper = result.top - cfg.resolution
@@ -453,7 +457,7 @@ def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float
         pinion_radius=float(cfg.pinion_radius),
         anchor=None if anchor is None else AnchorTuning(
             mass=anchor.mass, frequency=anchor.frequency, damping_ratio=anchor.damping_ratio),
-        conventions=mount.conventions, tmd_benefit=benefit, tool_failures=tuple(failures),
+        conventions=mount.conventions, tmd_benefit=benefit, diagnostics=tuple(failures),
         rounded=RoundedDesign(
             rounding=how, compensator=rounded_comp,
             critical_speed=None if rounded.critical is None else float(rounded.critical.speed),

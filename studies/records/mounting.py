@@ -81,10 +81,11 @@ class MountingRow(Record):
         description="critical_speed_margin minus the better TMD's (free or locked flaps) of "
                     "the same mass [m/s]; null: no mass or no value")
     rounded: RoundedDesign = Field(description="the design as built to three digits")
-    tool_failures: tuple[str, ...] = Field(
-        description="failures of the tool on the way (a loop and a verification that both "
-                    "failed at a U_top, which then stepped down by one resolution): no "
-                    "evidence about whether a design exists there")
+    diagnostics: tuple[str, ...] = Field(
+        description="what the tool reported on the way: the loop's warnings (e.g. its "
+                    "iteration cap), and failures (a loop and a verification that both failed "
+                    "at a U_top, which then stepped down by one resolution: no evidence about "
+                    "whether a design exists there)")
 
 
 class TmdRow(Record):
