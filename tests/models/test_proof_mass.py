@@ -568,3 +568,18 @@ def test_tmd_exact_flutter_from_a_divergence_is_a_typed_error():
     with pytest.raises(CriticalSpeedNotFoundError, match=r"static divergence, not flutter"):
         tmd_flutter_point_exact(PROOF_MASSED, flaps="locked",
                                 initial=FlutterPoint(speed=60.0, frequency=0.0))
+
+
+@pytest.mark.parametrize("flaps", TMD_FLAPS)
+def test_tmd_state_matrix_coefficients_are_the_state_matrix_in_u(flaps):
+    """A_0 + U A_1 + U^2 A_2 against tmd_state_matrix at three speeds: the same assembly
+    summed in another order, so equal to ~1e-13 relative (eps x a few terms x U^2 scale)."""
+    from models import tmd_state_matrix_coefficients
+
+    A0, A1, A2 = tmd_state_matrix_coefficients(PROOF_MASSED, flaps=flaps)
+    for speed in (4.0, SPEED, 61.5):
+        expected = tmd_state_matrix(PROOF_MASSED, speed, flaps=flaps)
+        np.testing.assert_allclose(A0 + speed * A1 + speed**2 * A2, expected, rtol=1e-10,
+                                   atol=1e-10 * np.abs(expected).max())
+    with pytest.raises(InvalidParameterError, match="flaps must be one of"):
+        tmd_state_matrix_coefficients(PROOF_MASSED, flaps="welded")
