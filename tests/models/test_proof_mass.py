@@ -573,7 +573,8 @@ def test_tmd_exact_flutter_from_a_divergence_is_a_typed_error():
 @pytest.mark.parametrize("flaps", TMD_FLAPS)
 def test_tmd_state_matrix_coefficients_are_the_state_matrix_in_u(flaps):
     """A_0 + U A_1 + U^2 A_2 against tmd_state_matrix at three speeds: the same assembly
-    summed in another order, so equal to ~1e-13 relative (eps x a few terms x U^2 scale)."""
+    summed in another order: equal up to rounding, eps x a few terms x the U^2 scale, ~1e-13
+    relative; 1e-10 leaves a wide margin on any IEEE-754 machine."""
     from models import tmd_state_matrix_coefficients
 
     A0, A1, A2 = tmd_state_matrix_coefficients(PROOF_MASSED, flaps=flaps)
