@@ -1,7 +1,7 @@
 """Flaps on each mounting of the networks' far side, against a TMD of the same mass (issue 21).
 
     python -m studies.mounting --out DIR [--deck FILE] [--mass-ratios LIST] [--orders LIST]
-                               [--damping-margin Z] [--quick] [-v]
+                               [--damping-margin Z] [--quick | --reduced] [-v]
 
 Model: the physically consistent one (flap inertia "physical"; coupling "grounded" wherever
 the far side is grounded, "deck" across the hinge). Geometry: both flap chords 1.5579 m (the
@@ -635,11 +635,15 @@ def main(argv=None) -> int:
                                            "list of fractions (default 0.005,0.01,0.02,0.05,0.1)")
     parser.add_argument("--orders", type=_list_of(int, "integers"), default=None,
                         help="orders of Y per channel (default 1,2,3)")
+    parser.add_argument("--reduced", action="store_true",
+                        help="the main job's reduced form (reduced_config): 2 %%, order 1, "
+                             "the tuning start alone")
     parser.add_argument("--damping-margin", type=float, default=None,
                         help=f"zeta_m of the margin speeds (default {DEFAULT_DAMPING_MARGIN})")
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
-    cfg = quick_config(args.deck) if args.quick else Config(deck_file=args.deck)
+    cfg = (quick_config(args.deck) if args.quick else reduced_config(args.deck) if args.reduced
+           else Config(deck_file=args.deck))
     changes = {k: v for k, v in (("mass_ratios", args.mass_ratios), ("orders", args.orders),
                                  ("damping_margin", args.damping_margin)) if v is not None}
     cfg = dataclasses.replace(cfg, **changes)
