@@ -34,6 +34,7 @@ SMOKE = {
     "first_order": (("--jobs", "2"), True),
     "second_order": (("--jobs", "2"), True),
     "reproduce": (("--jobs", "2"), True),
+    "mounting": ((), True),
 }
 
 
