@@ -65,7 +65,8 @@ from .damping_margin import DEFAULT_DAMPING_MARGIN, margin_critical_speed
 from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, design_section,
                       first_instability, loop_coefficients, sweep_end)
 from .exceptions import InvalidConfigError
-from .records import (AnchorTuning, Conventions, MountingResult, MountingRow, RoundedDesign,
+from .mass_motion import mass_motion
+from .records import (AnchorTuning, Conventions, MassMotion, MountingResult, MountingRow, RoundedDesign,
                       TmdRow, TuningGrid, critical_kind)
 from .tmd_tuning import tune
 
@@ -110,6 +111,8 @@ class Config:
     search_resolution : that of the tuning candidates' phase-1 searches [m/s].
     window_rounds : re-designs with an instability window's speed added (see the module).
     shape_starts, random_starts : phase 1's starts per trial (synth.start.stabilize).
+    motion_speeds : where the proof masses' motion under turbulence is computed [m/s]
+        (studies.mass_motion; the buffeting study's default turbulence).
     gamma_rtol, max_iter : the loop's stopping rule.
     """
 
@@ -130,6 +133,7 @@ class Config:
     window_rounds: int = 1
     shape_starts: int = SHAPE_STARTS
     random_starts: int = RANDOM_STARTS
+    motion_speeds: tuple = (30.0, 40.0, 50.0)
     gamma_rtol: float = GAMMA_RTOL
     max_iter: int = MAX_ITER
 
@@ -170,7 +174,7 @@ def _check_config(cfg: Config) -> None:
             "frequency ratios omega_a / omega_h > 0")
     numbers("tmd_damping_ratios", lambda v: 0 <= v < 1, "damping ratios zeta_a in [0, 1)")
     numbers("damping_margin", lambda v: 0 < v < 1, "a damping ratio zeta_m in (0, 1)")
-    for name in ("anchor_frequency_factors", "anchor_damping_factors"):
+    for name in ("anchor_frequency_factors", "anchor_damping_factors", "motion_speeds"):
         numbers(name, lambda v: v > 0, "factors > 0")
     for name in ("flap_chord", "pinion_radius", "speed_spacing", "resolution",
                  "search_resolution",
@@ -458,10 +462,17 @@ def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float
         anchor=None if anchor is None else AnchorTuning(
             mass=anchor.mass, frequency=anchor.frequency, damping_ratio=anchor.damping_ratio),
         conventions=mount.conventions, tmd_benefit=benefit, diagnostics=tuple(failures),
+        motion=(_motion(cfg, mount.section, (comp.num, comp.den), mount.coupling)
+                if mount.name == "proof" else ()),
         rounded=RoundedDesign(
             rounding=how, compensator=rounded_comp,
             critical_speed=None if rounded.critical is None else float(rounded.critical.speed),
             critical_speed_margin=rounded.margin, kind=critical_kind(rounded.critical)))
+
+
+def _motion(cfg: Config, section, num_den, coupling) -> tuple:
+    return tuple(MassMotion(**entry) for entry in mass_motion(
+        section, num_den, cfg.pinion_radius, coupling, cfg.motion_speeds))
 
 
 def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
@@ -477,7 +488,10 @@ def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
             critical_speed=None if point.critical is None else float(point.critical.speed),
             critical_speed_margin=point.margin_speed, kind=critical_kind(point.critical),
             frequency=point.frequency, damping_ratio=point.damping_ratio, flaps=flaps,
-            flap_chord=float(cfg.flap_chord), divergence_speed=float(point.divergence_speed)))
+            flap_chord=float(cfg.flap_chord), divergence_speed=float(point.divergence_speed),
+            motion=_motion(cfg, dataclasses.replace(section, anchor=AnchorParameters(
+                mass=mass, frequency=point.frequency, damping_ratio=point.damping_ratio,
+                carried_by="deck")), None, "grounded") if flaps == "free" else ()))
         grids += [TuningGrid(mass_ratio=float(ratio), flaps=flaps, stage=stage,
                              frequency_ratios=tuple(map(float, ratios)),
                              damping_ratios=tuple(map(float, dampings)),

@@ -24,7 +24,7 @@ from .frontier import (FrontierResult, FrontierRow, FrontierTrial, PaperCoupling
 from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
                  write_schema)
 from .main_job_cost import MainJobCostResult, PartCost
-from .mounting import (AnchorTuning, Mounting, MountingResult, MountingRow, RoundedDesign,
+from .mounting import (AnchorTuning, MassMotion, Mounting, MountingResult, MountingRow, RoundedDesign,
                        TmdRow, TuningGrid)
 from .network import (Alternative, DesignNetwork, ElementCounts, ElementPart, GraphBody,
                       GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
@@ -69,7 +69,7 @@ __all__ = [
     "CriticalSpeeds", "FlutterReducedVelocity", "TabulatedAerodynamics", "OpenLoopResult",
     "CostConfig", "Case", "Profile", "Comparison", "CostResult",
     "PartCost", "MainJobCostResult",
-    "Mounting", "AnchorTuning", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+    "Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
     "MountingResult",
     "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "schema_of", "write_schema",
     "write_result", "read_result",

@@ -11,7 +11,7 @@ from .base import Compensator, Finite, FloatOrInf, Record
 from .evaluation import CriticalKind
 from .shared import Conventions
 
-__all__ = ["Mounting", "AnchorTuning", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+__all__ = ["Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
            "MountingResult"]
 
 #: Where a network's far side is: the inertial ground (no mass), a compliant ground anchor,
@@ -25,6 +25,19 @@ class AnchorTuning(Record):
     mass: Finite = Field(description="m_a [kg/m], each of the two masses")
     frequency: Finite = Field(description="omega_a [rad/s]")
     damping_ratio: Finite = Field(description="zeta_a [-]")
+
+
+class MassMotion(Record):
+    """A proof mass pair under turbulence at one wind speed (studies.mass_motion)."""
+
+    speed: Finite = Field(description="U [m/s]")
+    stable: bool = Field(description="the loop is stable there (else no stationary response)")
+    stroke: tuple[Finite, Finite] | None = Field(
+        description="RMS stroke of each mass (le, te) relative to the deck at its pivot [m]; "
+                    "null: unstable")
+    force: tuple[Finite, Finite] | None = Field(
+        description="RMS inertial force m_a x_a'' of each mass (le, te), the whole force it "
+                    "puts on the section [N/m]; null: unstable")
 
 
 class RoundedDesign(Record):
@@ -81,6 +94,8 @@ class MountingRow(Record):
         description="critical_speed_margin minus the better TMD's (free or locked flaps) of "
                     "the same mass [m/s]; null: no mass or no value")
     rounded: RoundedDesign = Field(description="the design as built to three digits")
+    motion: tuple[MassMotion, ...] = Field(
+        description="the proof masses under turbulence (proof-mass rows only; else empty)")
     diagnostics: tuple[str, ...] = Field(
         description="what the tool reported on the way: the loop's warnings (e.g. its "
                     "iteration cap), and failures (a loop and a verification that both failed "
@@ -102,6 +117,9 @@ class TmdRow(Record):
     flap_chord: Finite = Field(description="[m]")
     divergence_speed: FloatOrInf = Field(description="static divergence of the section with "
                                                      "its TMDs [m/s]; null: inf")
+    motion: tuple[MassMotion, ...] = Field(
+        description="the TMD masses under turbulence (flaps free only: the buffeting model "
+                    "has no locked flaps; else empty)")
 
 
 class TuningGrid(Record):

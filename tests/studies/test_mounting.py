@@ -177,3 +177,27 @@ def test_bad_cli_arguments_are_one_line_errors(tmp_path, capsys):
         mounting.main(["--out", str(tmp_path), "--quick", "--mass-ratios", "a,b"])
     assert stop.value.code == 2
     assert "expected a comma list" in capsys.readouterr().err
+
+
+def test_mass_motion_is_reported_and_the_tmd_is_the_loop_with_a_vanishing_damper(result):
+    """The free TMD's motion (no network in the buffeting model) against the proof-mass loop
+    closed by the TMD start (a network of 1e-6 c_a), another path through the model."""
+    from studies.mass_motion import mass_motion
+
+    for row in [r for r in result.mountings if r.mounting == "proof"] + [
+            r for r in result.tmd if r.flaps == "free"]:
+        assert [m.speed for m in row.motion] == [30.0, 40.0, 50.0]
+        assert all(m.stable and min(m.stroke) > 0 and min(m.force) > 0 for m in row.motion)
+    assert all(r.motion == () for r in result.mountings if r.mounting != "proof")
+    row = next(r for r in result.tmd if r.flaps == "free")
+    section = design_section(mounting.base_section(None), row.flap_chord, mounting.PHYSICAL)
+    tuned = dataclasses.replace(section, anchor=AnchorParameters(
+        mass=row.mass_ratio * section.deck.mass, frequency=row.frequency,
+        damping_ratio=row.damping_ratio, carried_by="deck"))
+    c = mounting.TMD_START_DAMPING * tuned.anchor.damping
+    loop = mass_motion(tuned, (((c,), (c,)), ((1.0,), (1.0,))), 1.0, "grounded", (40.0,))[0]
+    tmd = next(m for m in row.motion if m.speed == 40.0)
+    # a damper of 1e-6 c_a changes the covariance by ~1e-6 relative (far from the flutter
+    # speed, where the Lyapunov solution is well conditioned): 1e-4 is a wide bound
+    np.testing.assert_allclose(loop["stroke"], tmd.stroke, rtol=1e-4)
+    np.testing.assert_allclose(loop["force"], tmd.force, rtol=1e-4)
