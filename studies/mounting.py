@@ -35,6 +35,10 @@ of `TMD_START_DAMPING` c_a on each rack (Y = 0 is the TMD itself, and a damper t
 positive real and moves no critical speed by a printed digit): the row is the candidate with
 the highest margin speed, so the proof-mass flap design is never below its TMD start.
 
+Motion under turbulence (`studies.mass_motion`, the buffeting study's default von Karman
+turbulence): each proof mass's RMS stroke relative to the deck and its inertial force, at
+`motion_speeds`, for every proof-mass row and for the free-flap TMD beside it.
+
 DIR/result.json is studies.records.MountingResult (its schema in DIR/schema.json);
 DIR/mounting.png the critical speed against mass ratio per mounting, DIR/tmd_tuning.png the
 TMD tuning grids, DIR/meta.json the configuration.
