@@ -35,6 +35,7 @@ SMOKE = {
     "first_order": (("--jobs", "2"), True),
     "second_order": (("--jobs", "2"), True),
     "reproduce": (("--jobs", "2"), True),
+    "mounting": ((), True),
 }
 
 
