@@ -65,7 +65,8 @@ from .records import (ELEMENT_UNITS, CertificateSummary, Curves, DesignEntry, De
                       SpeedRefinement, SpringRow, SpringSummary, SupportShares, TableRow,
                       TopSpeedLimit, VariantFailure, VariantKey, local_optima_of)
 from .tolerances import at_most, is_close
-from .top_speed import TopSpeedOutcome, TopSpeedProblem, bridge_plants, search_top_speed
+from .top_speed import (TopSpeedOutcome, TopSpeedProblem, bridge_plants, free_flap_limit,
+                        search_top_speed)
 
 logger = logging.getLogger(__name__)
 
@@ -115,6 +116,8 @@ class Config:
     spring_search : search chord and r (r <= headline bound) for the designs with springs,
         as for the headline; False: design them at the headline geometry (the main job's
         reduced form).
+    top_speed_resolution : the bisection's final bracket [m/s] of the top-speed search of a
+        design with springs that meets not every U_i (`_top_speed_search`).
     exact : also evaluate with the exact C(k).
     n_jobs : parallel processes of the geometry search.
     device_spacing : the span L [m] between two devices. Y and every element value of the
@@ -142,6 +145,7 @@ class Config:
     search_grid: bool = True
     max_support_share: float = 0.1
     spring_search: bool = True
+    top_speed_resolution: float = 0.5
     exact: bool = True
     n_jobs: int = 2
     device_spacing: float = 1.0
@@ -940,33 +944,30 @@ def _static_limit(evidence: Feasibility, max_spring: float | None) -> float:
                if max_spring is None or at_most(row.spring_stiffness, max_spring))
 
 
-#: The top-speed search of a design with springs that meets not every U_i (studies.top_speed):
-#: first in the TOP_SPEED_WINDOW [m/s] below the end of its range (the highest U_i, or just
-#: below the static limit its admissible springs allow), bisected to TOP_SPEED_RESOLUTION
-#: [m/s]; the compliant anchor's limit (66-67 m/s) lies in that window below 69 m/s.
-TOP_SPEED_WINDOW = 15.0
-TOP_SPEED_RESOLUTION = 0.5
-
-
 def _top_speed_search(cfg: Config, params: dict, conventions: Conventions,
                       static_limit: float) -> TopSpeedOutcome:
     """The highest top design speed U_top at the headline geometry for which a design with
     springs exists, and that design (studies.top_speed: synth.max_stabilized_parameter on
     U -> plant, with the U_i below U_top plus U_top as its design speeds, then the loop's
-    design at U_top, verified); the range [min U_i, max U_i] ends just below
-    ``static_limit`` [m/s] if that is lower. A phase-1 failure is evidence, not proof; the
-    record says what limits U_top (``limited_by``)."""
+    design at U_top, verified). The range starts one resolution below the free flaps'
+    critical speed (`studies.top_speed.free_flap_limit`: up to it Y = 0 is a design, so no
+    top speed below it needs a trial) and ends at max U_i, or just below ``static_limit``
+    [m/s] if that is lower; the bisection tries that end last, since a design just below a
+    static limit is rare and phase 1's failure there its dearest trial. A phase-1 failure
+    is evidence, not proof; the record says what limits U_top (``limited_by``)."""
     section = design_section(base_section(cfg.deck_file), params["flap_chord"], conventions)
     speeds = tuple(float(u) for u in cfg.speeds)
+    r, coupling = params["pinion_radius"], conventions.coupling
+    free = free_flap_limit(section, r, coupling, min(max(speeds), static_limit))
+    lower = max(min(speeds), free - cfg.top_speed_resolution)
     problem = TopSpeedProblem(
         order=cfg.order, springs=True,
         max_spring=_spring_options_of(cfg, conventions)(params)["max_spring"], points=speeds,
-        lower=min(speeds), upper=max(speeds), window=TOP_SPEED_WINDOW,
-        resolution=TOP_SPEED_RESOLUTION, static_divergence=static_limit,
+        lower=lower, upper=max(speeds), window=max(speeds) - lower,
+        resolution=cfg.top_speed_resolution, static_divergence=static_limit,
         gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter, shape_starts=SHAPE_STARTS,
-        random_starts=RANDOM_STARTS)
-    return search_top_speed(bridge_plants(section, params["pinion_radius"],
-                                          conventions.coupling), problem)
+        random_starts=RANDOM_STARTS, upper_first=False)
+    return search_top_speed(bridge_plants(section, r, coupling), problem)
 
 
 def spring_variant(cfg: Config, params: dict, conventions: Conventions,

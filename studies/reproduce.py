@@ -115,11 +115,14 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     # order starts from the first-order designs alone (passive_design.Config.search_grid);
     # the grid leaves the chord max_flap_chord (2 m) to the refinement, whose bracket from
     # the longest grid chord below it reaches max_flap_chord (passive_design._refine; on the
-    # paper's deck 2 m is the grid's worst chord at every r)
+    # paper's deck 2 m is the grid's worst chord at every r); the top-speed searches of the
+    # designs with springs end at a 1 m/s bracket (the design studies' own commands: 0.5 m/s;
+    # each halving is a phase-1 trial next to the limit, the search's dearest)
     chords = tuple(c for c in chosen.flap_chords if c < chosen.max_flap_chord)
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
                                flap_chords=chords or chosen.flap_chords,
                                spring_search=False, search_grid=order == 1,
+                               top_speed_resolution=1.0,
                                max_support_share=cfg.max_support_share,
                                device_spacing=cfg.device_spacing)
 

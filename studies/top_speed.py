@@ -26,13 +26,15 @@ import math
 import time
 from dataclasses import dataclass
 
-from models import BridgeSection, linearize
+from models import BridgeSection, linearize, plant_coefficients
 from synth import (CriticalParameterResult, InvalidInputError, PassiveDesign, SynthError,
                    max_stabilized_parameter)
 
+from .designs import first_instability
 from .records import TopSpeedLimit, TopSpeedTrial
 
-__all__ = ["TopSpeedProblem", "TopSpeedOutcome", "bridge_plants", "search_top_speed"]
+__all__ = ["TopSpeedProblem", "TopSpeedOutcome", "bridge_plants", "free_flap_limit",
+           "search_top_speed"]
 
 logger = logging.getLogger(__name__)
 
@@ -57,6 +59,9 @@ class TopSpeedProblem:
     static_divergence : the statics' bound [m/s] (inf: none known).
     gamma_rtol, max_iter : the loop's stopping rule at the answer.
     shape_starts, random_starts, seed : phase 1's starts and seed (synth.stabilize).
+    upper_first : try the range's upper end right after its lower end (True), or bisect first
+        and try it only if the bisection reaches it (False: where the upper end usually
+        fails, as just below a static limit; synth.max_stabilized_parameter).
     """
 
     order: int
@@ -73,6 +78,7 @@ class TopSpeedProblem:
     shape_starts: int
     random_starts: int
     seed: int = 0
+    upper_first: bool = True
 
 
 @dataclass(frozen=True)
@@ -119,6 +125,18 @@ def _limit(search: TopSpeedProblem, upper: float, result: CriticalParameterResul
     return "phase1", result.limit
 
 
+def free_flap_limit(section: BridgeSection, pinion_radius: float, coupling: str,
+                    upper: float) -> float:
+    """The first speed [m/s] at which the section with free flaps (no network: Y = 0, a
+    positive-real network with no elements) is unstable, quartic C, by the crossing test
+    (studies.designs.first_instability on models.plant_coefficients); ``upper`` if none is
+    below it. Every top design speed below it has a design (Y = 0 itself), so a search for
+    the highest one need not look lower."""
+    point = first_instability(plant_coefficients(section, pinion_radius=pinion_radius,
+                                                 coupling=coupling).A, upper=upper)
+    return float(upper) if point is None else float(point.speed)
+
+
 def bridge_plants(section: BridgeSection, pinion_radius: float, coupling: str):
     """The wind-speed family U [m/s] -> models.linearize plant (quartic C) of a deck with its
     flaps, inertia convention and mounting (studies.designs.design_section), pinion radius
@@ -160,7 +178,8 @@ def search_top_speed(plant_of, search: TopSpeedProblem) -> TopSpeedOutcome:
             lower=low, upper=high, springs=search.springs,
             max_spring=search.max_spring if search.springs else None, seed=search.seed,
             shape_starts=search.shape_starts, random_starts=search.random_starts,
-            gamma_rtol=search.gamma_rtol, max_iter=search.max_iter)
+            gamma_rtol=search.gamma_rtol, max_iter=search.max_iter,
+            upper_first=search.upper_first)
 
     trials: list[TopSpeedTrial] = []
     result, error = None, ""

@@ -57,6 +57,14 @@ GAMMA_RTOL = 1e-4
 MAX_ITER = 50
 #: Step halvings tried when the full convex step does not lower the exact index.
 MAX_HALVINGS = 4
+#: Iterations in a row without an accepted step after which the loop stops as stalled even
+#: though each of them added the rejected candidates' peaks to the grid: the step's sampled
+#: model then keeps missing a peak the grid cannot hold (a pole within ~1e-4 of the
+#: imaginary axis near a design's limit). In the main job's 154 syntheses a run of
+#: rejections that ended in an accepted step was at most 4 long (`python -m
+#: studies.main_job_cost -vv` logs every iteration); one design near its limit had gone 39
+#: iterations without one, to max_iter, before this rule.
+MAX_REJECTIONS = 10
 #: Step doublings tried after an accepted full step (see :func:`_extrapolate`).
 MAX_EXTRAPOLATIONS = 10
 #: Adaptive grid points (peaks, pole frequencies) kept per plant, the latest ones: with
@@ -457,7 +465,7 @@ def _loop(plants, initial: PassiveCompensator, *, order: int, symmetric: bool,
     timings["initial"] = time.perf_counter() - start
     history, statuses, times, solver_iterations = [gamma_k], [], [], []
     converged = False
-    iterations = 0
+    iterations = rejections = 0
     for iterations in range(1, max_iter + 1):
         start = time.perf_counter()
         capacity = capacity_for([g.points for g in grids])
@@ -514,10 +522,13 @@ def _loop(plants, initial: PassiveCompensator, *, order: int, symmetric: bool,
         if stop or (accepted and decrease < gamma_rtol) or gamma_k <= floor * (1 + gamma_rtol):
             converged = True
             break
-        if not accepted and not refined:
+        rejections = 0 if accepted else rejections + 1
+        if not accepted and (not refined or rejections >= MAX_REJECTIONS):
+            why = ("the grid did not change" if not refined else
+                   f"{rejections} iterations in a row had none (MAX_REJECTIONS)")
             warnings.warn(f"synthesize: stalled at iteration {iterations} with index "
                           f"{gamma_k:.6g}: the convex step predicts {predicted:.6g} but no "
-                          "step along it lowers the exact index and the grid did not change; "
+                          f"step along it lowers the exact index and {why}; "
                           "returning converged=False", RuntimeWarning, stacklevel=3)
             break
     else:

@@ -435,8 +435,9 @@ class GeometryRefinement:
     table : tuple of GeometryPoint
         Every solve of the refinement, in order (stage "refine").
     active : dict name -> str
-        For each parameter: "lower" or "upper" if the optimum sits within ``xatol`` of
-        that bound, "" if it lies inside.
+        For each parameter: "lower" or "upper" if the optimum sits on that bound to the
+        resolution (within ``xatol`` of it, or at the scan's end next to it and no worse
+        than ``xatol`` further in), "" if it lies inside.
     local_optima : dict name -> tuple of (float, float)
         For each parameter, the local optima its search saw, as (value, index) by
         increasing value: the best solve of each basin of the coarse scan (one for a
@@ -525,8 +526,9 @@ def refine_geometry(
 
     1. if the best point lies within xatol of a bound, solve at the bound (unless the best
        point is on it: a solve there again, warm-started from its own design, only repeats
-       it) and at xatol inside it; if the bound is no worse, the optimum is on the bound
-       ("active"), and this parameter is done;
+       it) and at xatol inside it; if the better of the bound and the best point is no
+       worse than inside, the optimum is on the bound to the resolution ("active"), and
+       this parameter is done;
     2. otherwise a coarse scan: ``scan_points`` evenly spaced points of the bracket (an end
        on a bound moved xatol inside it, where the bound itself may admit no design), each
        warm-started from the design this parameter's search began with, so that the scan
@@ -534,7 +536,12 @@ def refine_geometry(
        local minimum of the scan and the best point so far (a point no worse than its
        neighbours on the scan, an end no worse than its one neighbour) is a basin;
     3. a golden-section search on each basin, between the scan's neighbours of its minimum
-       (the bracket's end beyond an end point), to xatol, the best basin first. Each of
+       (the bracket's end beyond an end point), to xatol, the best basin first. A basin at
+       a scan end next to a bound (the end moved xatol inside it) is first tested xatol
+       further in, as in 1.: if that is no better, the basin's optimum is on the bound to
+       the resolution ("active") and needs no golden section (on a bridge deck the best
+       chord sits just above the chord at which divergence reaches the top design speed,
+       where a golden section spent about ten solves closing in on the bound). Each of
        these solves starts from the best design found so far (a cold start if that design
        does not stabilise the new plants).
 
@@ -599,22 +606,28 @@ def refine_geometry(
         tol = float(xatol[name])
         a, b = (float(v) for v in (brackets or {}).get(name, (lo, hi)))
         a, b = max(a, lo), min(b, hi)
+        # within xatol, allowing for the rounding of sums such as a bound minus xatol
+        # (relative 1e-9: far above a few ulps of the values, far below any resolution)
+        def near(u: float, v: float) -> bool:
+            return abs(u - v) <= tol * (1 + 1e-9)
+
         x = dict(best.params)[name]
-        edge = lo if abs(x - lo) <= tol else hi if abs(x - hi) <= tol else None
+        edge = lo if near(x, lo) else hi if near(x, hi) else None
         if edge is not None:
             inside = edge + tol if edge == lo else edge - tol
             # a best point on the bound itself is solved there already: its index stands
-            at_edge = best.index if x == edge else solve(name, edge)
+            at_edge = best.index if x == edge else min(best.index, solve(name, edge))
             if at_edge <= solve(name, inside):
                 active[name] = "lower" if edge == lo else "upper"
                 local_optima[name] = ((edge, at_edge),)
                 continue
         # 2. the coarse scan, every point from the same warm start
-        first = best.design.compensator
+        first, x = best.design.compensator, dict(best.params)[name]   # 1. may have moved it
         scan = {x: best.index} if a <= x <= b else {}
-        ends = (a + tol if a - lo <= tol else a, b - tol if hi - b <= tol else b)
+        moved = (near(a, lo), near(b, hi))           # an end on a bound goes xatol inside
+        ends = (a + tol if moved[0] else a, b - tol if moved[1] else b)
         for value in np.linspace(*ends, scan_points):
-            if all(abs(value - v) > tol for v in scan):
+            if not any(near(value, v) for v in scan):
                 scan[float(value)] = solve(name, value, first)
         values = sorted(scan)
         indices = [scan[v] for v in values]
@@ -623,14 +636,20 @@ def refine_geometry(
                          and indices[i] <= min(indices[max(i - 1, 0)], indices[min(i + 1, last)])),
                         key=lambda i: indices[i])
         # 3. a golden section in each basin, the best first
-        optima = []
+        optima, on_bound = [], {}
         for i in basins:
+            side = "lower" if i == 0 and moved[0] else "upper" if i == last and moved[1] else ""
+            if side and indices[i] <= solve(name, values[i] + (tol if i == 0 else -tol)):
+                optima.append((values[i], indices[i]))         # on the bound (Notes, 3.)
+                on_bound[values[i]] = side
+                continue
             left, right = values[i - 1] if i > 0 else a, values[i + 1] if i < last else b
             seen = [(values[i], indices[i])] + golden(name, left, right, tol)
             optima.append(min(seen, key=lambda p: p[1]))
         local_optima[name] = tuple(sorted(optima))
         x = dict(best.params)[name]
-        active[name] = ("lower" if x - lo <= tol else "upper" if hi - x <= tol else "")
+        active[name] = on_bound.get(x) or (
+            "lower" if near(x, lo) else "upper" if near(x, hi) else "")
     logger.info("refine_geometry: %s -> %s, index %.6g -> %.6g over %d solves",
                 dict(start.params), dict(best.params), start.index, best.index, len(table))
     return GeometryRefinement(best=best, table=tuple(table), active=active,

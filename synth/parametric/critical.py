@@ -181,6 +181,7 @@ def max_stabilized_parameter(
     gamma_rtol: float = GAMMA_RTOL,
     max_iter: int = MAX_ITER,
     run_loop: bool = True,
+    upper_first: bool = True,
 ) -> CriticalParameterResult:
     """The largest p_top for which one certified PR compensator stabilises every design point
     below p_top and p_top itself; then the loop's design there.
@@ -206,6 +207,12 @@ def max_stabilized_parameter(
         Of the loop (:func:`synth.loop.convex_concave.synthesize`).
     run_loop : bool
         Run the loop at the answer (default); False returns phase 1's answer only.
+    upper_first : bool
+        Try the upper end right after the lower one (default: two trials settle a family
+        stabilisable up to it). False bisects from the lower end with the upper end
+        presumed to fail and tries it only if the bisection comes within ``resolution`` of
+        it: the same answer, without a trial at the upper end where it fails (near a static
+        limit phase 1 spends its every start there, the search's dearest trial).
 
     Returns
     -------
@@ -225,8 +232,9 @@ def max_stabilized_parameter(
     resolution = check_positive(resolution, "resolution")
     seed = check_integer(seed, "seed", minimum=0)
     min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
-    if not isinstance(run_loop, (bool, np.bool_)):
-        raise InvalidInputError(f"run_loop: expected a bool, found {run_loop!r}")
+    for name, flag in (("run_loop", run_loop), ("upper_first", upper_first)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise InvalidInputError(f"{name}: expected a bool, found {flag!r}")
     lower = points[0] if lower is None else lower
     upper = points[-1] if upper is None else upper
     try:
@@ -275,19 +283,28 @@ def max_stabilized_parameter(
                   f"{low.summary()}", first_failure=lower, failure=low, trials=tuple(trials),
             resolution=resolution, loop_error="", time=time.perf_counter() - start)
     lo, hi = lower, None
-    if upper > lower:
-        high = trial(upper, [low])
-        if high.stabilizes:
-            lo = upper
+
+    def try_upper() -> None:
+        nonlocal lo, hi
+        if trial(upper, [results[lo]]).stabilizes:
+            lo, hi = upper, None
         else:
             hi = upper
+
+    if upper > lower:
+        if upper_first:
+            try_upper()
+        else:
+            hi = upper                      # presumed to fail until tried
     while hi is not None and hi - lo > resolution:
         mid = (lo + hi) / 2
-        result = trial(mid, [results[lo], results[hi]])
+        result = trial(mid, [results[lo]] + ([results[hi]] if hi in results else []))
         if result.stabilizes:
             lo = mid
         else:
             hi = mid
+    if hi is not None and hi not in results:  # the bisection reached the untried upper end
+        try_upper()
     if hi is None:
         limit = f"phase 1 stabilised every design point up to the upper end {upper:g}"
     else:

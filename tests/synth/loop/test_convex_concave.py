@@ -189,6 +189,29 @@ def test_a_stalled_loop_warns_and_returns_its_verified_start(monkeypatch):
     assert design.index == pytest.approx(start, rel=HINF_RTOL)
 
 
+def test_a_loop_rejected_max_rejections_times_in_a_row_stops_though_its_grid_grows(monkeypatch):
+    """Every candidate after the initial one rejected, each rejection adding a new frequency
+    to every grid (as a pole the eigenvalue check rejects would): the grid keeps changing,
+    so only MAX_REJECTIONS stops the loop, after that many iterations, not max_iter."""
+    import synth.loop.convex_concave as loop
+
+    original, calls = loop._candidate_index, []
+
+    def reject_with_new_points(family, comp, min_decay, timings, max_spring=None):
+        calls.append(comp)
+        if len(calls) == 1:
+            return original(family, comp, min_decay, timings, max_spring)
+        return None, [np.array([0.1 + 0.01 * len(calls)]) for _ in range(len(family))]
+
+    monkeypatch.setattr(loop, "_candidate_index", reject_with_new_points)
+    plants = family_siso(3)
+    with pytest.warns(RuntimeWarning, match=f"{loop.MAX_REJECTIONS} iterations in a row"):
+        design = synthesize(plants, order=1, initial=initial_compensator(plants, order=1),
+                            max_iter=5 * loop.MAX_REJECTIONS)
+    assert not design.converged and design.iterations == loop.MAX_REJECTIONS
+    assert design.gamma_history == (design.index,)
+
+
 def test_progress_callback_sees_every_iteration():
     seen = []
     design = synthesize(family_siso(3), order=1, progress=lambda k, g: seen.append((k, g)))

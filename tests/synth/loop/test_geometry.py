@@ -141,6 +141,23 @@ def test_refinement_does_not_trust_unimodality():
     assert abs(one.best_params["p"] + 0.35) < 5e-3
 
 
+def test_a_scan_basin_on_a_bound_is_tested_once_not_golden_sectioned():
+    """Optimum 0.3 below the bounds [0.35, 1], start 0.7 inside: the scan's lowest point,
+    moved xatol inside the lower bound (0.351), is its best; one solve xatol further in
+    (0.352) is worse, so the optimum is on the bound to the resolution, with no golden
+    section (the scan's five points, then the one test)."""
+    start = search_geometry(valley_family, {"p": [0.7]}, order=1, n_jobs=1).best
+    out = refine_geometry(valley_family, start, {"p": (0.35, 1.0)}, xatol={"p": 1e-3},
+                          order=1)
+    solved = [dict(p.params)["p"] for p in out.table]
+    # the points are sums and linspace values of exact binary inputs: 1e-12 is far above
+    # their rounding (a few ulps of 1)
+    assert len(solved) == 6 and solved[-1] == pytest.approx(0.352, abs=1e-12)
+    assert out.active == {"p": "lower"}
+    assert out.best_params["p"] == pytest.approx(0.351, abs=1e-12)
+    assert out.local_optima["p"] == ((out.best_params["p"], out.best.index),)
+
+
 def test_refinement_stops_at_an_active_bound(valley_start):
     """With the optimum 0.3 outside the bounds [-0.5, 0] and the start on the upper bound,
     the bound is shown active with one solve, xatol inside it: the start itself, solved

@@ -94,6 +94,26 @@ def test_reaching_the_upper_end_and_reproducibility():
     assert record["top"] == first.top and len(record["trials"]) == len(first.trials)
 
 
+@pytest.mark.parametrize("points", [POINTS, POINTS[:5]], ids=["limit inside", "upper end"])
+def test_bisecting_first_gives_the_same_answer_and_tries_a_failing_upper_end_never(points):
+    """upper_first=False: the same top (the analytic limit inside the range, or the upper end
+    when the family is stabilisable up to it), with the upper end tried only when the
+    bisection reaches it."""
+    runs = {first: max_stabilized_parameter(_oscillator, points, order=1,
+                                            resolution=RESOLUTION, run_loop=False,
+                                            upper_first=first, **QUICK)
+            for first in (True, False)}
+    for result in runs.values():
+        _check_monotone(result)
+    if points[-1] > 1.0:
+        assert 1.0 - RESOLUTION <= runs[False].top < 1.0 < runs[False].first_failure
+        assert points[-1] not in [t.top for t in runs[False].trials]
+        assert points[-1] in [t.top for t in runs[True].trials]
+    else:
+        assert runs[False].top == runs[True].top == points[-1]
+        assert runs[False].trials[-1].top == points[-1]
+
+
 def test_bad_input_rejected():
     with pytest.raises(InvalidInputError, match="design_points: expected strictly increasing"):
         max_stabilized_parameter(_oscillator, (0.5, 0.2), order=1, resolution=0.1)
@@ -106,6 +126,8 @@ def test_bad_input_rejected():
                                  upper=1.0)
     with pytest.raises(InvalidInputError, match=r"plant_of\(0.05\): expected a control"):
         max_stabilized_parameter(lambda p: np.eye(2), POINTS, order=1, resolution=0.1)
+    with pytest.raises(InvalidInputError, match="upper_first: expected a bool"):
+        max_stabilized_parameter(_oscillator, POINTS, order=1, resolution=0.1, upper_first=1)
 
 
 def test_a_failing_loop_leaves_phase_1_design_verified(monkeypatch):
