@@ -75,7 +75,7 @@ def test_first_order_design_on_the_example_deck(tmp_path, open_loop_run):
 def test_main_job_report_states_the_table_and_the_assumption():
     """report.md's deck line (studies.reproduce) names the table and quotes the assumption
     instead of printing the table inline; nothing is added on a thin-aerofoil deck."""
-    from studies.reproduce import _aerodynamics_sentence
+    from studies.reproduce_report import _aerodynamics_sentence
 
     sentence = _aerodynamics_sentence(load_section(EXAMPLE))
     assert "greatbelt_tabulated.csv (40 rows, reduced velocity 1..24; 1 Roger lag)" in sentence

@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from studies import reproduce, robustness
+from studies import reproduce, reproduce_report, robustness
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_an_unreadable_robustness_result_is_said_not_hidden(tmp_path):
 
 def test_the_limits_section_shows_the_result_it_is_given(folder):
     result = reproduce.read_robustness(folder)
-    text = "\n".join(reproduce._limits_section(result, result))
+    text = "\n".join(reproduce_report._limits_section(result, result))
     rows = _table(text, "| U [m/s] |")
     assert [float(r[0]) for r in rows] == [r.wind_speed for r in result.lower_bound]
     # the report prints 4 decimals (_fmt), percentages 2, springs 0: half a unit of the last
@@ -70,9 +70,9 @@ def test_the_limits_section_shows_the_result_it_is_given(folder):
 
 def test_without_a_monte_carlo_the_section_says_how_to_get_one(folder):
     result = reproduce.read_robustness(folder)
-    text = "\n".join(reproduce._limits_section(result, None))
+    text = "\n".join(reproduce_report._limits_section(result, None))
     assert "Monte Carlo: none in this folder" in text and "| design | critical speed" not in text
-    said = "\n".join(reproduce._limits_section(result, "x could not be read (bad)"))
+    said = "\n".join(reproduce_report._limits_section(result, "x could not be read (bad)"))
     assert "Monte Carlo: x could not be read (bad)" in said
 
 

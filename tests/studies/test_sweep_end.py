@@ -114,7 +114,7 @@ def test_a_design_mounted_inertially_ignores_a_deck_anchor_and_a_compliant_one_u
 
 
 def test_the_report_says_up_to_where_a_sweep_found_no_critical_speed():
-    from studies.reproduce import _critical
+    from studies.reproduce_report import _critical
     evaluation = SimpleNamespace(critical=CriticalPoint.of(None, 120.77),
                                  reverse=SimpleNamespace(critical_speed=69.01))
     assert _critical(evaluation) == "none up to 120.8"

@@ -85,7 +85,7 @@ def _variant(kind, conventions, outcome) -> DesignVariant:
 
 
 def test_the_main_job_s_report_lists_the_failures_of_the_tool():
-    from studies.reproduce import _tool_failures_section
+    from studies.reproduce_report import _tool_failures_section
     study = SimpleNamespace(geometry_tables=(), variants=(
         _variant("independent", Conventions(),
                  VariantFailure(error="SolverFailedError: z", failure=TOOL_FAILURE)),))
