@@ -10,7 +10,6 @@ file: studies.reproduce runs the studies, writes their files and calls `report`.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,9 +23,6 @@ from .records import (BaselineResult, DesignEntry, DesignNetwork, DesignStudyRes
                       DivergenceRow, Feasibility, FrontierResult, NotRealised, OpenLoopResult,
                       PerChannel, RobustnessResult, VariantFailure, VariantKey)
 from .tolerances import at_most
-
-if TYPE_CHECKING:       # for the annotations only: studies.reproduce imports this module
-    from .reproduce import Config, Result
 
 
 def _fmt(value, digits=4):
@@ -84,10 +80,13 @@ def _entry_row(label: str, entry: DesignEntry) -> str:
                        entry.evaluation, entry.certificate.passed)
 
 
-def report(results: Result, cfg: Config, *, wall_time: float, peak_memory_mb: float,
+def report(results, cfg, *, wall_time: float, peak_memory_mb: float,
            points_solved: int, points_reused: int,
            robustness_run: RobustnessResult | str | None = None) -> str:
     """report.md from the results alone (and the run's configuration: deck and speeds).
+
+    ``results`` is a studies.reproduce.Result, ``cfg`` a studies.reproduce.Config (not
+    annotated here: studies.reproduce imports this module, not the other way round).
 
     ``robustness_run``: the result of a ``python -m studies.robustness --out DIR/robustness`` run
     found in the output folder (studies.reproduce.read_robustness), whose Monte Carlo and
