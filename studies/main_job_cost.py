@@ -29,14 +29,14 @@ from .records import MainJobCostResult, PartCost, write_result
 #: to the function in the loaded modules of models, synth and studies is wrapped, so
 #: ``from x import f`` copies are clocked too.
 PARTS = (
-    ("designs: grid search", "studies.passive_design", "_search"),
-    ("designs: refinements in chord and r", "studies.passive_design", "_refine"),
-    ("variants: independent channels, other conventions", "studies.passive_design",
+    ("designs: grid search", "studies.passive_design.search", "_search"),
+    ("designs: refinements in chord and r", "studies.passive_design.search", "_refine"),
+    ("variants: independent channels, other conventions", "studies.passive_design.variants",
      "_variant"),
-    ("variants: speed-refined", "studies.passive_design", "_speed_refined"),
-    ("variants: springs to ground", "studies.passive_design", "spring_variant"),
-    ("evaluations: index, reverse wind, critical speeds, network", "studies.passive_design",
-     "_design_entry"),
+    ("variants: speed-refined", "studies.passive_design.variants", "_speed_refined"),
+    ("variants: springs to ground", "studies.passive_design.springs", "spring_variant"),
+    ("evaluations: index, reverse wind, critical speeds, network",
+     "studies.passive_design.entry", "_design_entry"),
     ("evaluations: continuous index", "studies.designs", "continuous_index"),
     ("evaluations: exact C(k) sensitivity peaks", "models.closed_loop",
      "closed_loop_sensitivity_peak"),

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 import logging
 import os
 import resource
@@ -35,9 +34,6 @@ from pathlib import Path
 
 import numpy as np
 from joblib import Parallel, delayed
-from pydantic import TypeAdapter
-
-from synth.networks.elements import network_from_json_dict
 
 from . import (baseline, benchmark_synth, buffeting, frontier, open_loop, passive_design,
                robustness)
@@ -50,9 +46,8 @@ from .designs import (Conventions, base_section, closed_loop_locus, design_secti
                       design_speeds, quick_speeds)
 from .exceptions import InvalidResultError
 from .figures import plot_root_locus
-from .records import (BaselineResult, BuffetingResult, CostResult, DesignNetwork,
-                      DesignStudyResult, FrontierResult, Locus, OpenLoopResult,
-                      RobustnessResult, read_result)
+from .records import (BaselineResult, BuffetingResult, CostResult, DesignStudyResult,
+                      FrontierResult, Locus, OpenLoopResult, RobustnessResult, read_result)
 from .reproduce_report import report
 
 logger = logging.getLogger(__name__)
@@ -66,7 +61,8 @@ class Config:
     design sweeps; max_support_share: the bound on the pitch support share of the designs
     with springs to ground; device_spacing:
     the span L [m] between two devices, for the per-device element values of the report's
-    networks (`network_per_device`; passed on to the design studies' configs)."""
+    networks (studies.passive_design.network_per_device; passed on to the design studies'
+    configs)."""
 
     quick: bool = False
     deck_file: str | None = None
@@ -114,8 +110,8 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     # (the design studies' own commands search chord and r for them too); the second
     # order starts from the first-order designs alone (passive_design.Config.search_grid);
     # the grid leaves the chord max_flap_chord (2 m) to the refinement, whose bracket from
-    # the longest grid chord below it reaches max_flap_chord (passive_design._refine; on the
-    # paper's deck 2 m is the grid's worst chord at every r)
+    # the longest grid chord below it reaches max_flap_chord (passive_design.search._refine;
+    # on the paper's deck 2 m is the grid's worst chord at every r)
     chords = tuple(c for c in chosen.flap_chords if c < chosen.max_flap_chord)
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
                                flap_chords=chords or chosen.flap_chords,
@@ -238,63 +234,6 @@ def _design_figures(result: DesignStudyResult):
             f"Closed loop, order-{result.order} design",
             directory / "closed_loop_root_locus.png")]
     return draw
-
-
-_NETWORK = TypeAdapter(DesignNetwork)
-
-
-def network_per_device(network: DesignNetwork, spacing: float) -> DesignNetwork:
-    """The network of one device every ``spacing`` m of span, from one per metre of span.
-
-    Parameters
-    ----------
-    network : Realised, NotRealised or PerChannel
-        A design's network record (passive_design.network_record, independent channels
-        included), values per metre of span.
-    spacing : float
-        The span L [m] between two devices, > 0.
-
-    Returns
-    -------
-    Realised, NotRealised or PerChannel
-        The same record with every element value, and ``largest``, times L; descriptions
-        rewritten. Units stay N/m, N s/m, kg, now per device.
-
-    Notes
-    -----
-    The plant's input u is a force per metre of span [N/m] and Y = u / y per metre. A device
-    every L m takes the place of the distributed force on a strip L m long (the sectional
-    model: the deck moves as one section over the strip), so it exerts F = L u = (L Y) y: its
-    admittance is L Y. Multiplying every element value by L gives exactly that: a spring's
-    K/s, a damper's c and an inerter's b s each become L times as large; a parallel
-    connection sums admittances and a series connection gives 1 / sum 1/(L Y_k) = L Y; a
-    graph's Laplacian is linear in the edge admittances, and so is its Schur complement
-    (synth.networks.elements.Graph.admittance). So springs, dampers and inerters all scale
-    by L, with the topology unchanged.
-    """
-    def scale(node: dict) -> dict:
-        """A network part's JSON (synth.networks.elements forms) or a record's, scaled."""
-        scaled = dict(node)
-        if "kind" in node:
-            scaled["value"] = spacing * float(node["value"])
-        if "parts" in node:
-            scaled["parts"] = [scale(part) for part in node["parts"]]
-        if "graph" in node:
-            scaled["graph"] = {**node["graph"], "edges": [
-                {**edge, "element": scale(edge["element"])} for edge in node["graph"]["edges"]]}
-        if "network" in node:
-            scaled["network"] = scale(node["network"])
-            scaled["description"] = network_from_json_dict(scaled["network"]).describe()
-        if "channels" in node:
-            scaled["channels"] = [scale(channel) for channel in node["channels"]]
-        if "largest" in node:
-            scaled["largest"] = {kind: None if value is None else spacing * value
-                                 for kind, value in node["largest"].items()}
-        if "description" in node and ("parts" in node or "graph" in node):
-            scaled["description"] = network_from_json_dict(scaled).describe()
-        return scaled
-
-    return _NETWORK.validate_json(json.dumps(scale(network.model_dump(mode="json"))))
 
 
 def read_robustness(out: Path) -> RobustnessResult | str | None:

@@ -300,10 +300,10 @@ def _networks_section(bl: BaselineResult, studies, spacing: float) -> list[str]:
              "per metre of span (the plant's inputs are forces per metre); one device every "
              f"L = {spacing:g} m of span carries L times the per-metre force, so each of its "
              "springs, dampers and inerters is L times the per-metre value "
-             "(`studies.reproduce.network_per_device`). Independent designs have one network per flap "
-             "(leading and trailing edge). The far terminal is the ground, the compliant "
-             "anchor or the deck, as the design's conventions mount it; result.json holds "
-             "each network in full (`network`).", "",
+             "(`studies.passive_design.network_per_device`). Independent designs have one "
+             "network per flap (leading and trailing edge). The far terminal is the ground, "
+             "the compliant anchor or the deck, as the design's conventions mount it; "
+             "result.json holds each network in full (`network`).", "",
              "| design | form | springs / dampers / inerters | largest spring, per m / per "
              "device [N/m] | largest damper, per m / per device [N s/m] | largest inerter, "
              "per m / per device [kg] | drawing |",
@@ -400,7 +400,7 @@ def _between_speeds_section(studies) -> list[str]:
              "studies.designs.continuous_index). The speed-refined design adds the worst "
              "speed between the U_i to its plant set and is designed again (warm start) until "
              f"the two agree to {100 * passive_design.SPEED_REFINED_RTOL:g}% "
-             "(passive_design._speed_refined).", "",
+             "(passive_design.variants._speed_refined).", "",
              "| design | index | continuous (at) | speed-refined: index | continuous (at) | "
              "added speeds [m/s] | agreement | designs |", "|---|---|---|---|---|---|---|---|"]
     for name, result in studies:
@@ -614,7 +614,7 @@ def _divergence_sentence(bl: BaselineResult, ol: OpenLoopResult) -> str:
 
 
 def _infeasibility_note(feasibility: Feasibility, row: DivergenceRow) -> str:
-    """Static evidence of why no design exists (passive_design._feasibility)."""
+    """Static evidence of why no design exists (passive_design.search._feasibility)."""
     springs = row.divergence_with_rack_spring
     best = max(springs, key=lambda x: x.divergence_speed)
     return (f"no stabilising design; open-loop divergence {row.divergence_speed:.2f} m/s "

@@ -59,7 +59,7 @@ class SpeedRefinement(Record):
     agreement: FloatOrInf = Field(description="continuous index / set_index - 1 at the end "
                                               "[-]; null: inf")
     rounds: int = Field(ge=0, description="designs made (0: the bound's own design already "
-                                          "agreed, passive_design._agrees_between_speeds)")
+                                          "agreed, passive_design.variants._agrees_between_speeds)")
     converged: bool = Field(description="agreement within passive_design."
                                         "SPEED_REFINED_RTOL within the rounds allowed")
 

@@ -27,7 +27,7 @@ def cluster():
 #: The functions whose calls on the cluster's workers are counted: one design point's
 #: solve (grid points, and the refinements' points inside `_refine`) and one bound's
 #: refinement driver.
-COUNTED = ("synth.loop.geometry._solve_point", "studies.passive_design._refine")
+COUNTED = ("synth.loop.geometry._solve_point", "studies.passive_design.search._refine")
 
 
 @pytest.fixture(scope="module")

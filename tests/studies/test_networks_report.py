@@ -11,8 +11,9 @@ from numpy.testing import assert_allclose
 from pydantic import TypeAdapter
 
 from studies import first_order, passive_design, reproduce, second_order
-from studies.passive_design import network_anchor, network_designs, network_record
-from studies.reproduce import network_per_device
+from studies.passive_design import (network_anchor, network_designs, network_per_device,
+                                    network_record)
+from studies.passive_design import study as design_study
 from studies.records import (ELEMENT_UNITS, Conventions, DesignStudyResult, DesignVariant,
                              ElementCounts, NetworkPart, PerChannel, Realised, SpringSummary,
                              SupportShares, VariantFailure, VariantKey, largest_values,
@@ -282,8 +283,8 @@ class _Stop(OSError):
     """Raised by a stubbed run: the CLI reports it in one line (an OSError)."""
 
 
-@pytest.mark.parametrize("study, target", [(reproduce, reproduce), (first_order, passive_design),
-                                           (second_order, passive_design)])
+@pytest.mark.parametrize("study, target", [(reproduce, reproduce), (first_order, design_study),
+                                           (second_order, design_study)])
 def test_device_spacing_reaches_the_config(tmp_path, capsys, monkeypatch, study, target):
     seen = []
 

@@ -13,6 +13,10 @@ import pytest
 
 from models import closed_loop_poles, divergence_speed
 from studies import first_order, passive_design, second_order
+from studies.passive_design import config as design_config
+from studies.passive_design import search as design_search
+from studies.passive_design import springs as design_springs
+from studies.passive_design import study as design_study
 from studies.designs import (PAPER_SPEEDS, Conventions, base_section, design_section,
                              network_admittance, plant_family)
 from studies.exceptions import InfeasibleSpecificationError, InvalidConfigError, StudyError
@@ -31,7 +35,7 @@ class _Started(Exception):
 def _stop_at_first_work(monkeypatch):
     def started(*args, **kwargs):
         raise _Started
-    monkeypatch.setattr(passive_design, "paper_index", started)   # run()'s first work
+    monkeypatch.setattr(design_study, "paper_index", started)   # run()'s first work
 
 
 def _free_divergence(chord):
@@ -132,14 +136,14 @@ def test_no_margin_leaves_plants_and_store_name_unchanged():
     assert cfg.speed_margin == 0 and margin_speed_of(cfg) == max(cfg.speeds)
     assert design_speeds_of(cfg) == cfg.speeds
     params = {"flap_chord": 1.5579, "pinion_radius": 1.0}
-    plants = passive_design._plants_of(cfg, conventions)(params)
+    plants = design_search._plants_of(cfg, conventions)(params)
     section = design_section(base_section(None), 1.5579, conventions)
     reference = plant_family(section, cfg.speeds, 1.0, conventions.coupling)
     assert len(plants) == len(reference) == len(cfg.speeds)
     for plant, expected in zip(plants, reference):
         for name in "ABCD":
             np.testing.assert_array_equal(getattr(plant, name), getattr(expected, name))
-    assert passive_design._store_name(cfg, conventions) == _recipe_store_name(
+    assert design_search._store_name(cfg, conventions) == _recipe_store_name(
         cfg, conventions, cfg.speeds)
 
 
@@ -149,11 +153,11 @@ def test_a_margin_changes_the_plants_and_the_store_name():
     # (1 + 1e-3) U against 1.001 U: a rounding or two each (1e-15 = 4.5 eps)
     assert margin_speed_of(cfg) == pytest.approx(u_m, rel=1e-15)
     assert design_speeds_of(cfg) == pytest.approx(cfg.speeds + (u_m,), rel=1e-15)
-    plants = passive_design._plants_of(cfg, conventions)({"flap_chord": 2.0,
+    plants = design_search._plants_of(cfg, conventions)({"flap_chord": 2.0,
                                                           "pinion_radius": 1.0})
     assert len(plants) == len(cfg.speeds) + 1
-    name = passive_design._store_name(cfg, conventions)
-    other = passive_design._store_name(dataclasses.replace(cfg, speed_margin=5e-4), conventions)
+    name = design_search._store_name(cfg, conventions)
+    other = design_search._store_name(dataclasses.replace(cfg, speed_margin=5e-4), conventions)
     assert name != _recipe_store_name(cfg, conventions, cfg.speeds) and name != other
 
 
@@ -178,7 +182,7 @@ def feasible(tmp_path_factory):
     store = tmp_path_factory.mktemp("margin") / "points"
     with pytest.MonkeyPatch.context() as patch:
         for name in ("search_geometry", "refine_geometry"):
-            patch.setattr(passive_design, name, recording(getattr(passive_design, name)))
+            patch.setattr(design_search, name, recording(getattr(design_search, name)))
         result = passive_design.run(cfg, store_dir=store)
     return cfg, result, seen, store
 
@@ -226,10 +230,10 @@ def test_a_design_short_of_the_margin_says_so(feasible):
     critical = entry.evaluation.critical.speed
     assert meets_speed_margin(entry, critical) and not meets_speed_margin(entry, critical + 1e-9)
     short = dataclasses.replace(cfg, speed_margin=critical * (1 + 1e-6) / max(cfg.speeds) - 1)
-    flagged = passive_design._margin_warning(short, entry.evaluation)
+    flagged = design_config._margin_warning(short, entry.evaluation)
     assert len(flagged) == 1
     assert re.match(r"speed margin .* not met: closed-loop critical speed", flagged[0])
-    assert passive_design._margin_warning(cfg, entry.evaluation) == ()
+    assert design_config._margin_warning(cfg, entry.evaluation) == ()
 
 
 def test_the_designs_with_springs_see_the_plant_at_the_margin_speed(monkeypatch):
@@ -245,9 +249,9 @@ def test_the_designs_with_springs_see_the_plant_at_the_margin_speed(monkeypatch)
         counts.append(len(plants))
         return synthesize(plants, **options)
 
-    synthesize = passive_design.synthesize
-    monkeypatch.setattr(passive_design, "synthesize", recording)
-    design, _, _ = passive_design._spring_design(cfg, params, conventions, None)
+    synthesize = design_springs.synthesize
+    monkeypatch.setattr(design_springs, "synthesize", recording)
+    design, _, _ = design_springs._spring_design(cfg, params, conventions, None)
     assert counts == [len(cfg.speeds) + 1]
     section = design_section(base_section(None), 2.0, conventions)
     poles = closed_loop_poles(section, network_admittance(design.compensator), u_m,

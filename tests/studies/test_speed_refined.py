@@ -1,4 +1,4 @@
-"""The speed-refined redesign (studies.passive_design._speed_refined, issue 11 item 0).
+"""The speed-refined redesign (studies.passive_design.variants._speed_refined, issue 11 item 0).
 
 At r = 5 m, chord 1.533 m (about the first-order r <= 5 m design), the design on the paper's
 U_i peaks between them (near 65.6 m/s). The redesign must add such speeds until its
@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from studies import passive_design
+from studies.passive_design import variants as design_variants
 from studies.designs import PAPER_SPEEDS, Conventions, base_section, design_section, plant_family
 from studies.records import DesignEntry
 from synth import synthesize
@@ -36,7 +37,7 @@ def grid_design():
 
 @pytest.fixture(scope="module")
 def refined(grid_design):
-    return passive_design._speed_refined(CFG, PARAMS, grid_design.compensator, Conventions())
+    return design_variants._speed_refined(CFG, PARAMS, grid_design.compensator, Conventions())
 
 
 def test_the_grid_design_exploits_the_gaps(grid_design, refined):

@@ -9,6 +9,8 @@ from types import SimpleNamespace
 
 
 from studies import passive_design
+from studies.passive_design import springs as design_springs
+from studies.passive_design import variants as design_variants
 from studies.designs import Conventions
 from studies.records import (DesignVariant, Geometry, GeometryTable, TableRow, VariantFailure,
                              VariantKey)
@@ -36,7 +38,7 @@ def test_a_spring_variant_whose_top_speed_search_fails_is_a_failure_of_the_tool(
     critical-speed search starts), then the search's solver fails: the variant says the
     tool failed, and its search record says so too."""
     from studies import top_speed
-    monkeypatch.setattr(passive_design, "_spring_design", _raising(NO_START))
+    monkeypatch.setattr(design_springs, "_spring_design", _raising(NO_START))
     monkeypatch.setattr(top_speed, "max_stabilized_parameter", _raising(SOLVER_FAILED))
     entry = passive_design.spring_variant(CFG, PARAMS, Conventions("physical", "grounded"),
                                           None)
@@ -48,16 +50,16 @@ def test_a_spring_variant_whose_top_speed_search_fails_is_a_failure_of_the_tool(
 
 
 def test_a_variant_without_a_stabilising_start_is_no_design(monkeypatch):
-    monkeypatch.setattr(passive_design, "synthesize", _raising(NO_START))
-    entry = passive_design._variant(CFG, PARAMS, None, Conventions("physical", "grounded"),
+    monkeypatch.setattr(design_variants, "synthesize", _raising(NO_START))
+    entry = design_variants._variant(CFG, PARAMS, None, Conventions("physical", "grounded"),
                                     True)
     assert isinstance(entry, VariantFailure) and entry.failure == NO_DESIGN
     assert entry.feasibility is not None            # the static evidence of why
 
 
 def test_a_variant_whose_solver_fails_is_a_failure_of_the_tool(monkeypatch):
-    monkeypatch.setattr(passive_design, "synthesize", _raising(SOLVER_FAILED))
-    entry = passive_design._variant(CFG, PARAMS, None, Conventions("physical", "grounded"),
+    monkeypatch.setattr(design_variants, "synthesize", _raising(SOLVER_FAILED))
+    entry = design_variants._variant(CFG, PARAMS, None, Conventions("physical", "grounded"),
                                     True)
     assert isinstance(entry, VariantFailure) and entry.failure == TOOL_FAILURE
     assert entry.feasibility is None                 # no evidence claimed for a failure

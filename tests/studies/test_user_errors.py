@@ -8,6 +8,7 @@ import pytest
 
 from models import ModelError, divergence_speed
 from studies import first_order, passive_design, reproduce
+from studies.passive_design import study as design_study
 from studies.common import EXIT_BAD_INPUT, EXIT_TOOL_FAILURE, exit_status
 from studies.designs import Conventions, base_section, design_section
 from studies.exceptions import InfeasibleSpecificationError, InvalidConfigError
@@ -23,7 +24,7 @@ class _Started(Exception):
 def stop_at_first_work(monkeypatch):
     def started(*args, **kwargs):
         raise _Started
-    monkeypatch.setattr(passive_design, "paper_index", started)   # run()'s first work
+    monkeypatch.setattr(design_study, "paper_index", started)   # run()'s first work
 
 
 def _largest_free_divergence() -> float:
@@ -104,7 +105,7 @@ def _failing_run(error):
 
 
 def test_a_failure_of_the_tool_exits_1_in_one_line(tmp_path, monkeypatch, one_error_line):
-    monkeypatch.setattr(passive_design, "run", _failing_run(SolverFailedError(
+    monkeypatch.setattr(design_study, "run", _failing_run(SolverFailedError(
         "plant 3: exact sensitivity norms disagree", status="norm_mismatch")))
     assert first_order.main(["--out", str(tmp_path / "out"), "--quick"]) == 1
     one_error_line(r"^error: the computation failed \(a failure of the tool, not of the "
@@ -113,14 +114,14 @@ def test_a_failure_of_the_tool_exits_1_in_one_line(tmp_path, monkeypatch, one_er
 
 
 def test_with_debug_a_failure_of_the_tool_keeps_its_traceback(tmp_path, monkeypatch):
-    monkeypatch.setattr(passive_design, "run", _failing_run(SolverFailedError(
+    monkeypatch.setattr(design_study, "run", _failing_run(SolverFailedError(
         "norms disagree", status="norm_mismatch")))
     with pytest.raises(SolverFailedError, match="norms disagree"):
         first_order.main(["--out", str(tmp_path / "out"), "--quick", "--debug"])
 
 
 def test_a_no_design_verdict_is_bad_input(tmp_path, monkeypatch, one_error_line):
-    monkeypatch.setattr(passive_design, "run", _failing_run(NoStabilizingCompensatorError(
+    monkeypatch.setattr(design_study, "run", _failing_run(NoStabilizingCompensatorError(
         "no damper or lead/lag network gives every closed loop a decay rate > 0")))
     assert first_order.main(["--out", str(tmp_path / "out"), "--quick"]) == 2
     one_error_line(r"^error: no damper or lead/lag network")
