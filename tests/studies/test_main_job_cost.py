@@ -61,3 +61,13 @@ def test_a_failed_main_job_is_an_error_and_the_clocks_still_come_off(toy, tmp_pa
     with pytest.raises(RuntimeError, match="exit status 2"):
         main_job_cost.run(tmp_path)
     assert module.outer is outer
+
+
+def test_every_part_names_a_function_where_it_is_defined():
+    """Each part's (module, function) is the function's own module, so a move of the
+    function (the split of studies.passive_design) cannot leave a part clocking a stale
+    copy or nothing."""
+    import importlib
+    for label, module, name in main_job_cost.PARTS:
+        function = getattr(importlib.import_module(module), name)
+        assert function.__module__ == module, label
