@@ -113,12 +113,14 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     # the longest grid chord below it reaches max_flap_chord (passive_design.search._refine;
     # on the paper's deck 2 m is the grid's worst chord at every r); the top-speed searches
     # of the designs with springs end at a 1 m/s bracket (the design studies' own commands:
-    # 0.5 m/s; each halving is a phase-1 trial next to the limit, the search's dearest)
+    # 0.5 m/s; each halving is a phase-1 trial next to the limit, the search's dearest); the
+    # grid's points are not re-solved from their neighbours (the grid only has to find the
+    # basin, and each refinement starts from its best point's design)
     chords = tuple(c for c in chosen.flap_chords if c < chosen.max_flap_chord)
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
                                flap_chords=chords or chosen.flap_chords,
                                spring_search=False, search_grid=order == 1,
-                               top_speed_resolution=1.0,
+                               top_speed_resolution=1.0, grid_warm_starts=False,
                                max_support_share=cfg.max_support_share,
                                device_spacing=cfg.device_spacing)
 

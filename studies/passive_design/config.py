@@ -55,6 +55,10 @@ class Config:
     refine_xatol : resolution of the refinement in chord and r [m].
     grid_gamma_rtol, grid_max_iter : stopping rule of synth.synthesize on the grid, which only
         has to find the basin: the refinement continues from its best design.
+    grid_warm_starts : re-solve each grid point from its best better neighbour
+        (synth.search_geometry's warm_starts); False leaves the grid's cold solves, enough
+        to find the basin from which each refinement continues (the main job's reduced
+        form).
     gamma_rtol, max_iter : stopping rule of the refinement and the variants.
     variants : also design independent compensators, the other conventions and the designs
         with springs to ground (`variants.SPRING_VARIANTS`).
@@ -89,6 +93,7 @@ class Config:
     max_flap_chord: float = 2.0
     refine_xatol: float = 1e-3
     grid_gamma_rtol: float = 1e-3
+    grid_warm_starts: bool = True
     grid_max_iter: int = 30
     gamma_rtol: float = 1e-4
     max_iter: int = 50

@@ -90,7 +90,7 @@ def _search(cfg: Config, conventions: Conventions, bound: float, store_dir: Path
                            order=cfg.order, symmetric=True, n_jobs=cfg.n_jobs,
                            gamma_rtol=cfg.grid_gamma_rtol, max_iter=cfg.grid_max_iter,
                            progress=progress, checkpoint=_store(cfg, conventions, store_dir),
-                           seeds=seeds)
+                           seeds=seeds, warm_starts=cfg.grid_warm_starts)
 
 
 def _best_within(table, bound: float):

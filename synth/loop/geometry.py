@@ -308,6 +308,7 @@ def search_geometry(
     checkpoint: MutableMapping[str, dict] | None = None,
     seeds: Sequence[tuple[Mapping[str, float], PassiveCompensator]] = (),
     point_options: Callable[[dict], Mapping] | None = None,
+    warm_starts: bool = True,
     **synthesize_options,
 ) -> GeometrySearchResult:
     """Run the convex-concave loop over a grid of fixed parameters and find the best point.
@@ -343,6 +344,10 @@ def search_geometry(
         Options of :func:`synth.loop.convex_concave.synthesize` that depend on the point (for
         example a ``max_spring`` that follows from the geometry), merged over the common
         ones; picklable like ``make_plants``. They are part of each task's checkpoint key.
+    warm_starts : bool
+        Re-solve each grid point from its best better neighbour's design (default). False
+        leaves the grid's cold-start solves as they are: a caller that only needs the
+        basin (a refinement warm-starts from the best point anyway) saves those solves.
     **synthesize_options
         Passed to :func:`synth.loop.convex_concave.synthesize` (gamma_rtol, max_iter,
         min_decay, omega, solver_options, springs, max_spring).
@@ -355,8 +360,8 @@ def search_geometry(
     Raises
     ------
     InvalidInputError
-        Bad grid, order or n_jobs; no grid and no seeds; ``initial`` in the options (each
-        point finds its own).
+        Bad grid, order, n_jobs or warm_starts; no grid and no seeds; ``initial`` in the
+        options (each point finds its own).
     NoDesignError
         No point gave a design, each by the loop's verdict (the message quotes the first).
     SynthError
@@ -369,6 +374,8 @@ def search_geometry(
     values = {} if grid is None else _check_grid(grid)
     order = check_integer(order, "order", minimum=1)
     n_jobs = check_integer(n_jobs, "n_jobs", nonzero=True)
+    if not isinstance(warm_starts, (bool, np.bool_)):
+        raise InvalidInputError(f"warm_starts: expected a bool, found {warm_starts!r}")
     if "initial" in synthesize_options:
         raise InvalidInputError("initial: not accepted by search_geometry (points are started "
                                 "from the initial search or from their neighbours)")
@@ -386,7 +393,7 @@ def search_geometry(
 
     # warm start from the best better neighbour (grid distance 1 in one parameter)
     warm_tasks = []
-    for c in cells:
+    for c in cells if warm_starts else ():
         own = by_cell[c].index
         neighbours = [by_cell[n] for n in _neighbours(c, shape)]
         better = [p for p in neighbours

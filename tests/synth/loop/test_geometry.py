@@ -247,6 +247,19 @@ def test_serial_and_parallel_agree(result):
             assert p.index == pytest.approx(grid_points[p.params], rel=NORM_RTOL)
 
 
+def test_without_warm_starts_the_grid_is_its_cold_solves(result):
+    """warm_starts=False: the table is the grid's cold solves alone, each the same solve as
+    in the search with warm starts (serial here, parallel there: NORM_RTOL, as above)."""
+    cold = search_geometry(chain_family, GRID, order=1, n_jobs=1, warm_starts=False)
+    assert [p.stage for p in cold.table] == ["grid"] * 4
+    grid_points = {p.params: p.index for p in result.table if p.stage == "grid"}
+    for p in cold.table:
+        assert p.index == pytest.approx(grid_points[p.params], rel=NORM_RTOL)
+    assert any(p.stage == "warm" for p in result.table)   # the default re-solves some
+    with pytest.raises(InvalidInputError, match="warm_starts: expected a bool"):
+        search_geometry(chain_family, GRID, order=1, warm_starts="no")
+
+
 def test_no_design_anywhere_raises():
     with pytest.raises(SynthError, match="no point gave a design"):
         search_geometry(unstabilisable, {"a": [1.0]}, order=1, n_jobs=1)
