@@ -24,7 +24,7 @@ import numpy as np
 
 from models.exceptions import InvalidParameterError
 from models.thin_aerofoil import t_functions, y_functions
-from models.validation import check_interval, check_positive, check_real
+from models.validation import check_frequencies, check_interval, check_positive, check_real
 
 __all__ = ["AeroCoefficients", "aero_coefficients", "aero_matrix"]
 
@@ -206,8 +206,8 @@ def aero_coefficients(half_chord: float, air_density: float, le_hinge: float,
     )
 
 
-def aero_matrix(coeffs: AeroCoefficients, wind_speed: float, omega: float,
-                theodorsen_value: complex) -> np.ndarray:
+def aero_matrix(coeffs: AeroCoefficients, wind_speed: float, omega,
+                theodorsen_value) -> np.ndarray:
     """Complex generalised aerodynamic force matrix G with F_aero = G q at s = j omega.
 
     Parameters
@@ -215,40 +215,47 @@ def aero_matrix(coeffs: AeroCoefficients, wind_speed: float, omega: float,
     coeffs : AeroCoefficients
     wind_speed : float
         U [m/s], > 0.
-    omega : float
+    omega : float or 1-D array_like
         Circular frequency [rad/s], finite (any sign: G(-j omega) = conj G(j omega) when
-        `theodorsen_value` is conjugated too).
-    theodorsen_value : complex
+        `theodorsen_value` is conjugated too); an array gives G at each frequency.
+    theodorsen_value : complex or 1-D array_like
         C evaluated at the reduced frequency k = omega b / U (e.g. `theodorsen(k)`, or the
-        quartic); passed in so that the caller chooses exact or approximate C.
+        quartic), one per frequency; passed in so that the caller chooses exact or
+        approximate C.
 
     Returns
     -------
-    ndarray, shape (n, n), complex
+    ndarray, shape (n, n), or (len(omega), n, n) for an array, complex
         G = omega^2 mass - j omega U damping - U^2 stiffness
             + U C circulation (j omega downwash_rate + U downwash_displacement)^T.
 
     Raises
     ------
     InvalidParameterError
-        If `coeffs` is not AeroCoefficients, U is not finite and positive, or omega or C is
-        not finite.
+        If `coeffs` is not AeroCoefficients, U is not finite and positive, omega or C is
+        not finite, or they differ in shape.
     """
     if not isinstance(coeffs, AeroCoefficients):
         raise InvalidParameterError(
             f"coeffs must be AeroCoefficients; found {type(coeffs).__name__}"
         )
     U = check_positive(wind_speed, "wind_speed", unit="m/s")
-    omega = check_real(omega, "omega", unit="rad/s")
+    if np.ndim(omega) == 0:
+        omega = np.asarray(check_real(omega, "omega", unit="rad/s"))
+    else:
+        omega = check_frequencies(omega, "omega", positive=False)
     try:
-        C = complex(theodorsen_value)
+        C = np.asarray(theodorsen_value, dtype=complex)
     except (TypeError, ValueError):
         raise InvalidParameterError(
             f"theodorsen_value must be a complex number; found {theodorsen_value!r}"
         ) from None
-    if not (math.isfinite(C.real) and math.isfinite(C.imag)):
+    if C.shape != omega.shape:
+        raise InvalidParameterError(f"theodorsen_value must have omega's shape {omega.shape}; "
+                                    f"found {C.shape}")
+    if not np.all(np.isfinite(C)):
         raise InvalidParameterError(f"theodorsen_value must be finite; found {theodorsen_value!r}")
-    s = 1j * omega
-    downwash = s * coeffs.downwash_rate + U * coeffs.downwash_displacement
-    return (-(s**2 * coeffs.mass + s * U * coeffs.damping + U**2 * coeffs.stiffness)
-            + U * C * np.outer(coeffs.circulation, downwash))
+    s = 1j * omega[..., None, None]
+    downwash = s[..., 0] * coeffs.downwash_rate + U * coeffs.downwash_displacement
+    return (-(s * s * coeffs.mass + s * U * coeffs.damping + U**2 * coeffs.stiffness)
+            + U * C[..., None, None] * (coeffs.circulation[:, None] * downwash[..., None, :]))

@@ -770,20 +770,24 @@ def linearize(section: BridgeSection, wind_speed: float, *,
                       name=f"bridge_U{wind_speed:g}".replace(".", "_"))
 
 
-def dynamic_stiffness(model: AeroelasticModel, wind_speed: float, omega: float,
-                      theodorsen_value: complex, *, approximation: str = "exact") -> np.ndarray:
+def dynamic_stiffness(model: AeroelasticModel, wind_speed: float, omega,
+                      theodorsen_value, *, approximation: str = "exact") -> np.ndarray:
     """Z(j omega) = -omega^2 M + j omega C + K - G(j omega), with G of `models.aero.aero_matrix`.
 
     With `theodorsen_value` the exact C(k) at k = omega b / U, Z(j omega) q = B_u u is the exact
     frequency-domain form of the equations of motion (module docstring). On a section with a
     derivative table the (h, alpha) block of G is `TabulatedDeckLoads.matrix` with
     `approximation` ("exact": the table, "quartic": its rational fit, which with the quartic
-    C as `theodorsen_value` is the frequency response of `linearize`).
+    C as `theodorsen_value` is the frequency response of `linearize`). A 1-D array of
+    frequencies (and of C values) gives Z at each, shape (len(omega), n, n).
     """
-    structural = -omega**2 * model.mass + 1j * omega * model.damping + model.stiffness
+    w = np.asarray(omega, dtype=float)[..., None, None]
+    structural = -w**2 * model.mass + 1j * w * model.damping + model.stiffness
     loads = aero_matrix(model.aero, wind_speed, omega, theodorsen_value)
     if model.deck_loads is not None:
-        loads[:2, :2] = model.deck_loads.matrix(wind_speed, omega, approximation)
+        table = model.deck_loads.matrix
+        loads[..., :2, :2] = (table(wind_speed, omega, approximation) if np.ndim(omega) == 0
+                              else [table(wind_speed, x, approximation) for x in omega])
     return structural - loads
 
 
@@ -817,8 +821,5 @@ def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *
     model = _ported_model(section, pinion_radius, coupling)
     k = omega * model.half_chord / wind_speed
     values = theodorsen(k) if approximation == "exact" else theodorsen_quartic(k)
-    response = np.empty((omega.size, len(model.ports), len(model.ports)), dtype=complex)
-    for index, (w, c_value) in enumerate(zip(omega, values)):
-        Z = dynamic_stiffness(model, wind_speed, w, c_value, approximation=approximation)
-        response[index] = 1j * w * model.port_velocity @ np.linalg.solve(Z, model.port_force)
-    return response
+    Z = dynamic_stiffness(model, wind_speed, omega, values, approximation=approximation)
+    return (1j * omega[:, None, None] * model.port_velocity) @ np.linalg.solve(Z, model.port_force)

@@ -233,6 +233,17 @@ def test_aero_matrix_consistent_with_time_domain_form():
     assert_allclose(aero_matrix(coeffs, U, -omega, np.conj(C)), np.conj(G), rtol=0, atol=0)
 
 
+def test_aero_matrix_of_an_array_is_the_stack_of_its_frequencies():
+    """The same elementwise operations in the same order per frequency: bitwise equal."""
+    coeffs = aero_coefficients(B, RHO, -AKASHI_TE, AKASHI_TE)
+    U, omega = 45.0, np.array([0.0, 0.3, 1.3, 7.0])
+    C = theodorsen(omega * B / U)
+    stacked = aero_matrix(coeffs, U, omega, C)
+    assert stacked.shape == (4, 4, 4)
+    for w, c, G in zip(omega, C, stacked):
+        assert np.array_equal(G, aero_matrix(coeffs, U, w, c))
+
+
 def test_coefficients_are_read_only():
     coeffs = aero_coefficients(B, RHO, -0.5, 0.5)
     with pytest.raises(ValueError):
@@ -273,6 +284,8 @@ def test_aero_coefficients_bad_arguments(kwargs, match):
         (("ok", 30.0, float("nan"), 0.5), "omega"),
         (("ok", 30.0, 1.0, complex(float("nan"), 0.0)), "theodorsen_value"),
         (("ok", 30.0, 1.0, "C"), "theodorsen_value"),
+        (("ok", 30.0, [1.0, 2.0], 0.5), "theodorsen_value must have omega's shape"),
+        (("ok", 30.0, [1.0, float("inf")], [0.5, 0.5]), "omega"),
     ],
 )
 def test_aero_matrix_bad_arguments(args, match):
