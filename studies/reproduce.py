@@ -115,12 +115,15 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     # of the designs with springs end at a 1 m/s bracket (the design studies' own commands:
     # 0.5 m/s; each halving is a phase-1 trial next to the limit, the search's dearest); the
     # grid's points are not re-solved from their neighbours (the grid only has to find the
-    # basin, and each refinement starts from its best point's design)
+    # basin, and each refinement starts from its best point's design); the refinement scans
+    # each bracket at three points, not five (ends and middle: on the paper's deck every
+    # bracket of both orders shows one basin, at the chord's lower limit and r's bound)
     chords = tuple(c for c in chosen.flap_chords if c < chosen.max_flap_chord)
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
                                flap_chords=chords or chosen.flap_chords,
                                spring_search=False, search_grid=order == 1,
                                top_speed_resolution=1.0, grid_warm_starts=False,
+                               refine_scan_points=3,
                                max_support_share=cfg.max_support_share,
                                device_spacing=cfg.device_spacing)
 

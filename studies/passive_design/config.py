@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from models import CriticalSpeedNotFoundError, divergence_speed
+from synth.loop.geometry import SCAN_POINTS
 
 from ..common import check_support_share
 from ..designs import PAPER_SPEEDS, Conventions, base_section, design_section, quick_speeds
@@ -53,6 +54,8 @@ class Config:
         of the grid (the best chord if none is left).
     max_flap_chord : upper bound of the chord refinement [m] (the paper's 2 m).
     refine_xatol : resolution of the refinement in chord and r [m].
+    refine_scan_points : points of the refinement's coarse scan of each bracket
+        (synth.refine_geometry's scan_points; synth.loop.geometry.SCAN_POINTS by default).
     grid_gamma_rtol, grid_max_iter : stopping rule of synth.synthesize on the grid, which only
         has to find the basin: the refinement continues from its best design.
     grid_warm_starts : re-solve each grid point from its best better neighbour
@@ -92,6 +95,7 @@ class Config:
     speed_margin: float = 0.0
     max_flap_chord: float = 2.0
     refine_xatol: float = 1e-3
+    refine_scan_points: int = SCAN_POINTS
     grid_gamma_rtol: float = 1e-3
     grid_warm_starts: bool = True
     grid_max_iter: int = 30

@@ -175,7 +175,8 @@ def _refine(cfg: Config, conventions: Conventions, bound: float, start, store_di
                            brackets=brackets, order=cfg.order, symmetric=True,
                            gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter,
                            checkpoint=_store(cfg, conventions, store_dir, springs),
-                           point_options=_spring_options_of(cfg, conventions) if springs else None)
+                           point_options=_spring_options_of(cfg, conventions) if springs else None,
+                           scan_points=cfg.refine_scan_points)
 
 
 #: Springs to ground on the racks [N/m] for the static evidence of `_feasibility`.
