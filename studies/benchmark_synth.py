@@ -64,7 +64,7 @@ from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                       closed_loop_critical_speed, design_section, max_spring_for_share,
                       plant_family, sweep_end)
 from .records import (Case, Comparison, CostConfig, CostResult, CriticalCase, CriticalPoint,
-                      PhaseOneCase, Profile, write_result)
+                      PhaseOneCase, Profile, TABLE_FILE, write_result)
 from .top_speed import TopSpeedProblem, bridge_plants, search_top_speed
 
 logger = logging.getLogger(__name__)
@@ -408,10 +408,6 @@ def report(result: CostResult) -> str:
                          f"{len(s.trials):>6} {s.design_method or '-':>14} {c.index:>9.4g} "
                          f"{s.wall_time:>7.1f} {c.cpu_time:>6.1f}  {critical}")
     return "\n".join(lines)
-
-
-#: The markdown file of the run's table, beside result.json.
-TABLE_FILE = "table.md"
 
 
 def _markdown(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:

@@ -22,7 +22,7 @@ from pathlib import Path
 from .jsonfiles import read_json, to_jsonable, write_json_atomic
 from .records import write_result
 
-__all__ = ["write_json_atomic", "read_json", "PointStore", "run_metadata", "write_study", "base_parser", "progress_bar",
+__all__ = ["write_json_atomic", "read_json", "PointStore", "git_revision", "run_metadata", "write_study", "base_parser", "progress_bar",
            "configure_logging", "to_jsonable", "cli"]
 
 _PACKAGES = ("numpy", "scipy", "cvxpy", "clarabel", "control", "slycot", "matplotlib",
@@ -68,7 +68,9 @@ class PointStore(MutableMapping):
         return sum(1 for _ in self.directory.glob("*.json"))
 
 
-def _git_revision() -> str:
+def git_revision() -> str:
+    """The git commit of this checkout (``git rev-parse HEAD``), "+dirty" appended if its
+    work tree has changes, or "unknown" where git or the repository is not there."""
     try:
         out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
                              cwd=Path(__file__).resolve().parent, timeout=10, check=False)
@@ -89,7 +91,7 @@ def run_metadata(config: dict, **extra) -> dict:
             versions[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             versions[name] = None
-    return {"packages": versions, "git_revision": _git_revision(),
+    return {"packages": versions, "git_revision": git_revision(),
             "python": sys.version.split()[0], "platform": platform.platform(),
             "command": sys.argv, "config": config, **extra}
 

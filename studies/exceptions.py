@@ -7,7 +7,8 @@ found.
 """
 
 __all__ = ["StudyError", "InvalidConfigError", "InfeasibleSpecificationError",
-           "InvalidResultError", "InvalidDocumentError", "NoDesignFoundError"]
+           "InvalidResultError", "InvalidDocumentError", "NoDesignFoundError",
+           "SubprocessFailedError"]
 
 
 class StudyError(Exception):
@@ -39,3 +40,10 @@ class NoDesignFoundError(StudyError, ValueError):
     each by synth's verdict (synth.exceptions.NoDesignError: evidence, not a proof that none
     exists); the message says what was asked and what was found. Failures of the tool are
     not this error: they keep their own type."""
+
+
+class SubprocessFailedError(StudyError, RuntimeError):
+    """A command that a study runs as its own process (studies.main_job_time: the main job)
+    ended with a non-zero exit status; the message names the command, the status and its
+    log file. A failure of the tool (exit status 1), not bad input: the study chose the
+    command's arguments."""

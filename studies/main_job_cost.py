@@ -8,8 +8,10 @@ every sweep serial, so that nothing runs elsewhere) with a clock on each of its 
 running then, so the parts add up to the run's total; a part's design points are the
 syntheses (synth.synthesize calls) made inside it. Writes DIR/result.json
 (studies.records.MainJobCostResult, its JSON Schema in DIR/schema.json: ``parts`` with
-part, calls, design points, CPU seconds; the total and the wall time) and prints the
-table. Serial CPU seconds are what the job costs; the main job itself runs its sweeps and
+part, calls, design points, CPU seconds; the total and the wall time) and DIR/table.md,
+the table of the parts (:func:`report`, from the result alone), which it also prints and
+which the README quotes (``python -m studies.readme_tables --from DIR``). No figure: the
+table is the study's output. Serial CPU seconds are what the job costs; the main job itself runs its sweeps and
 the studies after the designs in two processes, so its wall time is less than their sum.
 """
 
@@ -23,7 +25,7 @@ from collections import Counter
 from pathlib import Path
 
 from .common import base_parser, cli, configure_logging, run_metadata, write_json_atomic
-from .records import MainJobCostResult, PartCost, write_result
+from .records import TABLE_FILE, MainJobCostResult, PartCost, write_result
 
 #: The parts, innermost last where they nest: (label, module, function). Every reference
 #: to the function in the loaded modules of models, synth and studies is wrapped, so
@@ -146,8 +148,10 @@ def main(argv=None) -> int:
     configure_logging(args.verbose)
     result = run(args.out / "main_job", quick=args.quick)
     write_result(args.out, result)
+    table = report(result)
+    (args.out / TABLE_FILE).write_text(table + "\n")
     write_json_atomic(args.out / "meta.json", run_metadata({"quick": args.quick}))
-    print(report(result))
+    print(table)
     return 0
 
 

@@ -22,9 +22,10 @@ from .evaluation import (DIVERGENCE_FREQUENCY, ContinuousIndex, CriticalKind, Cr
                          Evaluation, ExactTheodorsen, Reverse, SpeedNorm, critical_kind)
 from .frontier import (FrontierResult, FrontierRow, PaperCouplingFrontier,
                        QuarticSpringRow, TopSpeedSearch)
-from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
+from .io import (RESULT_FILE, SCHEMA_FILE, TABLE_FILE, read_result, schema_of, write_result,
                  write_schema)
 from .main_job_cost import MainJobCostResult, PartCost
+from .main_job_time import Machine, MainJobRun, MainJobTimeResult
 from .mounting import (AnchorTuning, MassMotion, Mounting, MountingResult, MountingRow,
                        RoundedDesign, TmdRow, TuningGrid)
 from .network import (ELEMENT_UNITS, Alternative, DesignNetwork, ElementCounts, ElementPart,
@@ -71,9 +72,9 @@ __all__ = [
     "AddedPlant", "RobustDesign", "RobustnessResult",
     "CriticalSpeeds", "FlutterReducedVelocity", "TabulatedAerodynamics", "OpenLoopResult",
     "CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase", "CostResult",
-    "PartCost", "MainJobCostResult",
+    "PartCost", "MainJobCostResult", "Machine", "MainJobRun", "MainJobTimeResult",
     "Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
     "MountingResult",
-    "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "schema_of", "write_schema",
+    "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "TABLE_FILE", "schema_of", "write_schema",
     "write_result", "read_result",
 ]

@@ -21,11 +21,14 @@ from ..exceptions import InvalidResultError
 from ..jsonfiles import write_json_atomic
 from .base import Record
 
-__all__ = ["RESULT_FILE", "SCHEMA_FILE", "JSON_SCHEMA_DIALECT", "schema_of", "write_schema",
+__all__ = ["RESULT_FILE", "SCHEMA_FILE", "TABLE_FILE", "JSON_SCHEMA_DIALECT", "schema_of", "write_schema",
            "write_result", "read_result"]
 
 RESULT_FILE = "result.json"
 SCHEMA_FILE = "schema.json"
+#: The markdown table a study that the README quotes writes beside its result.json, from
+#: the result alone (studies.readme_tables puts it into the README).
+TABLE_FILE = "table.md"
 
 #: The JSON Schema dialect of pydantic's model_json_schema, named in every schema.json so
 #: that a validator (e.g. jsonschema.validators.validator_for) picks the right one.
