@@ -51,6 +51,10 @@ PARTS = (
     ("files, figures and report", "studies.reproduce", "write"),
 )
 
+#: The command of the full run, as the README's generated block names it
+#: (studies.readme_tables).
+README_COMMAND = "python -m studies.main_job_cost --out DIR"
+
 #: The label of CPU time outside every part (configuration, imports, the report).
 OTHER = "other"
 

@@ -38,10 +38,14 @@ from .common import (SCHEDULER_VARIABLE, base_parser, cli, configure_logging, gi
 from .exceptions import InvalidConfigError, SubprocessFailedError
 from .records import TABLE_FILE, Machine, MainJobRun, MainJobTimeResult, write_result
 
-__all__ = ["COMMAND", "Config", "run", "report", "main"]
+__all__ = ["COMMAND", "README_COMMAND", "Config", "run", "report", "main"]
 
 #: The README's main-job command after the interpreter; "--out FOLDER" (and "--quick") follow.
 COMMAND = ("-m", "studies.reproduce")
+
+#: The command of the full run, as the README's generated block names it
+#: (studies.readme_tables).
+README_COMMAND = "python -m studies.main_job_time --out DIR"
 
 #: Each run's folder under DIR ({} is the run's number from 1); its log is FOLDER.log.
 RUN_FOLDER = "run-{}"
