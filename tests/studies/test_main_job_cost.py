@@ -71,3 +71,15 @@ def test_every_part_names_a_function_where_it_is_defined():
     for label, module, name in main_job_cost.PARTS:
         function = getattr(importlib.import_module(module), name)
         assert function.__module__ == module, label
+
+
+def test_the_cli_writes_the_printed_table_beside_the_result(toy, tmp_path, capsys):
+    """DIR/table.md is `report` of the result read back from DIR/result.json, and is what
+    the run printed."""
+    from studies.records import TABLE_FILE, read_result
+
+    assert main_job_cost.main(["--out", str(tmp_path)]) == 0
+    table = main_job_cost.report(read_result(MainJobCostResult, tmp_path / "result.json"))
+    assert (tmp_path / TABLE_FILE).read_text() == table + "\n"
+    assert table in capsys.readouterr().out
+    assert "| inner | 2 | 4 |" in table

@@ -1,14 +1,15 @@
 """The README's benchmark tables have the generated tables' shape, and studies.readme_tables
-replaces exactly their blocks from a result (records built here: the tool formats numbers,
-it does not compute them)."""
+replaces exactly their blocks from a result, a benchmark's, the main job's cost or its wall
+times (records built here: the tool formats numbers, it does not compute them)."""
 
 from pathlib import Path
 
 import pytest
 
-from studies import benchmark_synth, readme_tables
+from studies import benchmark_synth, main_job_cost, main_job_time, readme_tables
 from studies.exceptions import InvalidDocumentError
-from studies.records import Comparison, CostResult, Profile, write_result
+from studies.records import (Comparison, CostResult, Machine, MainJobCostResult, MainJobRun,
+                             MainJobTimeResult, PartCost, Profile, write_result)
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 
@@ -48,9 +49,78 @@ def test_readme_table_has_the_generated_columns_and_rows(part):
     assert {len(row) for row in quoted} == {len(generated[0])}
 
 
+#: The commands of the main job's blocks in the Cost section.
+MAIN_JOB_COMMANDS = {main_job_cost.README_COMMAND, main_job_time.README_COMMAND}
+
+
 def test_readme_has_no_other_generated_block():
     commands = {benchmark_synth.part_command(p) for p in benchmark_synth.PARTS}
-    assert set(readme_tables.generated_blocks(README.read_text())) <= commands
+    blocks = set(readme_tables.generated_blocks(README.read_text()))
+    assert blocks <= commands | MAIN_JOB_COMMANDS
+    assert MAIN_JOB_COMMANDS <= blocks
+
+
+def _cost_record(quick=False) -> MainJobCostResult:
+    return MainJobCostResult(quick=quick, parts=(
+        PartCost(part="designs: grid search", calls=2, design_points=21, cpu_seconds=31.6),
+        PartCost(part=main_job_cost.OTHER, calls=0, design_points=0, cpu_seconds=1.2)),
+        cpu_seconds=32.8, wall_time=40.0)
+
+
+def _time_record(quick=False, runs=3) -> MainJobTimeResult:
+    rows = tuple(MainJobRun(run=k, folder=f"run-{k}", wall_time=170.0 + k, cpu_seconds=320.0,
+                            design_points=156, job_wall_time=160.0 + k, peak_memory_mb=700.0,
+                            load_average=0.1) for k in range(1, runs + 1))
+    return MainJobTimeResult(
+        quick=quick, command=("-m", "studies.reproduce", "--out", "DIR/run-K"),
+        commit="0" * 40, machine=Machine(cores=2, usable_cores=2, platform="Linux",
+                                         python="3.11.7"),
+        runs=rows, median_wall_time=172.0, median_cpu_seconds=320.0)
+
+
+@pytest.mark.parametrize("record, command, report", [
+    (_cost_record, main_job_cost.README_COMMAND, main_job_cost.report),
+    (_time_record, main_job_time.README_COMMAND, main_job_time.report)])
+def test_tool_replaces_the_main_job_blocks_and_nothing_else(tmp_path, capsys, record,
+                                                             command, report):
+    readme = tmp_path / "README.md"
+    original = README.read_text()
+    readme.write_text(original)
+    result = record()
+    write_result(tmp_path / "run", result)
+    assert readme_tables.main(["--from", str(tmp_path / "run"), "--readme", str(readme)]) == 0
+    assert command in capsys.readouterr().out
+    text = readme.read_text()
+    blocks, before = readme_tables.generated_blocks(text), readme_tables.generated_blocks(original)
+    assert blocks[command] == report(result) != before[command]
+    assert readme_tables.replace_blocks(text, {command: before[command]}) == original
+
+
+@pytest.mark.parametrize("record, match", [
+    (lambda: _cost_record(quick=True),
+     r"quick: expected false, the full run of `python -m studies.main_job_cost --out DIR`"),
+    (lambda: _time_record(quick=True),
+     r"quick: expected false, the full run of `python -m studies.main_job_time --out DIR`"),
+    (lambda: _time_record(runs=1),
+     r"runs: expected the 3 runs of `python -m studies.main_job_time --out DIR` .* found 1")])
+def test_tool_refuses_quick_main_job_results(tmp_path, one_error_line, record, match):
+    readme = tmp_path / "README.md"
+    readme.write_text(README.read_text())
+    write_result(tmp_path, record())
+    assert readme_tables.main(["--from", str(tmp_path), "--readme", str(readme)]) == 2
+    one_error_line(match)
+    assert readme.read_text() == README.read_text()
+
+
+def test_a_result_of_another_study_is_refused_naming_the_types(tmp_path, one_error_line):
+    (tmp_path / "result.json").write_text('{"quick": false}')
+    readme = tmp_path / "README.md"
+    readme.write_text(README.read_text())
+    assert readme_tables.main(["--from", str(tmp_path), "--readme", str(readme)]) == 2
+    one_error_line(r"result.json: expected the result of a study the README quotes "
+                   r"\(CostResult, MainJobCostResult, MainJobTimeResult\), found none: "
+                   r"not a CostResult: .*; not a MainJobCostResult: .*; not a MainJobTimeResult")
+    assert readme.read_text() == README.read_text()
 
 
 def test_tool_replaces_the_block_of_the_result_and_nothing_else(tmp_path):
