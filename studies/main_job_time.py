@@ -189,7 +189,7 @@ def report(result: MainJobTimeResult) -> str:
         f"another, each into a fresh folder, at {_short(result.commit)} on {machine.usable_cores} "
         f"of {machine.cores} cores ({machine.platform}, Python {machine.python}); wall: the "
         "whole command; CPU: its process tree; main job's clock and peak memory: its "
-        "report.md's.")
+        "meta.json's, as in its report.md.")
 
 
 @cli

@@ -11,7 +11,7 @@ import pytest
 
 from studies import main_job_time, passive_design
 from studies.exceptions import InvalidConfigError, SubprocessFailedError
-from studies.records import (TABLE_FILE, MainJobTimeResult, read_result, schema_of)
+from studies.records import TABLE_FILE, MainJobTimeResult, read_result, schema_of
 
 #: CPU seconds the stand-in burns: enough to be far above the kernel's accounting tick.
 BURN = 0.3
