@@ -36,6 +36,7 @@ __all__ = [
     "loop_eigenvalues",
     "frequency_response_matrices",
     "hinf_norm",
+    "hinf_norm_condition",
     "hinf_norm_hamiltonian",
     "hinf_norm_reporting",
     "loop_matrices",
@@ -511,6 +512,57 @@ def hinf_norm_reporting(sys, *, check_rtol: float = HINF_CHECK_RTOL) -> tuple[fl
     logger.debug("hinf_norm: ab13dd returned %.12g at %.6g rad/s but the Hamiltonian test finds "
                    "%.12g at %.6g rad/s; returning the larger", value, peak, v2, p2)
     return (v2, p2, True) if v2 > value else (value, peak, False)
+
+
+def hinf_norm_condition(sys, peak: float) -> float:
+    """Relative condition number of ||G||_inf at its peak: how much a normwise relative
+    perturbation of the realisation moves the norm.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous time, stable (balanced here, as both exact norm methods balance it).
+    peak : float
+        The frequency where the norm is attained [rad/s] (inf: as w -> infinity).
+
+    Returns
+    -------
+    float
+        kappa >= 0 such that a perturbation of (A, B, C, D) by (dA, dB, dC, dD) with
+        ||dX|| <= eps ||X|| moves the norm by at most kappa eps ||G||_inf, to first order in
+        eps (2-norms; ||A|| counts as ||A|| + peak, the norm of j w I - A).
+
+    Notes
+    -----
+    With R = (j w I - A)^-1 at the peak and u, v the singular vectors of the largest (simple)
+    singular value sigma of G(j w), first-order perturbation of a singular value (Stewart &
+    Sun 1990, Matrix Perturbation Theory, ch. IV) gives d sigma = Re u^H dG v with
+    dG = C R dA R B + C R dB + dC R B + dD; the peak frequency moves too, but sigma is
+    stationary there, so that adds nothing to first order. Hence
+    kappa = ((||A|| + w) ||u^H C R|| ||R B v|| + ||B|| ||u^H C R|| + ||C|| ||R B v|| + ||D||)
+    / sigma. A backward-stable method computes the norm of a realisation within about
+    n u of the data (n states, u the unit roundoff), so its value is known to about n u kappa
+    relative, and two such methods can be asked to agree to no better
+    (:func:`synth.certify.design.verify_design`). A closed-loop pole at distance delta from
+    the axis near the peak makes ||R|| ~ 1/delta, so kappa grows like 1/delta^2: on a
+    barely stable loop the norm's last digits are rounding, whichever method computes it.
+    """
+    check_statespace(sys, "sys", square=False)
+    A, B, C = balance_realization(sys.A, sys.B, sys.C)
+    D = np.asarray(sys.D, dtype=float)
+    norm_D = float(np.linalg.norm(D, 2)) if D.size else 0.0
+    if A.shape[0] == 0 or not np.isfinite(peak):
+        return 1.0 if norm_D > 0 else 0.0     # the norm is sigma_max(D): kappa = ||D|| / sigma
+    M = 1j * float(peak) * np.eye(A.shape[0]) - A
+    RB = np.linalg.solve(M, B)
+    U, S, Vh = np.linalg.svd(C @ RB + D)
+    if S[0] == 0:
+        return 0.0
+    right = np.linalg.norm(RB @ Vh[0].conj())
+    left = np.linalg.norm(np.linalg.solve(M.conj().T, C.conj().T @ U[:, 0]))
+    norm_A = float(np.linalg.norm(A, 2)) + abs(float(peak))
+    return float((norm_A * left * right + np.linalg.norm(B, 2) * left
+                  + np.linalg.norm(C, 2) * right + norm_D) / S[0])
 
 
 def ab13dd_norm(A, B, C, D) -> tuple[float, float]:
