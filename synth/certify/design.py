@@ -18,16 +18,17 @@ only through :func:`verify_design`, so a design in hand has always been re-check
 Why the agreement follows the conditioning: both methods are backward stable, so each returns
 the norm of a realisation within about n u of the one given, and the norm moves by kappa times
 that (:func:`synth.certify.norms.hinf_norm_condition`). On a loop with a pole near the axis at
-the peak, kappa grows like 1/distance^2. On the deck hinge at order 3 (U_top = 58.69 m/s,
-index 1.27e4, a closed-loop pole at Re s = -1.3e-3 1/s beside another 4e-4 rad/s away) kappa
-is 5.1e12 and n u kappa 9.0e-3 (16 states); three backward-stable evaluations of
-sigma_max(G(j w)) at the same frequency (dense LU, Hessenberg as in ab13dd, Schur) differ by
-1e-4 relative, and ab13dd and the bisection by 4e-5. A fixed 1e-6 there demands digits that no
-double-precision method has, and rejects a correct design as a failure of the tool. Where
-kappa is moderate (on that design, the design speeds up to 39 m/s: n u kappa <= 1e-6) the
-fixed ``norm_rtol`` still decides. Where n u kappa exceeds MAX_NORM_RTOL the norm is not known
-to one digit, and the design is refused (status "ill_conditioned"): a certificate needs a
-number. The price of the rule is stated, not hidden: the design records each norm's accuracy
+the peak, kappa grows like ||A|| / distance, faster where poles coalesce. On the deck hinge at
+order 3 (U_top = 58.69 m/s, index 1.27e4, a closed-loop pole at Re s = -1.3e-3 1/s beside
+another 4e-4 rad/s away, ||A|| = 3.3e4 balanced) kappa is 5.1e12 and n u kappa 9.0e-3 (16
+states); three backward-stable evaluations of sigma_max(G(j w)) at the same frequency (dense
+LU, Hessenberg as in ab13dd, Schur) differ by 1e-4 relative, and ab13dd and the bisection by
+4e-5. A fixed 1e-6 there demands digits that no double-precision method has, and rejects a
+correct design as a failure of the tool. Where kappa is moderate (on that design, the design
+speeds up to 39 m/s: n u kappa <= 1e-6) the fixed ``norm_rtol`` still decides. Where n u kappa
+exceeds MAX_NORM_RTOL the norm is not known to one digit, and the design is refused (status
+"ill_conditioned"): a certificate needs a number. The price of the rule is stated, not
+hidden: the design records each norm's accuracy
 (``PassiveDesign.norm_rtols``), so a report can say to how many digits an index is known.
 """
 

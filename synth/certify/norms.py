@@ -543,9 +543,11 @@ def hinf_norm_condition(sys, peak: float) -> float:
     / sigma. A backward-stable method computes the norm of a realisation within about
     n u of the data (n states, u the unit roundoff), so its value is known to about n u kappa
     relative, and two such methods can be asked to agree to no better
-    (:func:`synth.certify.design.verify_design`). A closed-loop pole at distance delta from
-    the axis near the peak makes ||R|| ~ 1/delta, so kappa grows like 1/delta^2: on a
-    barely stable loop the norm's last digits are rounding, whichever method computes it.
+    (:func:`synth.certify.design.verify_design`). A simple pole at distance delta from the
+    axis at the peak adds ~1/delta to sigma and ~1/delta^2 to the product of the two
+    resolvent gains, so kappa grows like ||A|| / delta; faster where poles coalesce there (a
+    near-defective pair: 1/delta^2 and more). On a barely stable loop the norm's last digits
+    are rounding, whichever method computes it.
     """
     check_statespace(sys, "sys", square=False)
     A, B, C = balance_realization(sys.A, sys.B, sys.C)

@@ -17,6 +17,7 @@ from synth.certify.norms import (
     loop_eigenvalues,
     frequency_response_matrices,
     hinf_norm,
+    hinf_norm_condition,
     hinf_norm_hamiltonian,
     sensitivity_norms,
     sensitivity_response,
@@ -316,3 +317,56 @@ def test_norm_tolerances_are_checked(call, match):
     S = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
     with pytest.raises(InvalidInputError, match=match):
         call(S)
+
+
+# --- the norm's condition number (the accuracy verify_design holds the two methods to) ----
+
+@pytest.mark.parametrize("a", [0.1, 3.0, 1e3])
+def test_condition_of_a_first_order_lag_is_three(a):
+    # G = b c / (s + a), peak at w = 0: sigma = |bc| / a, ||u^H C R|| = |c| / a,
+    # ||R B v|| = |b| / a, so kappa = (a |bc| / a^2 + |b| |c| / a + |c| |b| / a) / (|bc| / a)
+    # = 3 exactly, for any a and any split of bc (balancing); only rounding of a few
+    # operations on numbers of order 1 remains
+    sys = control.ss([[-a]], [[2.0]], [[0.5]], [[0.0]])
+    value, peak = hinf_norm_hamiltonian(sys)
+    assert_allclose(hinf_norm_condition(sys, peak), 3.0, rtol=1e-12)
+
+
+def _oscillator(zeta):
+    return control.ss([[0.0, 1.0], [-1.0, -2.0 * zeta]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+
+
+def test_condition_grows_like_one_over_the_distance_of_the_pole():
+    # a simple pole at distance zeta from the axis: kappa ~ ||A|| / zeta (its Notes) with
+    # ||A|| ~ 1, so a tenfold lighter damping makes it tenfold larger, up to terms O(zeta)
+    kappas = []
+    for zeta in (1e-3, 1e-4):
+        sys = _oscillator(zeta)
+        kappas.append(hinf_norm_condition(sys, hinf_norm_hamiltonian(sys)[1]))
+    assert_allclose(kappas[1] / kappas[0], 10.0, rtol=1e-2)   # O(zeta) = 1e-3 terms, 10x margin
+
+
+def test_condition_bounds_the_norm_change_under_relative_perturbations():
+    # the first-order bound |d norm| <= kappa eps norm, checked on random normwise relative
+    # perturbations of size eps = 1e-7: second-order terms are (eps kappa)^2 ~ 4e-8 of the
+    # norm, the bisection's own error 2 HAMILTONIAN_RTOL = 2e-9 of it, i.e. 0.02 in units of
+    # eps; and the bound is not vacuous: random directions reach a tenth of it
+    rng = np.random.default_rng(3)
+    sys = _oscillator(1e-3)
+    value, peak = hinf_norm_hamiltonian(sys)
+    kappa = hinf_norm_condition(sys, peak)
+    eps, worst = 1e-7, 0.0
+    for _ in range(50):
+        data = (sys.A, sys.B, sys.C, sys.D)
+        steps = [rng.standard_normal(X.shape) for X in data]
+        moved = [X + eps * np.linalg.norm(X, 2) * d / np.linalg.norm(d, 2)
+                 for X, d in zip(data, steps)]
+        worst = max(worst, abs(hinf_norm_hamiltonian(control.ss(*moved))[0] - value)
+                    / (eps * value))
+    assert 0.1 * kappa <= worst <= kappa * (1 + 1e-3) + 0.1
+
+
+def test_condition_of_a_static_gain_and_at_infinity():
+    # the norm is sigma_max(D) there: kappa = ||D|| / sigma = 1 (0 for D = 0)
+    assert hinf_norm_condition(control.ss([], [], [], [[2.0]]), 0.0) == 1.0
+    assert hinf_norm_condition(control.ss([[-1.0]], [[1.0]], [[1.0]], [[3.0]]), np.inf) == 1.0
