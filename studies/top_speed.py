@@ -176,6 +176,9 @@ def search_top_speed(plant_of, search: TopSpeedProblem) -> TopSpeedOutcome:
         error = f"{type(exc).__name__}: {exc}"
         logger.debug("top-speed search: the tool failed: %s", error)
     limited_by, limit = _limit(search, upper, result, error)
+    if result is not None and result.refused and limited_by != "phase1":  # phase 1's says it
+        limit += (f"; the verification refused the designs at {len(result.refused)} higher "
+                  f"U_top, so the answer steps back to {result.top:.4g} m/s")
     design = None if result is None else result.design
     record = TopSpeedLimit(
         top_speed=None if design is None else float(result.top),
@@ -185,7 +188,8 @@ def search_top_speed(plant_of, search: TopSpeedProblem) -> TopSpeedOutcome:
         static_divergence=float(search.static_divergence), limited_by=limited_by,
         limit=limit, design_method="" if design is None else design.method,
         loop_error="" if result is None else result.loop_error, trials=tuple(trials),
-        wall_time=time.perf_counter() - start)
+        wall_time=time.perf_counter() - start,
+        refused=() if result is None else tuple(result.refused))
     logger.info("top-speed search: U_top %s (%s), %d phase-1 trials, %.1f s",
                 record.top_speed, limited_by, len(trials), record.wall_time)
     return TopSpeedOutcome(record=record, design=design)

@@ -48,7 +48,8 @@ class TopSpeedLimit(Record):
     upper: Finite = Field(description="the highest U_top searched [m/s]: the range's end, "
                                       "or just below static_divergence (studies.top_speed."
                                       "STATIC_GAP) if that is lower")
-    resolution: Finite = Field(description="first_failure - top_speed <= resolution [m/s]")
+    resolution: Finite = Field(description="first_failure - top_speed <= resolution [m/s], "
+                                           "unless designs were refused (refused)")
     static_divergence: FloatOrInf = Field(
         description="the statics' bound [m/s]: open-loop divergence of the deck with the "
                     "largest admissible springs on the racks (none: free flaps), above which "
@@ -70,6 +71,11 @@ class TopSpeedLimit(Record):
     trials: tuple[TopSpeedTrial, ...] = Field(description="every phase-1 run, in the order "
                                                           "run")
     wall_time: Finite = Field(description="of the whole search, the design included [s]")
+    refused: tuple[str, ...] = Field(
+        default=(), description="the higher U_top that phase 1 stabilised but whose designs "
+                                "the verification refused (norms not certifiable at that "
+                                "conditioning), each \"U_top: reason\"; the search stepped "
+                                "back from them (synth.parametric.critical)")
 
     @model_validator(mode="after")
     def _consistent(self) -> TopSpeedLimit:

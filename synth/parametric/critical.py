@@ -17,6 +17,16 @@ resolution:
    minimises the index from it; the design is verified like every design. (Near the limit
    the sensitivity is large, ~1e3 on a bridge, and the loop's convex step may fail; phase
    1's compensator is then verified and returned as the design, with the loop's error.)
+4. if the verification refuses that design (its norm is not known to one digit at that
+   conditioning, or the two exact norm methods disagree beyond what the conditioning
+   allows: :func:`synth.certify.design.verify_design`), the search steps back to the next
+   highest success and designs there, and so on: the answer is the highest p_top whose
+   design passes verification, and the tops refused on the way are recorded with the reason.
+   A stable loop whose norm cannot be certified is no design: its index is a number that
+   rounding decides, and a loop that close to the axis is one model error from unstable.
+   No cap on the index itself is imposed: the search answers how far a certified design
+   reaches, and the index (with the accuracy it is known to, ``PassiveDesign.norm_rtols``)
+   says how good it is there.
 
 A bisection is only as good as the monotonicity of its test: a phase-1 failure is a failure
 to find, not a proof. The record of every trial is returned, and the result states what
@@ -38,7 +48,7 @@ import numpy as np
 
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.certify.design import MIN_DECAY, PassiveDesign, problem_scaling, verify_design
-from synth.exceptions import InvalidInputError, SynthError
+from synth.exceptions import InvalidInputError, SolverFailedError, SynthError
 from synth.serialization import finite_or_none
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS, StabilizationResult, stabilize
 from synth.validation import check_integer, check_nonnegative, check_positive, check_statespace
@@ -54,6 +64,9 @@ logger = logging.getLogger(__name__)
 STOP_DECAY = 1e-3
 #: A design point within this (relative to max(1, |p_top|)) of p_top is p_top itself.
 SAME_POINT_RTOL = 1e-9
+#: The statuses of synth.certify.design.verify_design's refusals of a stabilising passive
+#: compensator (its norms): the search steps back from a top whose design they refuse.
+REFUSED_STATUSES = ("norm_mismatch", "ill_conditioned")
 
 
 @dataclass(frozen=True)
@@ -120,6 +133,10 @@ class CriticalParameterResult:
         The loop's error message if it failed ("" otherwise).
     time : float
         Wall time (s).
+    refused : tuple of str
+        The higher successes whose designs the verification refused, each "p_top: reason"
+        (the search stepped back from them, module docstring); empty if none. With any,
+        first_failure - top may exceed the resolution.
     """
 
     top: float | None
@@ -133,6 +150,7 @@ class CriticalParameterResult:
     resolution: float
     loop_error: str
     time: float
+    refused: tuple[str, ...] = ()
 
     def to_json_dict(self) -> dict:
         """Strict-JSON form of the whole record (designs and phase-1 answers included)."""
@@ -144,7 +162,7 @@ class CriticalParameterResult:
             "limit": self.limit, "first_failure": self.first_failure,
             "failure": None if self.failure is None else self.failure.to_json_dict(),
             "trials": [t.to_json_dict() for t in self.trials], "resolution": self.resolution,
-            "loop_error": self.loop_error, "time": self.time,
+            "loop_error": self.loop_error, "time": self.time, "refused": list(self.refused),
         }
 
 
@@ -299,29 +317,49 @@ def max_stabilized_parameter(
             limit += (f"; no compensator without springs can stabilise the plants at "
                       f"{[parameters(hi)[i] for i in failure.obstructed]} (P(0) = 0 and "
                       "det(-A) < 0: a static divergence)")
-    plants = [plant(p) for p in parameters(lo)]
-    best = stabilize(plants, initial=[results[lo].compensator], seed=seed + len(trials),
-                     **options)
-    if not best.stabilizes:           # the full run cannot lose what its warm start had
-        best = results[lo]
-    design, loop_error = None, ""
-    if run_loop:
+
+    def design_at(top: float) -> tuple[StabilizationResult, PassiveDesign | None, str]:
+        """Phase 1's full run at ``top``, then the loop's verified design (or phase 1's)."""
+        plants = [plant(p) for p in parameters(top)]
+        best = stabilize(plants, initial=[results[top].compensator], seed=seed + len(trials),
+                         **options)
+        if not best.stabilizes:           # the full run cannot lose what its warm start had
+            best = results[top]
+        if not run_loop:
+            return best, None, ""
         try:
-            design = synthesize(plants, order=order, symmetric=symmetric,
-                                initial=best.compensator, springs=springs,
-                                max_spring=max_spring, min_decay=min_decay,
-                                gamma_rtol=gamma_rtol, max_iter=max_iter)
+            return best, synthesize(plants, order=order, symmetric=symmetric,
+                                    initial=best.compensator, springs=springs,
+                                    max_spring=max_spring, min_decay=min_decay,
+                                    gamma_rtol=gamma_rtol, max_iter=max_iter), ""
         except SynthError as error:
             # near the limit the sensitivity is large and the loop's convex step can fail
             # (Clarabel); phase 1's compensator, verified as it is, is then the design
             loop_error = f"{type(error).__name__}: {error}"
             logger.debug("critical search: the loop failed at p_top %.6g (%s); returning "
-                         "phase 1's compensator, verified", lo, loop_error)
-            design = verify_design(plants, best.compensator, gamma_history=(),
-                                   solver_statuses=(), iteration_times=(), iterations=0,
-                                   converged=False, method="phase1", min_decay=min_decay,
-                                   start="phase1")
+                         "phase 1's compensator, verified", top, loop_error)
+            return best, verify_design(plants, best.compensator, gamma_history=(),
+                                       solver_statuses=(), iteration_times=(), iterations=0,
+                                       converged=False, method="phase1", min_decay=min_decay,
+                                       start="phase1"), loop_error
+
+    refused: list[str] = []
+    successes = sorted((t for t, r in results.items() if r.stabilizes), reverse=True)
+    for k, top in enumerate(successes):
+        try:
+            best, design, loop_error = design_at(top)
+            break
+        except SolverFailedError as error:
+            if error.status not in REFUSED_STATUSES or k == len(successes) - 1:
+                raise
+            refused.append(f"{top:g}: {error}")
+            logger.debug("critical search: the verification refused the design at p_top %.6g "
+                         "(%s); stepping back to %.6g", top, error, successes[k + 1])
+    if refused:
+        limit += (f"; the verification refused the designs at {len(refused)} higher top(s) "
+                  f"({'; '.join(refused)}), so the answer steps back to {top:g}")
     return CriticalParameterResult(
-        top=lo, parameters=parameters(lo), stabilization=best, design=design, limit=limit,
+        top=top, parameters=parameters(top), stabilization=best, design=design, limit=limit,
         first_failure=hi, failure=None if hi is None else results[hi], trials=tuple(trials),
-        resolution=resolution, loop_error=loop_error, time=time.perf_counter() - start)
+        resolution=resolution, loop_error=loop_error, time=time.perf_counter() - start,
+        refused=tuple(refused))

@@ -104,3 +104,34 @@ def test_the_record_refuses_inconsistent_fields():
         TopSpeedLimit(**fields)
     with pytest.raises(ValueError, match="top_speed, design_method"):
         TopSpeedLimit(**(fields | dict(limited_by="phase1", design_method="phase1")))
+
+
+@pytest.mark.slow
+def test_the_deck_hinge_at_order_3_has_a_certified_design():
+    """issue 20: this search (studies.benchmark_synth --phase1) ended as a failure of the tool:
+    at its top the two exact norm methods were 4e-5 apart on a norm of 1.27e4, against a
+    fixed 1e-6. The norm is known there only to n u kappa (synth.certify.design), so the
+    verification holds them to that, records it, and the design exists."""
+    from studies.benchmark_synth import BRIDGE_GEOMETRY, BRIDGE_SEARCH, _bridge
+    from studies.designs import PAPER_SPEEDS
+    from synth.certify.design import NORM_RTOL
+    from synth.certify.norms import sensitivity_response
+    from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
+    from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
+
+    section, coupling, max_spring = _bridge("bridge: deck hinge")
+    plant_of = top_speed.bridge_plants(section, BRIDGE_GEOMETRY[1], coupling)
+    outcome = top_speed.search_top_speed(plant_of, top_speed.TopSpeedProblem(
+        order=3, springs=True, max_spring=max_spring, points=PAPER_SPEEDS, **BRIDGE_SEARCH,
+        static_divergence=math.inf, gamma_rtol=GAMMA_RTOL, max_iter=MAX_ITER,
+        shape_starts=SHAPE_STARTS, random_starts=RANDOM_STARTS))
+    record, design = outcome.record, outcome.design
+    assert record.limited_by == "phase1" and design is not None and not record.refused
+    assert 0 < record.first_failure - record.top_speed <= record.resolution
+    # at the top the conditioning, not the fixed norm_rtol, set the agreement
+    assert design.norm_rtols[-1] > NORM_RTOL
+    # the index is a true norm: sigma_max at its own peak, evaluated apart from both norm
+    # methods, is no larger (to the accuracy recorded for that norm)
+    top = plant_of(record.top_speed)
+    at_peak = sensitivity_response([top], design.compensator, [design.peak_frequencies[-1]])
+    assert at_peak[0, 0] <= design.norms[-1] * (1 + design.norm_rtols[-1])

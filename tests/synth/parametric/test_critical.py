@@ -123,3 +123,46 @@ def test_a_failing_loop_leaves_phase_1_design_verified(monkeypatch):
     assert design.compensator == result.stabilization.compensator
     assert all(c.passed for c in design.certificates)
     assert max(design.spectral_abscissae) < 0
+
+
+def _refusing_above(monkeypatch, limit):
+    """The loop fails (as near a limit) and the verification refuses every design whose plant
+    set reaches above ``limit``, as verify_design refuses a norm it cannot certify."""
+    import synth.parametric.critical as critical
+    verify = critical.verify_design
+
+    def failing(*args, **kwargs):
+        raise SolverFailedError("convex-concave step: Clarabel returned status 'solver_error'",
+                                status="solver_error")
+
+    def refusing(plants, comp, **options):
+        if min(-float(p.A[1, 0]) for p in plants) < 1.0 - limit:   # the stiffness is 1 - p
+            raise SolverFailedError("plant 2: its sensitivity norm is known only to 0.2",
+                                    status="ill_conditioned")
+        return verify(plants, comp, **options)
+    monkeypatch.setattr(critical, "synthesize", failing)
+    monkeypatch.setattr(critical, "verify_design", refusing)
+
+
+def test_a_refused_design_steps_back_to_the_next_success(monkeypatch):
+    """The answer is the highest top whose design passes verification: the refused tops are
+    recorded, and the design is verified at the one stepped back to."""
+    _refusing_above(monkeypatch, 0.4)
+    result = max_stabilized_parameter(_oscillator, POINTS[:6], order=1, resolution=0.1,
+                                      lower=0.05, upper=0.55, **QUICK)
+    successes = sorted(t.top for t in result.trials if t.stabilizes)
+    assert result.first_failure is None and max(successes) == 0.55     # phase 1 reaches 0.55
+    assert result.top == max(t for t in successes if t <= 0.4)
+    assert len(result.refused) == sum(t > 0.4 for t in successes)
+    assert all("known only" in r for r in result.refused)
+    assert "steps back to" in result.limit
+    assert result.design.method == "phase1" and max(result.design.spectral_abscissae) < 0
+    assert max(result.parameters) == result.top
+    assert json.loads(json.dumps(result.to_json_dict()))["refused"] == list(result.refused)
+
+
+def test_refused_everywhere_is_an_error_not_a_design(monkeypatch):
+    _refusing_above(monkeypatch, 0.0)
+    with pytest.raises(SolverFailedError, match="known only") as error:
+        max_stabilized_parameter(_oscillator, POINTS[:3], order=1, resolution=0.1, **QUICK)
+    assert error.value.status == "ill_conditioned"
