@@ -305,6 +305,8 @@ def _critical_case(family: str, plant_of, order: int, springs: bool, max_spring,
     design = outcome.design
     return CriticalCase(family=family, order=order, springs=springs, search=outcome.record,
                         index=float("inf") if design is None else float(design.index),
+                        index_rtol=None if design is None else
+                        float(design.norm_rtols[int(np.argmax(design.norms))]),
                         critical=None if design is None or critical is None
                         else critical(design.compensator),
                         cpu_time=time.process_time() - cpu)
@@ -453,10 +455,12 @@ def markdown_tables(result: CostResult) -> dict[str, str]:
              for c in result.phase1_cases]
         ) + "\n\n" + _markdown(
             ("family", "order", "top", "first failure", "limited by", "phase-1 trials",
-             "design", "index", "critical [m/s] (kind)", "search wall [s]", "search CPU [s]"),
+             "design", "index", "index known to", "critical [m/s] (kind)", "search wall [s]",
+             "search CPU [s]"),
             [(c.family, str(c.order), _number(c.search.top_speed),
               _number(c.search.first_failure), c.search.limited_by, str(len(c.search.trials)),
               c.search.design_method or "-", f"{c.index:.4g}",
+              "-" if c.index_rtol is None else f"{c.index_rtol:.1g}",
               "-" if c.critical is None
               else f"{_number(c.critical.speed)} ({c.critical.kind})",
               f"{c.search.wall_time:.1f}", f"{c.cpu_time:.1f}") for c in result.critical_cases])

@@ -102,6 +102,12 @@ class CriticalCase(Record):
     search: TopSpeedLimit = Field(description="the search (parameters in the family's units: "
                                               "m/s on the bridge)")
     index: FloatOrInf = Field(description="the design's index at the top [-]; null: inf, none")
+    index_rtol: Finite | None = Field(
+        default=None, description="the relative accuracy to which the index is known: the "
+                                  "agreement its verification held the two exact norm methods "
+                                  "to at the plant of the index (synth.certify.design."
+                                  "norm_agreement_rtol, 1e-6 or coarser where the conditioning "
+                                  "allows no better); null: no design")
     critical: CriticalPoint | None = Field(
         description="the design's closed-loop first instability (quartic C; bridge "
                     "families); null: a synthetic family, or no design")
