@@ -24,13 +24,13 @@ another 4e-4 rad/s away, ||A|| = 3.3e4 balanced) kappa is 5.1e12 and n u kappa 9
 states); three backward-stable evaluations of sigma_max(G(j w)) at the same frequency (dense
 LU, Hessenberg as in ab13dd, Schur) differ by 1e-4 relative, and ab13dd and the bisection by
 4e-5 (the bisection's value is sigma_max at its peak, which a 50-digit evaluation of the same
-realisation confirms to 3e-10; ab13dd's is 4e-5 above sigma_max at its own peak frequency,
-the value of its Hessenberg evaluation there). A fixed 1e-6 there demands digits that no
-double-precision method has, and rejects a correct design as a failure of the tool. Where
-kappa is moderate (on that design, the design speeds up to 39 m/s: n u kappa <= 1e-6) the
-fixed ``norm_rtol`` still decides. Where n u kappa exceeds MAX_NORM_RTOL the norm is not known to one digit, and the design is refused (status
-"ill_conditioned"): a certificate needs a number. The price of the rule is stated, not
-hidden: the design records each norm's accuracy
+realisation confirms to 3e-10; ab13dd's is 4e-5 above sigma_max at its own peak frequency, the
+value of its Hessenberg evaluation there). A fixed 1e-6 there demands digits that no
+double-precision method has, and rejects a correct design as a failure of the tool. Where kappa
+is moderate (on that design, the design speeds up to 39 m/s: n u kappa <= 1e-6) the fixed
+``norm_rtol`` still decides. Where n u kappa exceeds MAX_NORM_RTOL the norm is not known to one
+digit, and the design is refused (status "ill_conditioned"): a certificate needs a number. The
+price of the rule is stated, not hidden: the design records each norm's accuracy
 (``PassiveDesign.norm_rtols``), so a report can say to how many digits an index is known.
 """
 
