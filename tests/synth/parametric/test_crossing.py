@@ -258,3 +258,81 @@ def test_a_tangency_is_found_and_is_not_an_instability():
     assert touch.parameter == pytest.approx(2.0, abs=1e-6) and touch.direction == 0
     assert result.first_instability() is None
     assert result.stable_intervals == ((0.0, 5.0),)
+
+
+# --- badly scaled families: ||A||_F large beside the crossing's own scale ---------------------
+# A slow part (eigenvalues and rates of order SLOW 1/s) beside a stiff mode (-STIFF 1/s), hidden
+# in a dense matrix: ||A(p)||_F ~ STIFF, 1e9 times the slow eigenvalues. Double precision still
+# resolves the slow eigenvalues to eps STIFF cond ~ 1e-9 1/s, a millionth of their size, so the
+# crossings (and the absence of one) are decidable; a test relative to ||A||_F is not.
+SLOW, STIFF = 1e-3, 1e6
+
+
+def _stiff(blocks, rng, stiff=STIFF):
+    """A(p) = T blockdiag(blocks(p), -stiff) T^-1 for a random T (cond ~10)."""
+    k = blocks[0].shape[0]
+    T = np.eye(k + 1) + 0.3 * rng.normal(size=(k + 1, k + 1))
+    Tinv = np.linalg.inv(T)
+    mats = []
+    for j, B in enumerate(blocks):
+        M = np.zeros((k + 1, k + 1))
+        M[:k, :k] = B
+        M[k, k] = -stiff if j == 0 else 0.0
+        mats.append(T @ M @ Tinv)
+    return mats
+
+
+def _no_crossing_blocks(s):
+    """Two real eigenvalues that never reach 0 on [0, 2]: r1 = s (1 + p) > 0 and
+    r2 = -s ((p - 1.5)^2 + 0.05) <= -0.05 s. Their sum vanishes at p = 2 - sqrt(1.4) ~ 0.817,
+    a real root of the bialternate sum that is no crossing (r1 = -r2 = 1.82 s there)."""
+    return (np.diag([s, -2.3 * s]), np.diag([s, 3.0 * s]), np.diag([0.0, -s]))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_root_of_the_bialternate_sum_that_is_no_crossing_is_not_listed_when_badly_scaled(seed):
+    # at ceb49d9 seed 1 listed a divergence at p = 1.4943 (nearest real eigenvalue -0.05 s,
+    # accepted at 4.8e-11 ||A||_F) and seed 0 one at the end p = 0 (r1 = s there, 7.4e-10)
+    mats = _stiff(_no_crossing_blocks(SLOW), np.random.default_rng(seed))
+    result = find_crossings(mats, (0.0, 2.0))
+    assert result.crossings == ()
+    assert result.rejected == result.candidates >= 1
+    assert result.pieces == ((0.0, 2.0, 1),)            # r1 > 0 throughout
+
+
+def _slow_flutter_blocks(s):
+    """A pair s (p - 0.5) +- 2 s j: a destabilising flutter crossing at p = 0.5, omega = 2 s."""
+    return (np.array([[-0.5 * s, 2.0 * s], [-2.0 * s, -0.5 * s]]), s * np.eye(2))
+
+
+@pytest.mark.parametrize("stiff", [1.0, STIFF])
+def test_a_slow_flutter_crossing_beside_a_stiff_mode_keeps_its_kind_place_and_frequency(stiff):
+    # at ceb49d9, with STIFF, this crossing was listed as a divergence (|Im lambda| = 2e-3
+    # below 1e-8 ||A||_F) with frequency 0
+    mats = _stiff(_slow_flutter_blocks(SLOW), np.random.default_rng(3), stiff=stiff)
+    result = find_crossings(mats, (0.0, 2.0))
+    assert [(c.kind, c.direction) for c in result.crossings] == [("flutter", 1)]
+    crossing = result.crossings[0]
+    # the documented bound holds, and is informative: eps STIFF cond / rate ~ 1e-6 at worst
+    assert abs(crossing.parameter - 0.5) <= crossing.uncertainty <= 1e-3
+    # |Im lambda| is as accurate as lambda itself: eps STIFF cond ~ 1e-9 1/s at worst
+    assert crossing.frequency == pytest.approx(2.0 * SLOW, abs=1e-8)
+    assert [count for *_, count in result.pieces] == [0, 2]
+
+
+@pytest.mark.parametrize("factor", [1e-6, 1e6])
+def test_rescaling_time_and_parameter_gives_the_same_crossings(factor):
+    # c A(p / q) has the crossings q p_k with frequencies c omega_k: the verdicts must not
+    # depend on the units of time (c = factor) or of the parameter (q = 1 / factor)
+    q = 1.0 / factor
+    for blocks, seed in ((_slow_flutter_blocks(SLOW), 3), (_no_crossing_blocks(SLOW), 1)):
+        mats = _stiff(blocks, np.random.default_rng(seed))
+        reference = find_crossings(mats, (0.0, 2.0))
+        scaled = find_crossings([factor * M / q ** k for k, M in enumerate(mats)], (0.0, 2.0 * q))
+        assert [(c.kind, c.direction) for c in scaled.crossings] == \
+            [(c.kind, c.direction) for c in reference.crossings]
+        for a, b in zip(reference.crossings, scaled.crossings):
+            # the same computation up to the rounding of the scaled coefficients (eps
+            # relative), which moves a crossing by less than its uncertainty
+            assert abs(b.parameter / q - a.parameter) <= a.uncertainty
+            assert b.frequency / factor == pytest.approx(a.frequency, abs=1e-8)
