@@ -16,9 +16,26 @@ the imaginary axis (or a pair lambda, -lambda: those are rejected below); after 
 coefficients of A, so each is solved by one generalised eigenvalue problem of its companion
 linearisation (scipy.linalg.eig), with no sweep over p. Each real root is then refined and
 verified on A(p) itself (Newton on Re lambda(p) with the exact derivative
-Re(u^H A'(p) v) / (u^H v)), classified (flutter with its frequency, or divergence) and given
-its direction: destabilising if Re lambda increases through 0 with p, stabilising if it
-decreases.
+Re(u^H A'(p) v) / (u^H v), run until it stops moving), classified (flutter with its
+frequency, or divergence) and given its direction: destabilising if Re lambda increases
+through 0 with p, stabilising if it decreases.
+
+What "verified" means. Let s(p) = sum_k |p|^k ||A_k||_F, the size of the terms that make
+A(p) (after the balancing of :func:`find_crossings`), and delta(p) = BACKWARD_FACTOR n eps s(p),
+a bound on the rounding of A(p)'s evaluation and of its eigendecomposition (both backward
+stable). A crossing is listed only if, at its refined parameter p, an eigenvalue lambda of
+A(p) has sigma_min(A(p) - j omega I) <= delta(p), with omega = Im lambda (0 for a
+divergence): a perturbation of A(p) no larger than its own rounding puts an eigenvalue exactly
+at j omega. That bound is invariant under the units of time (A -> c A) and of the parameter
+(p -> q p), and under diagonal similarity; it depends on the eigenvalue's own scale only
+through the rounding: a real root of the bialternate sum that is no crossing (lambda_i =
+-lambda_j real and nonzero) has sigma_min of order |lambda_i| / kappa and is rejected as
+soon as |lambda_i| exceeds the eigenvalue's error bound e = kappa delta (kappa: its
+condition number), however small it is beside ||A(p)||. A near miss by less than e cannot be
+told from a touching in double precision and is listed (a tangency): that errs on the safe
+side, an extra cut between pieces of the same stability. The true crossing lies within
+``uncertainty`` = 2 (|Re lambda| + e) / |d Re lambda / dp| of the listed parameter, to first
+order in the rounding (the factor 2 also covers a tangency, where Re lambda is quadratic).
 
 Bridge-agnostic: any family A(p) polynomial in its parameter. A closed loop of plants whose
 state matrix is polynomial in the parameter is one (:mod:`synth.parametric.polynomial_family`).
@@ -59,25 +76,47 @@ logger = logging.getLogger(__name__)
 #: number, a double one (a tangency) of order sqrt(eps) times it; 1e-5 keeps both, and a
 #: near-real complex root that slips in is rejected by the verification on A(p).
 CANDIDATE_IMAG_RTOL = 1e-5
-#: A refined candidate is a crossing if |Re lambda(p)| <= this ||A(p)||_F. After Newton the
-#: real part of a simple crossing is at rounding level, eps ||A|| cond(lambda); a tangency
-#: converges only linearly and stops near sqrt(eps) ||A||, the natural threshold (as
-#: synth.certify.norms.IMAG_AXIS_RTOL). A spurious root of the bialternate sum (lambda_i = -lambda_j
-#: real) has |Re lambda| of order ||A|| there and is rejected.
-VERIFY_RTOL = 1e-8
-#: An eigenvalue with |Im lambda| <= this ||A(p)||_F is real: the crossing is a divergence.
-REAL_RTOL = 1e-8
-#: Newton steps of the refinement (quadratic convergence: a few suffice from the
-#: linearisation's root, which is already accurate to its condition number times eps).
-NEWTON_STEPS = 8
+EPS = np.finfo(float).eps
+#: The rounding of A(p) and of its eigendecomposition is taken as at most this times
+#: n eps s(p) (module docstring): Horner's evaluation errs by at most d eps s(p) entrywise,
+#: LAPACK's QR algorithm (geev) and the SVD are backward stable with a backward error of a
+#: small multiple of n eps ||A||_F (Golub & Van Loan, Matrix Computations, 4th ed., Sec. 7.5.6,
+#: 8.6), and Newton stopped at the noise floor leaves sigma_min at about twice that (its real
+#: part is zero to within the eigenvalue's error). 8 covers these with a margin; a candidate
+#: that is no crossing has sigma_min of the order of its eigenvalues, far above.
+BACKWARD_FACTOR = 8.0
+#: Newton stops when its step is below this relative to max(|p|, half-width): p is then at
+#: its own rounding.
+STEP_RTOL = 4 * EPS
+#: ... or when a step fails to reduce |Re lambda| while |Re lambda| is already within the
+#: eigenvalue's error bound (the noise floor: further steps are noise). Above that bound a
+#: step of a fraction alpha of Newton's must reduce |Re lambda| at least by the factor
+#: 1 - alpha / 2 (Armijo's condition with c = 1/2: a full step near a simple root takes
+#: |Re lambda| to rounding, near a tangency to a quarter, a short one to 1 - alpha in the
+#: linear regime); a step that fails is halved, at most this many times. When none passes,
+#: Newton's model does not hold down to 1/64 of its step: |Re lambda| is at a local minimum
+#: off 0 (a near miss) or rounding dominates, and Newton stops, left to the verification.
+BACKTRACKS = 6
+#: A cap that is never reached in practice: from the linearisation's root Newton converges
+#: quadratically in a few steps, linearly (halving the distance) at a tangency, from a start
+#: within sqrt(eps) of it. Reaching it is a DEBUG event; the verification still decides.
+MAX_NEWTON_STEPS = 60
+#: Newton may leave the interval by this times its half-width on either side, so that a root
+#: just outside converges there (and is not listed) instead of stalling at the end.
+NEWTON_REACH = 1.0
 #: The rate d Re lambda / dp decides a crossing's direction when it exceeds this times the
 #: size of the derivative's terms, sum_k k |p|^(k-1) ||A_k||_F. A tangency (a double root)
 #: is located only to ~sqrt(eps) relative, where its rate is of that order, ~1e-8; 1e-6 keeps
 #: such rates out. Below it the direction comes from the unstable counts on either side.
 RATE_RTOL = 1e-6
-#: Crossings closer than this (relative to the interval's half-width) with the same kind and
-#: frequency (relative to ||A||) are one (a conjugate pair, or one root found by both
-#: problems).
+#: Two verified crossings are one (two candidates refined to one root: a conjugate pair of
+#: roots, the two roots of a tangency, one root found by both problems, or a root of the
+#: bialternate sum that Newton took to a crossing of a complex pair) if they have the same
+#: kind, frequencies equal to within their eigenvalues' error bounds, and parameters within
+#: this times the half-width (far above the rounding of p, below any resolvable pair of
+#: crossings), or within the sum of their uncertainties with the same sign of rate (the
+#: sign keeps the two ends of a narrow window apart). Two crossings of different eigenvalues
+#: that agree in all of this are not told apart, and one cut serves both.
 MERGE_RTOL = 1e-7
 #: A linearisation is singular (det vanishing for every p: a persistent eigenvalue 0 or pair
 #: +-j omega) if a QZ pair (alpha, beta) has both below this times the pencil's norm: QZ is
@@ -105,7 +144,12 @@ class Crossing:
         0 touching. From the sign of ``rate`` where it is clear (RATE_RTOL), else from the
         number of unstable eigenvalues on either side (a tangency: the same on both).
     residual : float
-        |Re lambda| / ||A(p)||_F at the refined parameter.
+        sigma_min(A(p) - j omega I) / s(p) at the refined parameter: the relative backward
+        error of the crossing (module docstring), at most BACKWARD_FACTOR n eps.
+    uncertainty : float
+        Bound on |p - p_true| (units of p), first order in the rounding:
+        2 (|Re lambda| + e) / |rate|, e the eigenvalue's error bound (module docstring); inf
+        if the rate is 0.
     """
 
     parameter: float
@@ -114,11 +158,13 @@ class Crossing:
     rate: float
     direction: int
     residual: float
+    uncertainty: float
 
     def to_json_dict(self) -> dict:
         """Plain-JSON form."""
         return {"parameter": self.parameter, "kind": self.kind, "frequency": self.frequency,
-                "rate": self.rate, "direction": self.direction, "residual": self.residual}
+                "rate": self.rate, "direction": self.direction, "residual": self.residual,
+                "uncertainty": self.uncertainty}
 
 
 @dataclass(frozen=True)
@@ -137,8 +183,8 @@ class CrossingResult:
     candidates : int
         Real roots of the two linearisations in the interval.
     rejected : int
-        Candidates that were not crossings (pairs lambda, -lambda of the bialternate sum, or
-        near-real complex roots).
+        Candidates that were not crossings (pairs lambda, -lambda of the bialternate sum,
+        near-real complex roots, or roots whose refinement ends outside the interval).
     time : float
         Wall time (s).
     """
@@ -288,7 +334,7 @@ def _real_roots(mats, what: str) -> np.ndarray:
 
 def _nearest_axis_eigenvalue(A, kind: str, previous=None):
     """(lambda, u, v) of A whose real part is nearest 0 (for a divergence, the one nearest 0
-    itself; with ``previous``, the one nearest it): u, v left and right eigenvectors."""
+    itself; with ``previous``, the one nearest it): u, v unit left and right eigenvectors."""
     w, vl, vr = scipy.linalg.eig(A, left=True, right=True)
     if previous is not None:
         j = int(np.argmin(np.abs(w - previous)))
@@ -303,25 +349,77 @@ def _rate(mats, p, u, v) -> float:
     return float(np.real(u.conj() @ _derivative(mats, p) @ v / (u.conj() @ v)))
 
 
-def _refine(mats, p0: float, kind: str, lo: float, hi: float):
-    """Newton on Re lambda(p) from p0, tracking one eigenvalue; (p, lambda, rate)."""
+def _size(mats, p: float) -> float:
+    """s(p) = sum_k |p|^k ||A_k||_F: the size of the terms of A(p), the scale of its rounding."""
+    return float(sum(abs(p) ** k * np.linalg.norm(M) for k, M in enumerate(mats)))
+
+
+def _eigenvalue_error(mats, p: float, u, v) -> float:
+    """e = kappa BACKWARD_FACTOR n eps s(p): a bound on the error of the computed eigenvalue
+    with unit eigenvectors u, v (kappa = 1 / |u^H v|, Wilkinson's condition number)."""
+    kappa = 1.0 / max(abs(u.conj() @ v), np.finfo(float).tiny)
+    return kappa * BACKWARD_FACTOR * mats[0].shape[0] * EPS * _size(mats, p)
+
+
+def _refine(mats, p0: float, kind: str, box: tuple[float, float], step_floor: float):
+    """Newton on Re lambda(p) from p0, tracking one eigenvalue, until it stops moving.
+
+    Stops when a step is below ``step_floor``, when a step fails to reduce |Re lambda| at the
+    noise floor (|Re lambda| within the eigenvalue's error bound), when no halving of a
+    failed step helps (a local minimum of |Re lambda|), or at MAX_NEWTON_STEPS. p stays in
+    ``box``. Returns (p, lambda, u, v, rate)."""
     p = p0
     lam, u, v = _nearest_axis_eigenvalue(_evaluate(mats, p), kind)
-    for _ in range(NEWTON_STEPS):
+    for _ in range(MAX_NEWTON_STEPS):
         rate = _rate(mats, p, u, v)
-        if rate == 0.0:
+        if rate == 0.0 or not np.isfinite(rate):
             break
         step = lam.real / rate
-        p_new = min(max(p - step, lo), hi)
-        if p_new == p:
-            break
-        lam_new, u_new, v_new = _nearest_axis_eigenvalue(_evaluate(mats, p_new), kind, lam)
-        if abs(lam_new.real) >= abs(lam.real):       # no progress: keep the better point
+        at_floor = abs(lam.real) <= _eigenvalue_error(mats, p, u, v)
+        moved, alpha = False, 1.0
+        for _ in range(BACKTRACKS + 1):
+            p_new = min(max(p - alpha * step, box[0]), box[1])
+            if p_new == p:
+                break
+            lam_new, u_new, v_new = _nearest_axis_eigenvalue(_evaluate(mats, p_new), kind, lam)
+            if abs(lam_new.real) <= (1 - alpha / 2) * abs(lam.real) or (
+                    at_floor and abs(lam_new.real) < abs(lam.real)):
+                moved = True
+                break
+            if at_floor:                     # noise: p is as good as Re lambda can say
+                break
+            alpha /= 2                       # an overshoot: damp the step
+        if not moved:
             break
         p, lam, u, v = p_new, lam_new, u_new, v_new
-        if abs(step) <= 4 * np.finfo(float).eps * max(abs(p), hi - lo):
+        if abs(alpha * step) <= step_floor:
             break
-    return p, lam, _rate(mats, p, u, v)
+    else:
+        logger.debug("find_crossings: Newton from p = %.17g reached %d steps at p = %.17g "
+                     "(Re lambda = %.3g)", p0, MAX_NEWTON_STEPS, p, lam.real)
+    return p, lam, u, v, _rate(mats, p, u, v)
+
+
+def _verified(mats, p: float, lam, u, v, rate: float):
+    """(crossing, its eigenvalue's error bound e) at a refined p, or None if A(p) is not
+    within its rounding delta(p) of a matrix with an eigenvalue at j omega (module
+    docstring)."""
+    A = _evaluate(mats, p)
+    n = A.shape[0]
+    scale = _size(mats, p)
+    error = _eigenvalue_error(mats, p, u, v)
+    real = abs(lam.imag) <= error
+    omega = 0.0 if real else float(abs(lam.imag))
+    sigma = float(scipy.linalg.svdvals(A - 1j * omega * np.eye(n))[-1])
+    if not sigma <= BACKWARD_FACTOR * n * EPS * scale:
+        return None
+    size = sum(k * abs(p) ** (k - 1) * np.linalg.norm(M) for k, M in enumerate(mats) if k)
+    direction = int(np.sign(rate)) if abs(rate) > RATE_RTOL * size else 0   # 0: see below
+    uncertainty = 2 * (abs(lam.real) + error) / abs(rate) if rate else np.inf
+    return Crossing(parameter=float(p), kind="divergence" if real else "flutter",
+                    frequency=omega, rate=rate, direction=direction,
+                    residual=sigma / scale if scale else 0.0,
+                    uncertainty=float(uncertainty)), error
 
 
 def _count_change(pieces, crossing: Crossing) -> int:
@@ -374,31 +472,36 @@ def find_crossings(coefficients: Sequence[np.ndarray], interval: tuple[float, fl
     _, (scaling, _) = scipy.linalg.matrix_balance(sum(np.abs(M) for M in shifted),
                                                   permute=False, separate=True)
     shifted = [M * scaling[None, :] / scaling[:, None] for M in shifted]
+    # refined and verified in the same coordinates (the same eigenvalues for every p)
+    balanced = [M * scaling[None, :] / scaling[:, None] for M in mats]
     candidates = [(t, "divergence") for t in _real_roots(shifted, "A(p)")]
     candidates += [(t, "flutter") for t in _real_roots([bialternate_sum(M) for M in shifted],
                                                       "the bialternate sum of A(p)")]
-    found: list[Crossing] = []
+    box = (lo - NEWTON_REACH * half, hi + NEWTON_REACH * half)
+    found: list[tuple[Crossing, float]] = []           # with the eigenvalue's error bound
     rejected = 0
     for t, kind in candidates:
         p0 = min(max(centre + half * t, lo), hi)
-        p, lam, rate = _refine(mats, p0, kind, lo, hi)
-        A = _evaluate(mats, p)
-        norm = np.linalg.norm(A)
-        residual = abs(lam.real) / norm
-        if not residual <= VERIFY_RTOL:
-            rejected += 1
+        p, lam, u, v, rate = _refine(balanced, p0, kind, box,
+                                     STEP_RTOL * max(abs(p0), half))
+        verified = _verified(balanced, p, lam, u, v, rate)
+        if verified is None or not (lo - verified[0].uncertainty <= p
+                                    <= hi + verified[0].uncertainty):
+            rejected += 1                    # no crossing, or one outside the interval
             continue
-        real = abs(lam.imag) <= REAL_RTOL * norm
-        kind = "divergence" if real else "flutter"
-        size = sum(k * abs(p) ** (k - 1) * np.linalg.norm(M) for k, M in enumerate(mats) if k)
-        direction = int(np.sign(rate)) if abs(rate) > RATE_RTOL * size else 0   # 0: see below
-        crossing = Crossing(parameter=float(p), kind=kind,
-                            frequency=0.0 if real else float(abs(lam.imag)), rate=rate,
-                            direction=direction, residual=float(residual))
-        if any(c.kind == kind and abs(c.parameter - p) <= MERGE_RTOL * half
-               and abs(c.frequency - crossing.frequency) <= MERGE_RTOL * norm for c in found):
-            continue
-        found.append(crossing)
+        crossing, error = verified
+        crossing = dataclasses.replace(crossing, parameter=float(min(max(p, lo), hi)))
+        same = [k for k, (c, e) in enumerate(found)
+                if c.kind == crossing.kind and abs(c.frequency - crossing.frequency) <= e + error
+                and (abs(c.parameter - crossing.parameter) <= MERGE_RTOL * half
+                     or (np.sign(c.rate) == np.sign(crossing.rate)
+                         and abs(c.parameter - crossing.parameter)
+                         <= c.uncertainty + crossing.uncertainty))]
+        if not same:
+            found.append((crossing, error))
+        elif crossing.uncertainty < found[same[0]][0].uncertainty:
+            found[same[0]] = (crossing, error)       # one crossing: keep the sharper fix
+    found = [c for c, _ in found]
     found.sort(key=lambda c: c.parameter)
     cuts = [lo] + [c.parameter for c in found if lo < c.parameter < hi] + [hi]
     pieces = tuple((a, b, _count_unstable(mats, (a + b) / 2))

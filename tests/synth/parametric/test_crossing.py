@@ -110,32 +110,78 @@ def test_divergence_and_flutter_with_directions():
     assert [count for *_, count in result.pieces] == [2, 0, 1]
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_random_families_agree_with_a_fine_scan(seed):
-    rng = np.random.default_rng(seed)
-    n = 6
-    mats = [rng.normal(size=(n, n)) - 2.0 * np.eye(n), 0.5 * rng.normal(size=(n, n)),
-            0.1 * rng.normal(size=(n, n))]
-    lo, hi = -3.0, 3.0
-    result = find_crossings(mats, (lo, hi))
-    ps = np.linspace(lo, hi, 6001)
-    counts = _unstable_counts(mats, ps)
-    crossings = np.array([c.parameter for c in result.crossings])
-    # the pieces' counts hold at every scan point not within 1e-6 of a crossing
+def _assert_agrees_with_a_scan(result, reference, lo, hi, points=6001):
+    """find_crossings' ``result`` against a scan of the eigenvalues of ``reference`` (the
+    same family, or its slow block alone: the stiff mode is stable and has no crossing)."""
+    ps = np.linspace(lo, hi, points)
+    values = np.linalg.eigvals(_at(reference, ps[:, None, None]))
+    counts = np.sum(values.real >= 0, axis=1)
+    crossings = result.crossings
+    # every listed crossing is one: at its parameter the reference has an eigenvalue within
+    # |rate| x uncertainty of j omega (the documented bound: Re lambda moves by the rate times
+    # the distance to the true crossing, and |Im lambda| is as accurate as lambda), plus the
+    # reference's own rounding (eps times its norm, ~1e-15 relative)
+    for c in crossings:
+        near = np.linalg.eigvals(_at(reference, c.parameter))
+        scale = max(np.linalg.norm(M) for M in reference)
+        assert np.min(np.abs(near - 1j * c.frequency)) <= abs(c.rate) * c.uncertainty \
+            + 1e-12 * scale, f"no eigenvalue near {1j * c.frequency} at p = {c.parameter}"
+    # the pieces' counts hold at every scan point outside the crossings' uncertainties
     for p, count in zip(ps, counts):
-        if crossings.size and np.min(np.abs(crossings - p)) < 1e-6:
+        if any(abs(c.parameter - p) <= c.uncertainty for c in crossings):
             continue
-        piece = next(c for a, b, c in result.pieces if a <= p <= b)
-        assert count == piece
-    # every change of the scan's count lies within one step of a crossing whose directions
+        assert count == next(c for a, b, c in result.pieces if a <= p <= b)
+    # every change of the scan's count lies within one step of crossings whose directions
     # (a pair counts twice) account for it
     step = ps[1] - ps[0]
     for k in np.flatnonzero(np.diff(counts)):
-        near = [c for c in result.crossings if ps[k] - 1e-9 <= c.parameter <= ps[k + 1] + 1e-9]
+        near = [c for c in crossings if ps[k] - 1e-9 <= c.parameter <= ps[k + 1] + 1e-9]
         assert near, f"scan change at {ps[k]:.4f} without a crossing"
         assert sum((2 if c.kind == "flutter" else 1) * c.direction for c in near) \
             == counts[k + 1] - counts[k]
         assert all(abs(c.parameter - ps[k]) <= step + 1e-9 for c in near)
+
+
+def _random_quadratic(rng, n, scale=1.0, shift=2.0):
+    return [scale * (rng.normal(size=(n, n)) - shift * np.eye(n)),
+            scale * 0.5 * rng.normal(size=(n, n)), scale * 0.1 * rng.normal(size=(n, n))]
+
+
+def _random_family_agrees_with_a_fine_scan(seed):
+    mats = _random_quadratic(np.random.default_rng(seed), 6)
+    _assert_agrees_with_a_scan(find_crossings(mats, (-3.0, 3.0)), mats, -3.0, 3.0)
+
+
+def _badly_scaled_random_family_agrees_with_a_scan_of_its_slow_part(seed):
+    # a random slow part (eigenvalues ~SLOW) beside the stiff mode: the scan of the slow part
+    # alone is the reference (its eigenvalues come at eps SLOW accuracy), and the family's
+    # crossings are exactly its crossings
+    rng = np.random.default_rng(seed)
+    slow = _random_quadratic(rng, 5, scale=SLOW, shift=1.0)
+    mats = _stiff(slow, rng)
+    _assert_agrees_with_a_scan(find_crossings(mats, (-3.0, 3.0)), slow, -3.0, 3.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_families_agree_with_a_fine_scan(seed):
+    _random_family_agrees_with_a_fine_scan(seed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(6, 80))
+def test_many_random_families_agree_with_a_fine_scan(seed):
+    _random_family_agrees_with_a_fine_scan(seed)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_badly_scaled_random_families_agree_with_a_scan_of_their_slow_part(seed):
+    _badly_scaled_random_family_agrees_with_a_scan_of_its_slow_part(seed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4, 80))
+def test_many_badly_scaled_random_families_agree_with_a_scan_of_their_slow_part(seed):
+    _badly_scaled_random_family_agrees_with_a_scan_of_its_slow_part(seed)
 
 
 def test_cost_sized_system_of_twenty_states():
