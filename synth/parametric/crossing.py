@@ -26,9 +26,9 @@ a bound on the rounding of A(p)'s evaluation and of its eigendecomposition (both
 stable). A crossing is listed only if, at its refined parameter p, an eigenvalue lambda of
 A(p) has sigma_min(A(p) - j omega I) <= delta(p), with omega = Im lambda (0 for a
 divergence): a perturbation of A(p) no larger than its own rounding puts an eigenvalue exactly
-at j omega. That bound is invariant under the units of time (A -> c A) and of the parameter
-(p -> q p), and under diagonal similarity; it depends on the eigenvalue's own scale only
-through the rounding: a real root of the bialternate sum that is no crossing (lambda_i =
+at j omega. That test is invariant under the units of time (A -> c A) and of the parameter
+(p -> q p), and, through the balancing, nearly so under a change of the states' units (a
+diagonal similarity); it depends on the eigenvalue's own scale only through the rounding: a real root of the bialternate sum that is no crossing (lambda_i =
 -lambda_j real and nonzero) has sigma_min of order |lambda_i| / kappa and is rejected as
 soon as |lambda_i| exceeds the eigenvalue's error bound e = kappa delta (kappa: its
 condition number), however small it is beside ||A(p)||. A near miss by less than e cannot be

@@ -302,6 +302,7 @@ def test_a_tangency_is_found_and_is_not_an_instability():
     # a double root: the linearisation gives it to ~sqrt(eps) and Newton converges only
     # linearly on it, so the parameter is good to ~1e-7 and Re lambda to its square
     assert touch.parameter == pytest.approx(2.0, abs=1e-6) and touch.direction == 0
+    assert abs(touch.parameter - 2.0) <= touch.uncertainty     # the bound covers a tangency
     assert result.first_instability() is None
     assert result.stable_intervals == ((0.0, 5.0),)
 
@@ -359,9 +360,11 @@ def test_a_slow_flutter_crossing_beside_a_stiff_mode_keeps_its_kind_place_and_fr
     result = find_crossings(mats, (0.0, 2.0))
     assert [(c.kind, c.direction) for c in result.crossings] == [("flutter", 1)]
     crossing = result.crossings[0]
-    # the documented bound holds, and is informative: eps STIFF cond / rate ~ 1e-6 at worst
+    # the documented bound holds and stays informative: 2 x 8 n eps kappa s(p) / rate is
+    # ~1.5e-5 with STIFF (the error itself ~1e-8: eps STIFF cond / rate), ~1.5e-11 without
     assert abs(crossing.parameter - 0.5) <= crossing.uncertainty <= 1e-3
-    # |Im lambda| is as accurate as lambda itself: eps STIFF cond ~ 1e-9 1/s at worst
+    # |Im lambda| is as accurate as lambda itself: eps STIFF cond ~ 1e-9 1/s at worst (2e-11
+    # seen)
     assert crossing.frequency == pytest.approx(2.0 * SLOW, abs=1e-8)
     assert [count for *_, count in result.pieces] == [0, 2]
 
@@ -379,6 +382,20 @@ def test_rescaling_time_and_parameter_gives_the_same_crossings(factor):
             [(c.kind, c.direction) for c in reference.crossings]
         for a, b in zip(reference.crossings, scaled.crossings):
             # the same computation up to the rounding of the scaled coefficients (eps
-            # relative), which moves a crossing by less than its uncertainty
+            # relative), which moves a crossing by less than its uncertainty and a frequency
+            # by less than the eigenvalue's error, eps STIFF cond ~ 1e-9 1/s (7e-11 seen)
             assert abs(b.parameter / q - a.parameter) <= a.uncertainty
             assert b.frequency / factor == pytest.approx(a.frequency, abs=1e-8)
+
+
+def test_a_crossing_just_beyond_the_interval_is_not_listed_at_its_end():
+    # the window (2.5, 3.5) starts 1e-9 above the interval's end: its root is a candidate
+    # (t within CANDIDATE_IMAG_RTOL of 1), Newton converges to it outside, and it is not
+    # listed; at ceb49d9 it was listed at the end (Newton clipped there, Re lambda = 2e-10
+    # ||A||_F accepted). The crossing is located to ~1e-14 (eps cond / rate, rate 1), far
+    # below the gap.
+    upper = 2.5 - 1e-9
+    mats = _embedded(_window(3.0, 0.5, 1.3), np.random.default_rng(1))
+    result = find_crossings(mats, (0.0, upper))
+    assert result.crossings == () and result.candidates >= 1
+    assert result.pieces == ((0.0, upper, 0),)
