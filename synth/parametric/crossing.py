@@ -21,19 +21,20 @@ frequency, or divergence) and given its direction: destabilising if Re lambda in
 through 0 with p, stabilising if it decreases.
 
 What "verified" means. Let s(p) = sum_k |p|^k ||A_k||_F, the size of the terms that make
-A(p) (after the balancing of :func:`find_crossings`), and delta(p) = BACKWARD_FACTOR n eps s(p),
-a bound on the rounding of A(p)'s evaluation and of its eigendecomposition (both backward
-stable). A crossing is listed only if, at its refined parameter p, an eigenvalue lambda of
-A(p) has sigma_min(A(p) - j omega I) <= delta(p), with omega = Im lambda (0 for a
-divergence): a perturbation of A(p) no larger than its own rounding puts an eigenvalue exactly
-at j omega. That test is invariant under the units of time (A -> c A) and of the parameter
-(p -> q p), and, through the balancing, nearly so under a change of the states' units (a
-diagonal similarity); it depends on the eigenvalue's own scale only through the rounding: a real root of the bialternate sum that is no crossing (lambda_i =
--lambda_j real and nonzero) has sigma_min of order |lambda_i| / kappa and is rejected as
-soon as |lambda_i| exceeds the eigenvalue's error bound e = kappa delta (kappa: its
-condition number), however small it is beside ||A(p)||. A near miss by less than e cannot be
-told from a touching in double precision and is listed (a tangency): that errs on the safe
-side, an extra cut between pieces of the same stability. The true crossing lies within
+A(p) (after the balancing of :func:`find_crossings`), and delta(p) = BACKWARD_FACTOR n eps
+s(p), a bound on the rounding of A(p)'s evaluation and of its eigendecomposition (both
+backward stable). A crossing is listed only if, at its refined parameter p, an eigenvalue
+lambda of A(p) has sigma_min(A(p) - j omega I) <= delta(p), with omega = Im lambda (0 for a
+divergence): a perturbation of A(p) no larger than its own rounding puts an eigenvalue
+exactly at j omega. That test is invariant under the units of time (A -> c A) and of the
+parameter (p -> q p), and, through the balancing, nearly so under a change of the states'
+units (a diagonal similarity); it depends on the eigenvalue's own scale only through the
+rounding: a real root of the bialternate sum that is no crossing (lambda_i = -lambda_j real
+and nonzero) has sigma_min of order |lambda_i| / kappa and is rejected as soon as
+|lambda_i| exceeds the eigenvalue's error bound e = kappa delta (kappa: its condition
+number), however small it is beside ||A(p)||. A near miss by less than e cannot be told
+from a touching in double precision and is listed (a tangency): that errs on the safe side,
+an extra cut between pieces of the same stability. The true crossing lies within
 ``uncertainty`` = 2 (|Re lambda| + e) / |d Re lambda / dp| of the listed parameter, to first
 order in the rounding (the factor 2 also covers a tangency, where Re lambda is quadratic).
 
@@ -80,10 +81,11 @@ EPS = np.finfo(float).eps
 #: The rounding of A(p) and of its eigendecomposition is taken as at most this times
 #: n eps s(p) (module docstring): Horner's evaluation errs by at most d eps s(p) entrywise,
 #: LAPACK's QR algorithm (geev) and the SVD are backward stable with a backward error of a
-#: small multiple of n eps ||A||_F (Golub & Van Loan, Matrix Computations, 4th ed., Sec. 7.5.6,
-#: 8.6), and Newton stopped at the noise floor leaves sigma_min at about twice that (its real
-#: part is zero to within the eigenvalue's error). 8 covers these with a margin; a candidate
-#: that is no crossing has sigma_min of the order of its eigenvalues, far above.
+#: small multiple of n eps ||A||_F (Golub & Van Loan, Matrix Computations, 4th ed., Secs. 7.5
+#: and 8.6), and Newton stopped at the noise floor leaves sigma_min at about twice that (its
+#: real part is zero to within the eigenvalue's error). 8 covers these with a margin: on 890
+#: crossings of random families (3 to 11 states) sigma_min was at most 0.36 n eps s(p). A
+#: candidate that is no crossing has sigma_min of the order of its eigenvalues, far above.
 BACKWARD_FACTOR = 8.0
 #: Newton stops when its step is below this relative to max(|p|, half-width): p is then at
 #: its own rounding.
@@ -101,8 +103,11 @@ BACKTRACKS = 6
 #: quadratically in a few steps, linearly (halving the distance) at a tangency, from a start
 #: within sqrt(eps) of it. Reaching it is a DEBUG event; the verification still decides.
 MAX_NEWTON_STEPS = 60
-#: Newton may leave the interval by this times its half-width on either side, so that a root
-#: just outside converges there (and is not listed) instead of stalling at the end.
+#: Newton may leave the interval by this times its half-width on either side. A candidate lies
+#: within CANDIDATE_IMAG_RTOL of the interval, so its root is never far outside: the reach
+#: lets Newton converge to a root just beyond an end (which is then not listed) instead of
+#: stalling there, and keeps a candidate that wanders (a root of the bialternate sum that is
+#: no crossing) from evaluating A(p) far away; one half-width is generous for the former.
 NEWTON_REACH = 1.0
 #: The rate d Re lambda / dp decides a crossing's direction when it exceeds this times the
 #: size of the derivative's terms, sum_k k |p|^(k-1) ||A_k||_F. A tangency (a double root)
