@@ -110,32 +110,78 @@ def test_divergence_and_flutter_with_directions():
     assert [count for *_, count in result.pieces] == [2, 0, 1]
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_random_families_agree_with_a_fine_scan(seed):
-    rng = np.random.default_rng(seed)
-    n = 6
-    mats = [rng.normal(size=(n, n)) - 2.0 * np.eye(n), 0.5 * rng.normal(size=(n, n)),
-            0.1 * rng.normal(size=(n, n))]
-    lo, hi = -3.0, 3.0
-    result = find_crossings(mats, (lo, hi))
-    ps = np.linspace(lo, hi, 6001)
-    counts = _unstable_counts(mats, ps)
-    crossings = np.array([c.parameter for c in result.crossings])
-    # the pieces' counts hold at every scan point not within 1e-6 of a crossing
+def _assert_agrees_with_a_scan(result, reference, lo, hi, points=6001):
+    """find_crossings' ``result`` against a scan of the eigenvalues of ``reference`` (the
+    same family, or its slow block alone: the stiff mode is stable and has no crossing)."""
+    ps = np.linspace(lo, hi, points)
+    values = np.linalg.eigvals(_at(reference, ps[:, None, None]))
+    counts = np.sum(values.real >= 0, axis=1)
+    crossings = result.crossings
+    # every listed crossing is one: at its parameter the reference has an eigenvalue within
+    # |rate| x uncertainty of j omega (the documented bound: Re lambda moves by the rate times
+    # the distance to the true crossing, and |Im lambda| is as accurate as lambda), plus the
+    # reference's own rounding (eps times its norm, ~1e-15 relative)
+    for c in crossings:
+        near = np.linalg.eigvals(_at(reference, c.parameter))
+        scale = max(np.linalg.norm(M) for M in reference)
+        assert np.min(np.abs(near - 1j * c.frequency)) <= abs(c.rate) * c.uncertainty \
+            + 1e-12 * scale, f"no eigenvalue near {1j * c.frequency} at p = {c.parameter}"
+    # the pieces' counts hold at every scan point outside the crossings' uncertainties
     for p, count in zip(ps, counts):
-        if crossings.size and np.min(np.abs(crossings - p)) < 1e-6:
+        if any(abs(c.parameter - p) <= c.uncertainty for c in crossings):
             continue
-        piece = next(c for a, b, c in result.pieces if a <= p <= b)
-        assert count == piece
-    # every change of the scan's count lies within one step of a crossing whose directions
+        assert count == next(c for a, b, c in result.pieces if a <= p <= b)
+    # every change of the scan's count lies within one step of crossings whose directions
     # (a pair counts twice) account for it
     step = ps[1] - ps[0]
     for k in np.flatnonzero(np.diff(counts)):
-        near = [c for c in result.crossings if ps[k] - 1e-9 <= c.parameter <= ps[k + 1] + 1e-9]
+        near = [c for c in crossings if ps[k] - 1e-9 <= c.parameter <= ps[k + 1] + 1e-9]
         assert near, f"scan change at {ps[k]:.4f} without a crossing"
         assert sum((2 if c.kind == "flutter" else 1) * c.direction for c in near) \
             == counts[k + 1] - counts[k]
         assert all(abs(c.parameter - ps[k]) <= step + 1e-9 for c in near)
+
+
+def _random_quadratic(rng, n, scale=1.0, shift=2.0):
+    return [scale * (rng.normal(size=(n, n)) - shift * np.eye(n)),
+            scale * 0.5 * rng.normal(size=(n, n)), scale * 0.1 * rng.normal(size=(n, n))]
+
+
+def _random_family_agrees_with_a_fine_scan(seed):
+    mats = _random_quadratic(np.random.default_rng(seed), 6)
+    _assert_agrees_with_a_scan(find_crossings(mats, (-3.0, 3.0)), mats, -3.0, 3.0)
+
+
+def _badly_scaled_random_family_agrees_with_a_scan_of_its_slow_part(seed):
+    # a random slow part (eigenvalues ~SLOW) beside the stiff mode: the scan of the slow part
+    # alone is the reference (its eigenvalues come at eps SLOW accuracy), and the family's
+    # crossings are exactly its crossings
+    rng = np.random.default_rng(seed)
+    slow = _random_quadratic(rng, 5, scale=SLOW, shift=1.0)
+    mats = _stiff(slow, rng)
+    _assert_agrees_with_a_scan(find_crossings(mats, (-3.0, 3.0)), slow, -3.0, 3.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_families_agree_with_a_fine_scan(seed):
+    _random_family_agrees_with_a_fine_scan(seed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(6, 80))
+def test_many_random_families_agree_with_a_fine_scan(seed):
+    _random_family_agrees_with_a_fine_scan(seed)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_badly_scaled_random_families_agree_with_a_scan_of_their_slow_part(seed):
+    _badly_scaled_random_family_agrees_with_a_scan_of_its_slow_part(seed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4, 80))
+def test_many_badly_scaled_random_families_agree_with_a_scan_of_their_slow_part(seed):
+    _badly_scaled_random_family_agrees_with_a_scan_of_its_slow_part(seed)
 
 
 def test_cost_sized_system_of_twenty_states():
@@ -256,5 +302,100 @@ def test_a_tangency_is_found_and_is_not_an_instability():
     # a double root: the linearisation gives it to ~sqrt(eps) and Newton converges only
     # linearly on it, so the parameter is good to ~1e-7 and Re lambda to its square
     assert touch.parameter == pytest.approx(2.0, abs=1e-6) and touch.direction == 0
+    assert abs(touch.parameter - 2.0) <= touch.uncertainty     # the bound covers a tangency
     assert result.first_instability() is None
     assert result.stable_intervals == ((0.0, 5.0),)
+
+
+# --- badly scaled families: ||A||_F large beside the crossing's own scale ---------------------
+# A slow part (eigenvalues and rates of order SLOW 1/s) beside a stiff mode (-STIFF 1/s), hidden
+# in a dense matrix: ||A(p)||_F ~ STIFF, 1e9 times the slow eigenvalues. Double precision still
+# resolves the slow eigenvalues to eps STIFF cond ~ 1e-9 1/s, a millionth of their size, so the
+# crossings (and the absence of one) are decidable; a test relative to ||A||_F is not.
+SLOW, STIFF = 1e-3, 1e6
+
+
+def _stiff(blocks, rng, stiff=STIFF):
+    """A(p) = T blockdiag(blocks(p), -stiff) T^-1 for a random T (cond ~10)."""
+    k = blocks[0].shape[0]
+    T = np.eye(k + 1) + 0.3 * rng.normal(size=(k + 1, k + 1))
+    Tinv = np.linalg.inv(T)
+    mats = []
+    for j, B in enumerate(blocks):
+        M = np.zeros((k + 1, k + 1))
+        M[:k, :k] = B
+        M[k, k] = -stiff if j == 0 else 0.0
+        mats.append(T @ M @ Tinv)
+    return mats
+
+
+def _no_crossing_blocks(s):
+    """Two real eigenvalues that never reach 0 on [0, 2]: r1 = s (1 + p) > 0 and
+    r2 = -s ((p - 1.5)^2 + 0.05) <= -0.05 s. Their sum vanishes at p = 2 - sqrt(1.4) ~ 0.817,
+    a real root of the bialternate sum that is no crossing (r1 = -r2 = 1.82 s there)."""
+    return (np.diag([s, -2.3 * s]), np.diag([s, 3.0 * s]), np.diag([0.0, -s]))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_root_of_the_bialternate_sum_that_is_no_crossing_is_not_listed_when_badly_scaled(seed):
+    # at ceb49d9 seed 1 listed a divergence at p = 1.4943 (nearest real eigenvalue -0.05 s,
+    # accepted at 4.8e-11 ||A||_F) and seed 0 one at the end p = 0 (r1 = s there, 7.4e-10)
+    mats = _stiff(_no_crossing_blocks(SLOW), np.random.default_rng(seed))
+    result = find_crossings(mats, (0.0, 2.0))
+    assert result.crossings == ()
+    assert result.rejected == result.candidates >= 1
+    assert result.pieces == ((0.0, 2.0, 1),)            # r1 > 0 throughout
+
+
+def _slow_flutter_blocks(s):
+    """A pair s (p - 0.5) +- 2 s j: a destabilising flutter crossing at p = 0.5, omega = 2 s."""
+    return (np.array([[-0.5 * s, 2.0 * s], [-2.0 * s, -0.5 * s]]), s * np.eye(2))
+
+
+@pytest.mark.parametrize("stiff", [1.0, STIFF])
+def test_a_slow_flutter_crossing_beside_a_stiff_mode_keeps_its_kind_place_and_frequency(stiff):
+    # at ceb49d9, with STIFF, this crossing was listed as a divergence (|Im lambda| = 2e-3
+    # below 1e-8 ||A||_F) with frequency 0
+    mats = _stiff(_slow_flutter_blocks(SLOW), np.random.default_rng(3), stiff=stiff)
+    result = find_crossings(mats, (0.0, 2.0))
+    assert [(c.kind, c.direction) for c in result.crossings] == [("flutter", 1)]
+    crossing = result.crossings[0]
+    # the documented bound holds and stays informative: 2 x 8 n eps kappa s(p) / rate is
+    # ~1.5e-5 with STIFF (the error itself ~1e-8: eps STIFF cond / rate), ~1.5e-11 without
+    assert abs(crossing.parameter - 0.5) <= crossing.uncertainty <= 1e-3
+    # |Im lambda| is as accurate as lambda itself: eps STIFF cond ~ 1e-9 1/s at worst (2e-11
+    # seen)
+    assert crossing.frequency == pytest.approx(2.0 * SLOW, abs=1e-8)
+    assert [count for *_, count in result.pieces] == [0, 2]
+
+
+@pytest.mark.parametrize("factor", [1e-6, 1e6])
+def test_rescaling_time_and_parameter_gives_the_same_crossings(factor):
+    # c A(p / q) has the crossings q p_k with frequencies c omega_k: the verdicts must not
+    # depend on the units of time (c = factor) or of the parameter (q = 1 / factor)
+    q = 1.0 / factor
+    for blocks, seed in ((_slow_flutter_blocks(SLOW), 3), (_no_crossing_blocks(SLOW), 1)):
+        mats = _stiff(blocks, np.random.default_rng(seed))
+        reference = find_crossings(mats, (0.0, 2.0))
+        scaled = find_crossings([factor * M / q ** k for k, M in enumerate(mats)], (0.0, 2.0 * q))
+        assert [(c.kind, c.direction) for c in scaled.crossings] == \
+            [(c.kind, c.direction) for c in reference.crossings]
+        for a, b in zip(reference.crossings, scaled.crossings):
+            # the same computation up to the rounding of the scaled coefficients (eps
+            # relative), which moves a crossing by less than its uncertainty and a frequency
+            # by less than the eigenvalue's error, eps STIFF cond ~ 1e-9 1/s (7e-11 seen)
+            assert abs(b.parameter / q - a.parameter) <= a.uncertainty
+            assert b.frequency / factor == pytest.approx(a.frequency, abs=1e-8)
+
+
+def test_a_crossing_just_beyond_the_interval_is_not_listed_at_its_end():
+    # the window (2.5, 3.5) starts 1e-9 above the interval's end: its root is a candidate
+    # (t within CANDIDATE_IMAG_RTOL of 1), Newton converges to it outside, and it is not
+    # listed; at ceb49d9 it was listed at the end (Newton clipped there, Re lambda = 2e-10
+    # ||A||_F accepted). The crossing is located to ~1e-14 (eps cond / rate, rate 1), far
+    # below the gap.
+    upper = 2.5 - 1e-9
+    mats = _embedded(_window(3.0, 0.5, 1.3), np.random.default_rng(1))
+    result = find_crossings(mats, (0.0, upper))
+    assert result.crossings == () and result.candidates >= 1
+    assert result.pieces == ((0.0, upper, 0),)
