@@ -204,9 +204,10 @@ def first_instability(coefficients, *, upper: float, lower: float = SEARCH_LOWER
     if not _stable_at(coefficients, lower, oscillatory):
         return FlutterPoint(speed=float(lower), frequency=math.nan)
     result = find_crossings(list(coefficients), (float(lower), float(upper)))
-    # The pieces between crossings decide, by the eigenvalues at their midpoints: a crossing
-    # located off its true place (synth.crossing accepts a Newton end point whose real part
-    # is below VERIFY_RTOL ||A||) only adds a cut between two pieces of the same stability.
+    # The pieces between crossings decide, by the eigenvalues at their midpoints: a listed
+    # crossing that is a tangency within its eigenvalue's error bound (synth.find_crossings
+    # lists a near miss below that bound) only adds a cut between two pieces of the same
+    # stability.
     for crossing in result.crossings:
         following = [c.parameter for c in result.crossings if c.parameter > crossing.parameter]
         end = following[0] if following else float(upper)
