@@ -117,13 +117,18 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     # grid's points are not re-solved from their neighbours (the grid only has to find the
     # basin, and each refinement starts from its best point's design); the refinement scans
     # each bracket at three points, not five (ends and middle: on the paper's deck every
-    # bracket of both orders shows one basin, at the chord's lower limit and r's bound)
+    # bracket of both orders shows one basin, at the chord's lower limit and r's bound); the
+    # second order leaves out the networks across the hinge, whose top-speed search is the
+    # dearest variant (about 25 s of CPU; `python -m studies.second_order` makes it, and
+    # `python -m studies.benchmark_synth --phase1` searches that mounting at orders 1-3)
     chords = tuple(c for c in chosen.flap_chords if c < chosen.max_flap_chord)
+    springs = None if order == 1 else tuple(
+        key.label for key in passive_design.SPRING_VARIANTS if key.conventions.coupling != "deck")
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
                                flap_chords=chords or chosen.flap_chords,
                                spring_search=False, search_grid=order == 1,
                                top_speed_resolution=1.0, grid_warm_starts=False,
-                               refine_scan_points=3,
+                               refine_scan_points=3, spring_variants=springs,
                                max_support_share=cfg.max_support_share,
                                device_spacing=cfg.device_spacing)
 

@@ -65,6 +65,8 @@ class Config:
     gamma_rtol, max_iter : stopping rule of the refinement and the variants.
     variants : also design independent compensators, the other conventions and the designs
         with springs to ground (`variants.SPRING_VARIANTS`).
+    spring_variants : the labels (VariantKey.label) of the designs with springs to make;
+        None: every one of `variants.SPRING_VARIANTS`.
     max_support_share : the bound on the pitch support share of the designs with springs
         (studies.designs.support_shares; the issue's default 0.1).
     search_grid : search the grid of chords and radii; False: start the search only from
@@ -102,6 +104,7 @@ class Config:
     gamma_rtol: float = 1e-4
     max_iter: int = 50
     variants: bool = True
+    spring_variants: tuple | None = None
     search_grid: bool = True
     max_support_share: float = 0.1
     spring_search: bool = True

@@ -32,7 +32,7 @@ from .config import (Config, _check_speeds, _critical_text, _grid_chords, design
 from .entry import _design_entry
 from .networks import _network_summary, network_anchor, network_designs, plot_networks
 from .search import _best_within, _feasibility, _geometry, _refine, _search, make_plants
-from .variants import _variants
+from .variants import _variants, spring_variants_of
 
 
 def seeds_from(result: DesignStudyResult) -> dict:
@@ -100,6 +100,7 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None,
     if not cfg.search_grid and not seeds:
         raise InvalidConfigError("search_grid: False (no grid) needs seeds to start from, "
                                  "got none")
+    spring_variants_of(cfg)                     # a bad label is refused before any work
     conventions = Conventions()
     _check_speeds(cfg, conventions)
     baseline_index = paper_index(cfg, conventions)

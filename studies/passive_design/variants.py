@@ -19,6 +19,7 @@ from joblib import Parallel, delayed
 from synth import NoDesignError, PassiveCompensator, SynthError, synthesize
 
 from ..designs import Conventions, base_section, continuous_index, design_section
+from ..exceptions import InvalidConfigError
 from ..records import DesignEntry, DesignVariant, SpeedRefinement, VariantFailure, VariantKey
 from .config import Config, design_speeds_of
 from .entry import _design_entry, _tool_failure
@@ -35,6 +36,25 @@ from .springs import spring_variant
 SPRING_VARIANTS = tuple(VariantKey(kind="springs", conventions=c) for c in (
     Conventions("physical", "grounded"), Conventions("paper", "paper"),
     Conventions("physical", "grounded", "compliant"), Conventions("physical", "deck")))
+
+
+def spring_variants_of(cfg: Config) -> tuple[VariantKey, ...]:
+    """The designs with springs a study makes: cfg.spring_variants's labels among
+    SPRING_VARIANTS (every one when None), in SPRING_VARIANTS's order.
+
+    Raises
+    ------
+    InvalidConfigError
+        A label that is not one of SPRING_VARIANTS's.
+    """
+    if cfg.spring_variants is None:
+        return SPRING_VARIANTS
+    labels = [key.label for key in SPRING_VARIANTS]
+    unknown = [label for label in cfg.spring_variants if label not in labels]
+    if unknown:
+        raise InvalidConfigError(f"spring_variants: expected labels among {labels}, found "
+                                 f"{unknown}")
+    return tuple(key for key in SPRING_VARIANTS if key.label in cfg.spring_variants)
 
 
 def _variants(cfg: Config, headline: DesignEntry, conventions: Conventions,
@@ -70,7 +90,7 @@ def _variants(cfg: Config, headline: DesignEntry, conventions: Conventions,
                 entry.compensator, conventions)
     if not cfg.spring_search:
         jobs.update({key: delayed(spring_variant)(cfg, params, key.conventions, None)
-                     for key in SPRING_VARIANTS})
+                     for key in spring_variants_of(cfg)})
     # the slow ones first (independent channels, the springs' searches for their top
     # speeds), so that the two processes end together; the entries keep the order above
     slow_first = sorted((key for key in jobs if key not in agreed),
@@ -81,7 +101,7 @@ def _variants(cfg: Config, headline: DesignEntry, conventions: Conventions,
     if cfg.spring_search:
         entries += [DesignVariant(key=key, outcome=spring_variant(cfg, params,
                                                                   key.conventions, store_dir))
-                    for key in SPRING_VARIANTS]
+                    for key in spring_variants_of(cfg)]
     return tuple(entries)
 
 

@@ -123,3 +123,18 @@ def test_the_geometry_search_of_a_spring_design_is_no_worse_than_its_grid(varian
     assert entry.pinion_radius <= cfg.headline_bound
     assert entry.springs.support_shares.pitch <= cfg.max_support_share * (1 + 1e-9)  # above
     assert entry.evaluation.exact_theodorsen.stable
+
+
+def test_a_study_makes_the_spring_variants_it_names_and_refuses_others():
+    from studies.exceptions import InvalidConfigError
+    from studies.passive_design.variants import spring_variants_of
+
+    keys = passive_design.SPRING_VARIANTS
+    assert spring_variants_of(CFG) == keys
+    chosen = dataclasses.replace(CFG, spring_variants=(keys[2].label, keys[0].label))
+    assert spring_variants_of(chosen) == (keys[0], keys[2])      # in SPRING_VARIANTS's order
+    bad = dataclasses.replace(CFG, spring_variants=("springs on the moon",))
+    with pytest.raises(InvalidConfigError, match="spring_variants: expected labels among"):
+        spring_variants_of(bad)
+    with pytest.raises(InvalidConfigError, match="spring_variants"):    # before any design
+        passive_design.run(bad)
