@@ -65,18 +65,18 @@ from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 from synth.networks.elements import Element, Network
 
 from .common import base_parser, cli, configure_logging, progress_bar, write_study
-from .damping_margin import DEFAULT_DAMPING_MARGIN, margin_critical_speed
+from .damping_margin import DEFAULT_DAMPING_MARGIN, loop_flap_modes, margin_critical_speed
 from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, design_section,
                       first_instability, loop_coefficients, sweep_end)
 from .exceptions import InvalidConfigError
 from .mass_motion import mass_motion
 from .records import (AnchorTuning, Conventions, MassMotion, MountingResult, MountingRow, RoundedDesign,
-                      TmdRow, TuningGrid, critical_kind)
+                      TmdRow, TuningCandidate, TuningGrid, critical_kind)
 from .tmd_tuning import tune
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["Config", "quick_config", "reduced_config", "run", "plot", "main",
+__all__ = ["MOUNTINGS", "Config", "quick_config", "reduced_config", "run", "plot", "main",
            "round_significant", "rounded_compensator", "TMD_START_DAMPING"]
 
 #: The model of every design: physical flap inertia; the coupling is per mounting.
@@ -91,6 +91,8 @@ TMD_START_DAMPING = 1e-6
 CEILING_GAP = 0.1
 #: How many times U_top steps down by one resolution where the tool fails at it.
 BACKOFFS = 3
+#: The flap mountings (module docstring), in the order the study designs them.
+MOUNTINGS = ("ground", "hinge", "anchor", "proof")
 #: Three significant digits: "as built hardware would have them" (issue 21 item 5).
 SIGNIFICANT_DIGITS = 3
 
@@ -110,9 +112,9 @@ class Config:
     anchor_frequency_factors, anchor_damping_factors : the flap designs' tuning candidates,
         a star around the start: each factor on the start's omega_a at its zeta_a, and on
         its zeta_a at its omega_a (each > 0; 1 is the start itself).
+    mountings : the flap mountings designed, a subset of MOUNTINGS (the TMD rows always are).
     speed_spacing : the design points' spacing [m/s] (4, 4 + spacing, ... below U_top).
     resolution : bisection resolution of U_top of the designs [m/s].
-    search_resolution : that of the tuning candidates' phase-1 searches [m/s].
     window_rounds : re-designs with an instability window's speed added (see the module).
     shape_starts, random_starts : phase 1's starts per trial (synth.start.stabilize).
     motion_speeds : where the proof masses' motion under turbulence is computed [m/s]
@@ -121,6 +123,7 @@ class Config:
     """
 
     deck_file: str | None = None
+    mountings: tuple = MOUNTINGS
     flap_chord: float = 1.5579
     pinion_radius: float = 1.0
     mass_ratios: tuple = (0.005, 0.01, 0.02, 0.05, 0.1)
@@ -133,7 +136,6 @@ class Config:
     anchor_damping_factors: tuple = (0.5, 1.0, 2.0)
     speed_spacing: float = SPEED_STEP
     resolution: float = 0.5
-    search_resolution: float = 2.0
     window_rounds: int = 1
     shape_starts: int = SHAPE_STARTS
     random_starts: int = RANDOM_STARTS
@@ -150,7 +152,7 @@ def quick_config(deck_file: str | None = None) -> Config:
                   tmd_frequency_ratios=(1.0, 1.5, 2.0), tmd_damping_ratios=(0.05, 0.2),
                   tmd_fine_count=3, anchor_frequency_factors=(1.0,),
                   anchor_damping_factors=(1.0,), speed_spacing=10.0, resolution=4.0,
-                  search_resolution=4.0, window_rounds=0, shape_starts=2, random_starts=0,
+                  window_rounds=0, shape_starts=2, random_starts=0,
                   gamma_rtol=1e-2, max_iter=3)
 
 
@@ -173,6 +175,10 @@ def _check_config(cfg: Config) -> None:
         if not values:
             raise InvalidConfigError(f"Config.{name}: expected at least one value, found none")
 
+    if (not isinstance(cfg.mountings, tuple) or not cfg.mountings
+            or not set(cfg.mountings) <= set(MOUNTINGS)):
+        raise InvalidConfigError(f"Config.mountings: expected a non-empty tuple of {MOUNTINGS}, "
+                                 f"found {cfg.mountings!r}")
     numbers("mass_ratios", lambda v: v > 0, "mass ratios > 0 (each mass over m_d)")
     numbers("tmd_frequency_ratios", lambda v: v > 0,
             "frequency ratios omega_a / omega_h > 0")
@@ -180,9 +186,7 @@ def _check_config(cfg: Config) -> None:
     numbers("damping_margin", lambda v: 0 < v < 1, "a damping ratio zeta_m in (0, 1)")
     for name in ("anchor_frequency_factors", "anchor_damping_factors", "motion_speeds"):
         numbers(name, lambda v: v > 0, "factors > 0")
-    for name in ("flap_chord", "pinion_radius", "speed_spacing", "resolution",
-                 "search_resolution",
-                 "gamma_rtol"):
+    for name in ("flap_chord", "pinion_radius", "speed_spacing", "resolution", "gamma_rtol"):
         numbers(name, lambda v: v > 0, "a positive finite number")
     for name, minimum in (("orders", 1), ("tmd_fine_count", 1), ("window_rounds", 0),
                           ("shape_starts", 0), ("random_starts", 0), ("max_iter", 1)):
@@ -210,7 +214,8 @@ def _loop_speeds(section, comp, radius, coupling, zeta_m) -> _Speeds:
     end = sweep_end(section, comp.springs, radius, coupling)
     critical = first_instability(coefficients, upper=end)
     return _Speeds(critical, margin_critical_speed(coefficients, critical, zeta_m,
-                                                   lower=SEARCH_LOWER), end)
+                                                   lower=SEARCH_LOWER,
+                                                   modes=loop_flap_modes(section)), end)
 
 
 # -- rounding ---------------------------------------------------------------------------------
@@ -408,40 +413,60 @@ def _tuned_mount(name, base_section_, mass, frequency, damping, mass_ratio) -> _
                   mass_ratio)
 
 
-def _choose_tuning(cfg: Config, name, section, mass, start, mass_ratio, ceiling) -> _Mount:
-    """The tuning candidate with the highest phase-1 U_top at order 1 (the start first)."""
+def _tuning_mounts(cfg: Config, name, section, mass, start, mass_ratio) -> list[_Mount]:
+    """The tuning candidates, a star around `start` (the start first, so ties keep it)."""
     omega, zeta = start
-    candidates = [(omega, zeta)]                             # the start first
-    candidates += [(omega * f, zeta) for f in cfg.anchor_frequency_factors if f != 1.0]
-    candidates += [(omega, min(zeta * g, 0.99)) for g in cfg.anchor_damping_factors if g != 1.0]
-    if len(candidates) == 1:
-        return _tuned_mount(name, section, mass, *candidates[0], mass_ratio)
-    best, best_top = None, -math.inf
-    upper = ceiling - CEILING_GAP
-    for frequency, damping in candidates:
-        mount = _tuned_mount(name, section, mass, frequency, damping, mass_ratio)
-        result = max_stabilized_parameter(
-            _plant_of(mount, cfg.pinion_radius), _points(upper, cfg.speed_spacing), order=1,
-            resolution=cfg.search_resolution, lower=SPEED_START, upper=upper, run_loop=False,
-            shape_starts=cfg.shape_starts, random_starts=cfg.random_starts)
-        top = -math.inf if result.top is None else result.top
-        logger.info("%s mass %g: tuning (%.4g rad/s, %.4g): U_top %g", name, mass_ratio,
-                    frequency, damping, top)
-        if top > best_top:
-            best, best_top = mount, top
-    return best
+    tunings = [(omega, zeta)]
+    tunings += [(omega * f, zeta) for f in cfg.anchor_frequency_factors if f != 1.0]
+    tunings += [(omega, min(zeta * g, 0.99)) for g in cfg.anchor_damping_factors if g != 1.0]
+    return [_tuned_mount(name, section, mass, frequency, damping, mass_ratio)
+            for frequency, damping in tunings]
 
 
-def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float | None,
-         tmd_mount: _Mount | None = None):
-    """The row of `mount` at `order`: the best of its syntheses and, with `tmd_mount` (the
-    proof masses at the tuned TMD's own tuning), the TMD start."""
-    candidates, failures = _synthesized(cfg, mount, order, ceiling)
-    if tmd_mount is not None:
-        start = _tmd_start(cfg, tmd_mount, ceiling)
-        candidates += [] if start is None else [start]
+@dataclass(frozen=True)
+class _Designs:
+    """Every tuning's designs at one order: the candidates, the tool's failures, and each
+    tuning's best margin speed (TuningCandidate records)."""
+
+    candidates: list
+    failures: list
+    tunings: tuple
+
+    @property
+    def best_mount(self) -> _Mount | None:
+        """The tuning whose design has the highest margin speed (the first of equals)."""
+        best = max(self.candidates, key=lambda c: c.speeds.objective, default=None)
+        return None if best is None else best.mount
+
+
+def _designs(cfg: Config, mounts: list, order: int, ceiling: float) -> _Designs:
+    """`_synthesized` at `order` for every mount of `mounts` (the tunings of one mass)."""
+    candidates, failures, tunings = [], [], []
+    for mount in mounts:
+        found, failed = _synthesized(cfg, mount, order, ceiling)
+        candidates += found
+        failures += failed
+        anchor = mount.section.anchor
+        best = max(found, key=lambda c: c.speeds.objective, default=None)
+        if anchor is not None:
+            tunings.append(TuningCandidate(
+                frequency=anchor.frequency, damping_ratio=anchor.damping_ratio,
+                critical_speed_margin=None if best is None else best.speeds.margin,
+                searched_up_to=None if best is None else best.speeds.searched_up_to))
+        logger.info("%s mass %s order %d: tuning %s: margin speed %s", mount.name,
+                    mount.mass_ratio, order, None if anchor is None else
+                    (anchor.frequency, anchor.damping_ratio),
+                    None if best is None else best.speeds.objective)
+    return _Designs(candidates, failures, tuple(tunings))
+
+
+def _row(cfg: Config, designs: _Designs, order: int, tmd_best: float | None,
+         extra: tuple = ()):
+    """The row at `order`: the design with the highest margin speed among `designs` and the
+    `extra` candidates (a proof mass's TMD start)."""
+    candidates = list(designs.candidates) + list(extra)
     if not candidates:
-        logger.info("%s order %d: no design (%s)", mount.name, order, failures)
+        logger.info("order %d: no design (%s)", order, designs.failures)
         return None
     chosen = max(candidates, key=lambda c: c.speeds.objective)   # first of equals
     design, speeds, mount = chosen.design, chosen.speeds, chosen.mount
@@ -465,7 +490,8 @@ def _row(cfg: Config, mount: _Mount, order: int, ceiling: float, tmd_best: float
         pinion_radius=float(cfg.pinion_radius),
         anchor=None if anchor is None else AnchorTuning(
             mass=anchor.mass, frequency=anchor.frequency, damping_ratio=anchor.damping_ratio),
-        conventions=mount.conventions, tmd_benefit=benefit, diagnostics=tuple(failures),
+        conventions=mount.conventions, tmd_benefit=benefit,
+        diagnostics=tuple(designs.failures), tunings=designs.tunings,
         motion=(_motion(cfg, mount.section, (comp.num, comp.den), mount.coupling)
                 if mount.name == "proof" else ()),
         rounded=RoundedDesign(
@@ -520,7 +546,8 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
     ceiling = float(divergence_speed(section))
     ratios = tuple(sorted(float(r) for r in cfg.mass_ratios))
     orders = tuple(sorted(set(cfg.orders)))
-    total = len(orders) * (2 + 2 * len(ratios))
+    total = len(orders) * (len({"ground", "hinge"} & set(cfg.mountings))
+                           + len({"anchor", "proof"} & set(cfg.mountings)) * len(ratios))
     done = 0
 
     def step():
@@ -531,9 +558,11 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
 
     rows, tmd, grids = [], [], []
     for name, coupling in (("ground", "grounded"), ("hinge", "deck")):
+        if name not in cfg.mountings:
+            continue
         mount = _Mount(name, section, coupling, None)
         for order in orders:
-            row = _row(cfg, mount, order, ceiling, None)
+            row = _row(cfg, _designs(cfg, [mount], order, ceiling), order, None)
             rows += [] if row is None else [row]
             step()
     default = base.anchor if base.anchor is not None and not base.anchor.is_proof_mass else None
@@ -547,12 +576,18 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
         starts = {"anchor": ((default.frequency, default.damping_ratio) if default else
                              (section.deck.heave_frequency, 0.02)),
                   "proof": (best["free"].frequency, best["free"].damping_ratio)}
-        tmd_mount = _tuned_mount("proof", section, mass, *starts["proof"], ratio)
+        tmd_start = _tmd_start(cfg, _tuned_mount("proof", section, mass, *starts["proof"], ratio),
+                               ceiling)
         for name, start in starts.items():
-            mount = _choose_tuning(cfg, name, section, mass, start, ratio, ceiling)
+            if name not in cfg.mountings:
+                continue
+            mounts = _tuning_mounts(cfg, name, section, mass, start, ratio)
+            extra = (tmd_start,) if name == "proof" and tmd_start is not None else ()
             for order in orders:
-                row = _row(cfg, mount, order, ceiling, tmd_best,
-                           tmd_mount if name == "proof" else None)
+                designs = _designs(cfg, mounts, order, ceiling)
+                # the tuning is judged once, at the lowest order, by its design's margin speed
+                mounts = [designs.best_mount or mounts[0]]
+                row = _row(cfg, designs, order, tmd_best, extra)
                 rows += [] if row is None else [row]
                 step()
     return MountingResult(ceiling=ceiling, damping_margin=float(cfg.damping_margin),

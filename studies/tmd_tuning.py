@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from models import (AnchorParameters, BridgeSection, CriticalSpeedNotFoundError, divergence_speed,
-                    tmd_divergence_speed, tmd_state_matrix_coefficients)
+                    tmd_divergence_speed, tmd_model, tmd_state_matrix_coefficients)
 
-from .damping_margin import margin_critical_speed
+from .damping_margin import FlapModes, margin_critical_speed
 from .designs import SEARCH_LOWER, SWEEP_DIVERGENCE_FACTOR, first_instability
 
 __all__ = ["TmdPoint", "tmd_point", "fine_axis", "tune"]
@@ -59,7 +59,9 @@ def tmd_point(section: BridgeSection, mass: float, frequency: float, damping_rat
     end = SWEEP_DIVERGENCE_FACTOR * (divergence if np.isfinite(divergence)
                                      else divergence_speed(section.without_flaps()))
     critical = first_instability(coefficients, upper=end)
-    margin = margin_critical_speed(coefficients, critical, zeta_m, lower=SEARCH_LOWER)
+    model = tmd_model(tuned, flaps=flaps)
+    margin = margin_critical_speed(coefficients, critical, zeta_m, lower=SEARCH_LOWER,
+                                   modes=FlapModes(tuple(model.coordinates), model.mass))
     return TmdPoint(frequency=float(frequency), damping_ratio=float(damping_ratio),
                     critical=critical, margin_speed=margin, searched_up_to=end,
                     divergence_speed=divergence)

@@ -26,7 +26,7 @@ from .io import (RESULT_FILE, SCHEMA_FILE, read_result, schema_of, write_result,
                  write_schema)
 from .main_job_cost import MainJobCostResult, PartCost
 from .mounting import (AnchorTuning, MassMotion, Mounting, MountingResult, MountingRow,
-                       RoundedDesign, TmdRow, TuningGrid)
+                       RoundedDesign, TmdRow, TuningCandidate, TuningGrid)
 from .network import (ELEMENT_UNITS, Alternative, DesignNetwork, ElementCounts, ElementPart,
                       GraphBody, GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
                       PerChannel, Realised, SeriesParallel, largest_values)
@@ -72,7 +72,7 @@ __all__ = [
     "CriticalSpeeds", "FlutterReducedVelocity", "TabulatedAerodynamics", "OpenLoopResult",
     "CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase", "CostResult",
     "PartCost", "MainJobCostResult",
-    "Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+    "Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid", "TuningCandidate",
     "MountingResult",
     "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "schema_of", "write_schema",
     "write_result", "read_result",

@@ -11,7 +11,7 @@ from .base import Compensator, Finite, FloatOrInf, Record
 from .evaluation import CriticalKind
 from .shared import Conventions
 
-__all__ = ["Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+__all__ = ["Mounting", "AnchorTuning", "TuningCandidate", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
            "MountingResult"]
 
 #: Where a network's far side is: the inertial ground (no mass), a compliant ground anchor,
@@ -25,6 +25,18 @@ class AnchorTuning(Record):
     mass: Finite = Field(description="m_a [kg/m], each of the two masses")
     frequency: Finite = Field(description="omega_a [rad/s]")
     damping_ratio: Finite = Field(description="zeta_a [-]")
+
+
+class TuningCandidate(Record):
+    """One tuning of the masses and the margin speed of its best certified design."""
+
+    frequency: Finite = Field(description="omega_a [rad/s]")
+    damping_ratio: Finite = Field(description="zeta_a [-]")
+    critical_speed_margin: Finite | None = Field(
+        description="margin critical speed [m/s] of the tuning's design at the row's order; "
+                    "null: stable up to searched_up_to, or no design (searched_up_to null)")
+    searched_up_to: Finite | None = Field(
+        description="end of that design's critical-speed search [m/s]; null: no design")
 
 
 class MassMotion(Record):
@@ -96,6 +108,11 @@ class MountingRow(Record):
     rounded: RoundedDesign = Field(description="the design as built to three digits")
     motion: tuple[MassMotion, ...] = Field(
         description="the proof masses under turbulence (proof-mass rows only; else empty)")
+    tunings: tuple[TuningCandidate, ...] = Field(
+        description="the masses' tunings designed at this order, each with its design's "
+                    "margin speed (the row is the best of them and, for a proof mass, the TMD "
+                    "start); the star at the lowest order, the tuning chosen there at the "
+                    "others; empty without a mass")
     diagnostics: tuple[str, ...] = Field(
         description="what the tool reported on the way: the loop's warnings (e.g. its "
                     "iteration cap), and failures (a loop and a verification that both failed "

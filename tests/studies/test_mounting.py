@@ -1,18 +1,16 @@
 """The mounting study (studies.mounting): the quick run end to end, the TMD as the proof mass's
-special case, the never-below-TMD construction, margin <= exact speeds, rounding, typed errors;
-and the damping-margin speed against a closed form."""
+special case, the never-below-TMD construction, margin <= exact speeds, rounding, typed errors
+(the damping-margin speed itself: test_damping_margin.py)."""
 
 import dataclasses
 import json
-import math
 
 import jsonschema
 import numpy as np
 import pytest
 
-from models import AnchorParameters, FlutterPoint, tmd_critical_speed
+from models import AnchorParameters, tmd_critical_speed
 from studies import mounting
-from studies.damping_margin import margin_critical_speed
 from studies.designs import design_section
 from studies.exceptions import InvalidConfigError
 from studies.records import RESULT_FILE, SCHEMA_FILE, MountingResult, read_result, schema_of
@@ -133,23 +131,6 @@ def test_rounding_a_network_of_three_digit_elements_changes_nothing():
         # three digits of values that have three digits returns them to ~1e-16 relative
         np.testing.assert_allclose(np.polyval(n1, s) / np.polyval(d1, s),
                                    np.polyval(n0, s) / np.polyval(d0, s), rtol=1e-7)
-
-
-def test_margin_speed_against_a_closed_form():
-    """A(U) = [[-a, -w], [w, -a]] with a = g (U_c - U): eigenvalues -a +- j w, so
-    zeta = a / sqrt(a^2 + w^2), and zeta = zeta_m at a = zeta_m w / sqrt(1 - zeta_m^2)."""
-    g, w, critical, zeta_m = 0.01, 0.7, 50.0, 0.005
-    A0 = np.array([[-g * critical, -w], [w, -g * critical]])
-    A1 = np.array([[g, 0.0], [0.0, g]])
-    point = FlutterPoint(speed=critical, frequency=w)
-    found = margin_critical_speed((A0, A1), point, zeta_m, lower=4.0)
-    expected = critical - zeta_m * w / math.sqrt(1 - zeta_m**2) / g
-    # the bisection stops at SPEED_XTOL = 1e-6 m/s
-    assert found == pytest.approx(expected, abs=2e-6)
-    # a divergence has no damping-ratio warning: its margin speed is its exact speed
-    assert margin_critical_speed((A0, A1), FlutterPoint(speed=30.0, frequency=0.0), zeta_m,
-                                 lower=4.0) == 30.0
-    assert margin_critical_speed((A0, A1), None, zeta_m, lower=4.0) is None
 
 
 @pytest.mark.parametrize("field, value, match", [
