@@ -1,7 +1,7 @@
 """Flaps on each mounting of the networks' far side, against a TMD of the same mass (issue 21).
 
     python -m studies.mounting --out DIR [--deck FILE] [--mass-ratios LIST] [--orders LIST]
-                               [--damping-margin Z] [--quick | --reduced] [-v]
+                               [--mountings LIST] [--damping-margin Z] [--quick | --reduced] [-v]
 
 Model: the physically consistent one (flap inertia "physical"; coupling "grounded" wherever
 the far side is grounded, "deck" across the hinge). Geometry: both flap chords 1.5579 m (the
@@ -688,6 +688,9 @@ def main(argv=None) -> int:
                                            "list of fractions (default 0.005,0.01,0.02,0.05,0.1)")
     parser.add_argument("--orders", type=_list_of(int, "integers"), default=None,
                         help="orders of Y per channel (default 1,2,3)")
+    parser.add_argument("--mountings", type=_list_of(str, "mountings"), default=None,
+                        help=f"the flap mountings designed, a comma list of {','.join(MOUNTINGS)} "
+                             "(default all; the TMD rows always)")
     parser.add_argument("--reduced", action="store_true",
                         help="the main job's reduced form (reduced_config): 2 %%, order 1, "
                              "the tuning start alone")
@@ -698,6 +701,7 @@ def main(argv=None) -> int:
     cfg = (quick_config(args.deck) if args.quick else reduced_config(args.deck) if args.reduced
            else Config(deck_file=args.deck))
     changes = {k: v for k, v in (("mass_ratios", args.mass_ratios), ("orders", args.orders),
+                                 ("mountings", args.mountings),
                                  ("damping_margin", args.damping_margin)) if v is not None}
     cfg = dataclasses.replace(cfg, **changes)
     _check_config(cfg)
