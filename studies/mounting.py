@@ -157,10 +157,15 @@ def quick_config(deck_file: str | None = None) -> Config:
 
 
 def reduced_config(deck_file: str | None = None) -> Config:
-    """The main job's reduced form: the full study's grids at one mass ratio (2 %) and
-    order 1, the tuning start alone."""
-    return Config(deck_file=deck_file, mass_ratios=(0.02,), orders=(1,),
-                  anchor_frequency_factors=(1.0,), anchor_damping_factors=(1.0,))
+    """The main job's reduced form (~10 s of CPU): flaps on a proof mass of 2 % of m_d at
+    order 1, at the tuned free-flap TMD's own tuning (no star), against the TMD with free and
+    locked flaps on the full study's grids (so the TMD rows are the full study's); design
+    points 10 m/s apart, U_top to 2 m/s, no window round, phase 1 from two shapes and no
+    random start, the loop stopped at 1e-2 or 3 steps."""
+    return Config(deck_file=deck_file, mountings=("proof",), mass_ratios=(0.02,), orders=(1,),
+                  anchor_frequency_factors=(1.0,), anchor_damping_factors=(1.0,),
+                  speed_spacing=10.0, resolution=2.0, window_rounds=0, shape_starts=2,
+                  random_starts=0, gamma_rtol=1e-2, max_iter=3)
 
 
 def _check_config(cfg: Config) -> None:
@@ -692,8 +697,8 @@ def main(argv=None) -> int:
                         help=f"the flap mountings designed, a comma list of {','.join(MOUNTINGS)} "
                              "(default all; the TMD rows always)")
     parser.add_argument("--reduced", action="store_true",
-                        help="the main job's reduced form (reduced_config): 2 %%, order 1, "
-                             "the tuning start alone")
+                        help="the main job's reduced form (reduced_config): a proof mass of "
+                             "2 %%, order 1, at the TMD's tuning, against the TMD")
     parser.add_argument("--damping-margin", type=float, default=None,
                         help=f"zeta_m of the margin speeds (default {DEFAULT_DAMPING_MARGIN})")
     args = parser.parse_args(argv)

@@ -143,11 +143,50 @@ def test_rounding_a_network_of_three_digit_elements_changes_nothing():
                                      r"ratios omega_a / omega_h > 0, found 0\.0"),
     ("damping_margin", 1.0, r"Config\.damping_margin: expected a damping ratio"),
     ("orders", (0,), r"Config\.orders: expected integers >= 1, found 0"),
+    ("mountings", ("proof", "roof"), r"Config\.mountings: expected a non-empty tuple of "
+                                     r"\('ground', 'hinge', 'anchor', 'proof'\), found "
+                                     r"\('proof', 'roof'\)"),
 ])
 def test_bad_configs_are_typed_errors(field, value, match):
     cfg = dataclasses.replace(mounting.quick_config(), **{field: value})
     with pytest.raises(InvalidConfigError, match=match):
         mounting.run(cfg)
+
+
+def test_reduced_config_is_the_proof_mass_at_the_tmd_tuning_against_the_tmd():
+    """The main job's reduced form: one proof-mass row (2 %, order 1) at the tuned free-flap
+    TMD's own tuning (one candidate, no star), certified, not below that TMD, beside both TMD
+    rows."""
+    cfg = mounting.reduced_config()
+    result = mounting.run(cfg)
+    (row,) = result.mountings
+    assert (row.mounting, row.mass_ratio, row.order) == ("proof", 0.02, 1)
+    free = next(r for r in result.tmd if r.flaps == "free")
+    assert {r.flaps for r in result.tmd} == {"free", "locked"}
+    assert [(t.frequency, t.damping_ratio) for t in row.tunings] == [(free.frequency,
+                                                                       free.damping_ratio)]
+    assert row.certified
+    # the TMD start is a candidate: its damper of 1e-6 c_a moves the margin speed far below
+    # 1e-4 m/s
+    assert row.critical_speed_margin >= free.critical_speed_margin - 1e-4
+
+
+@pytest.mark.slow
+def test_the_row_is_the_best_tuning_by_its_design_margin_speed():
+    """With a star of two frequencies, the proof-mass row at the lowest order is the tuning
+    whose certified design has the highest margin speed (or the TMD start, not below it), and
+    the next order designs that tuning alone."""
+    cfg = dataclasses.replace(mounting.quick_config(), mountings=("proof",), orders=(1, 2),
+                              anchor_frequency_factors=(1.0, 1.25))
+    result = mounting.run(cfg)
+    first, second = sorted(result.mountings, key=lambda r: r.order)
+    assert len(first.tunings) == 2
+    margins = [t.critical_speed_margin for t in first.tunings if t.critical_speed_margin]
+    assert margins and first.critical_speed_margin >= max(margins)
+    best = max((t for t in first.tunings if t.critical_speed_margin),
+               key=lambda t: t.critical_speed_margin)
+    assert [(t.frequency, t.damping_ratio) for t in second.tunings] == [(best.frequency,
+                                                                         best.damping_ratio)]
 
 
 def test_bad_cli_arguments_are_one_line_errors(tmp_path, capsys):
