@@ -20,14 +20,18 @@ Each mass m_a (one per rack, two in all) is `mass_ratio` times the deck's mass p
 For each mounting, mass and order the design is the certified one that maximises the top
 design speed U_top (synth.max_stabilized_parameter: one PR compensator stabilising the
 plants at 4, 9, ... below U_top and at U_top; then the loop's index there). A mass's tuning
-is a design variable: the candidates are a grid of factors around a start (the tuned free-flap
-TMD for a proof mass, `models.default_anchor`'s frequency and damping for a ground anchor),
-each judged by phase 1's U_top at order 1 (a star: the start, its omega_a scaled at its
-zeta_a, its zeta_a scaled at its omega_a), the start first, so ties keep the start.
+is a design variable: the candidates are a star of factors around a start (the tuned free-flap
+TMD for a proof mass, `models.default_anchor`'s frequency and damping for a ground anchor: the
+start, its omega_a scaled at its zeta_a, its zeta_a scaled at its omega_a). At the lowest
+order asked for, every candidate gets its certified design and is judged by that design's
+margin critical speed, the quantity the rows compare (the start first, so ties keep it; each
+row lists its candidates' margin speeds in `tunings`); the higher orders design the winner's
+tuning alone.
 
 The critical speeds are reported two ways: exact (the first crossing, `first_instability`) and
-with a damping margin (`studies.damping_margin`: where the critical mode's damping ratio
-falls below zeta_m); the mountings are compared on the margin value. A design stable at its
+with a damping margin (`studies.damping_margin`: where the last stretch of speeds below the
+exact one begins on which some mode other than the free flaps' hinge modes has a damping ratio
+below zeta_m); the mountings are compared on the margin value. A design stable at its
 design speeds can still have an instability window between them; where its exact critical
 speed lies below U_top, that speed is added to the design speeds and the search run again
 (`window_rounds` times). A proof-mass design also has the TMD start as a candidate, a damper

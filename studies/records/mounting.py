@@ -80,8 +80,10 @@ class MountingRow(Record):
         description="exact first instability of the loop (quartic C, the crossing test) "
                     "[m/s]; null: stable up to searched_up_to (kind none)")
     critical_speed_margin: Finite | None = Field(
-        description="where the critical mode's damping ratio falls below damping_margin "
-                    "[m/s] (studies.damping_margin); <= critical_speed")
+        description="margin critical speed [m/s]: where the last stretch of speeds below "
+                    "critical_speed begins on which a mode other than a flap mode has a "
+                    "damping ratio below damping_margin (studies.damping_margin); "
+                    "<= critical_speed")
     kind: CriticalKind = Field(description="what the exact first instability is")
     searched_up_to: Finite = Field(description="end of the critical-speed search [m/s]")
     top_speed: Finite = Field(description="the design's top design speed U_top [m/s] (the "
