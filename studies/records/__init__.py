@@ -27,7 +27,7 @@ from .io import (RESULT_FILE, SCHEMA_FILE, TABLE_FILE, read_result, schema_of, w
 from .main_job_cost import MainJobCostResult, PartCost
 from .main_job_time import Machine, MainJobRun, MainJobTimeResult
 from .mounting import (AnchorTuning, MassMotion, Mounting, MountingResult, MountingRow,
-                       RoundedDesign, TmdRow, TuningGrid)
+                       RoundedDesign, TmdRow, TuningCandidate, TuningGrid)
 from .network import (ELEMENT_UNITS, Alternative, DesignNetwork, ElementCounts, ElementPart,
                       GraphBody, GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
                       PerChannel, Realised, SeriesParallel, largest_values)
@@ -74,6 +74,7 @@ __all__ = [
     "CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase", "CostResult",
     "PartCost", "MainJobCostResult", "Machine", "MainJobRun", "MainJobTimeResult",
     "Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+    "TuningCandidate",
     "MountingResult",
     "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "TABLE_FILE", "schema_of", "write_schema",
     "write_result", "read_result",

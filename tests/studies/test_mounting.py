@@ -1,18 +1,16 @@
 """The mounting study (studies.mounting): the quick run end to end, the TMD as the proof mass's
-special case, the never-below-TMD construction, margin <= exact speeds, rounding, typed errors;
-and the damping-margin speed against a closed form."""
+special case, the never-below-TMD construction, margin <= exact speeds, rounding, typed errors
+(the damping-margin speed itself: test_damping_margin.py)."""
 
 import dataclasses
 import json
-import math
 
 import jsonschema
 import numpy as np
 import pytest
 
-from models import AnchorParameters, FlutterPoint, tmd_critical_speed
+from models import AnchorParameters, tmd_critical_speed
 from studies import mounting
-from studies.damping_margin import margin_critical_speed
 from studies.designs import design_section
 from studies.exceptions import InvalidConfigError
 from studies.records import RESULT_FILE, SCHEMA_FILE, MountingResult, read_result, schema_of
@@ -135,23 +133,6 @@ def test_rounding_a_network_of_three_digit_elements_changes_nothing():
                                    np.polyval(n0, s) / np.polyval(d0, s), rtol=1e-7)
 
 
-def test_margin_speed_against_a_closed_form():
-    """A(U) = [[-a, -w], [w, -a]] with a = g (U_c - U): eigenvalues -a +- j w, so
-    zeta = a / sqrt(a^2 + w^2), and zeta = zeta_m at a = zeta_m w / sqrt(1 - zeta_m^2)."""
-    g, w, critical, zeta_m = 0.01, 0.7, 50.0, 0.005
-    A0 = np.array([[-g * critical, -w], [w, -g * critical]])
-    A1 = np.array([[g, 0.0], [0.0, g]])
-    point = FlutterPoint(speed=critical, frequency=w)
-    found = margin_critical_speed((A0, A1), point, zeta_m, lower=4.0)
-    expected = critical - zeta_m * w / math.sqrt(1 - zeta_m**2) / g
-    # the bisection stops at SPEED_XTOL = 1e-6 m/s
-    assert found == pytest.approx(expected, abs=2e-6)
-    # a divergence has no damping-ratio warning: its margin speed is its exact speed
-    assert margin_critical_speed((A0, A1), FlutterPoint(speed=30.0, frequency=0.0), zeta_m,
-                                 lower=4.0) == 30.0
-    assert margin_critical_speed((A0, A1), None, zeta_m, lower=4.0) is None
-
-
 @pytest.mark.parametrize("field, value, match", [
     ("mass_ratios", (0.0,), r"Config\.mass_ratios: expected mass ratios > 0.*found 0\.0"),
     ("mass_ratios", (-0.01,), r"Config\.mass_ratios: expected mass ratios > 0.*-0\.01"),
@@ -162,11 +143,50 @@ def test_margin_speed_against_a_closed_form():
                                      r"ratios omega_a / omega_h > 0, found 0\.0"),
     ("damping_margin", 1.0, r"Config\.damping_margin: expected a damping ratio"),
     ("orders", (0,), r"Config\.orders: expected integers >= 1, found 0"),
+    ("mountings", ("proof", "roof"), r"Config\.mountings: expected a non-empty tuple of "
+                                     r"\('ground', 'hinge', 'anchor', 'proof'\), found "
+                                     r"\('proof', 'roof'\)"),
 ])
 def test_bad_configs_are_typed_errors(field, value, match):
     cfg = dataclasses.replace(mounting.quick_config(), **{field: value})
     with pytest.raises(InvalidConfigError, match=match):
         mounting.run(cfg)
+
+
+def test_reduced_config_is_the_proof_mass_at_the_tmd_tuning_against_the_tmd():
+    """The main job's reduced form: one proof-mass row (2 %, order 1) at the tuned free-flap
+    TMD's own tuning (one candidate, no star), certified, not below that TMD, beside both TMD
+    rows."""
+    cfg = mounting.reduced_config()
+    result = mounting.run(cfg)
+    (row,) = result.mountings
+    assert (row.mounting, row.mass_ratio, row.order) == ("proof", 0.02, 1)
+    free = next(r for r in result.tmd if r.flaps == "free")
+    assert {r.flaps for r in result.tmd} == {"free", "locked"}
+    assert [(t.frequency, t.damping_ratio) for t in row.tunings] == [(free.frequency,
+                                                                       free.damping_ratio)]
+    assert row.certified
+    # the TMD start is a candidate: its damper of 1e-6 c_a moves the margin speed far below
+    # 1e-4 m/s
+    assert row.critical_speed_margin >= free.critical_speed_margin - 1e-4
+
+
+@pytest.mark.slow
+def test_the_row_is_the_best_tuning_by_its_design_margin_speed():
+    """With a star of two frequencies, the proof-mass row at the lowest order is the tuning
+    whose certified design has the highest margin speed (or the TMD start, not below it), and
+    the next order designs that tuning alone."""
+    cfg = dataclasses.replace(mounting.quick_config(), mountings=("proof",), orders=(1, 2),
+                              anchor_frequency_factors=(1.0, 1.25))
+    result = mounting.run(cfg)
+    first, second = sorted(result.mountings, key=lambda r: r.order)
+    assert len(first.tunings) == 2
+    margins = [t.critical_speed_margin for t in first.tunings if t.critical_speed_margin]
+    assert margins and first.critical_speed_margin >= max(margins)
+    best = max((t for t in first.tunings if t.critical_speed_margin),
+               key=lambda t: t.critical_speed_margin)
+    assert [(t.frequency, t.damping_ratio) for t in second.tunings] == [(best.frequency,
+                                                                         best.damping_ratio)]
 
 
 def test_bad_cli_arguments_are_one_line_errors(tmp_path, capsys):
