@@ -45,6 +45,7 @@ PARTS = (
     ("limits (reduced robustness)", "studies.robustness", "run"),
     ("frontier (reduced)", "studies.frontier", "run"),
     ("buffeting (reduced)", "studies.buffeting", "run"),
+    ("mountings (reduced)", "studies.mounting", "run"),
     ("paper's design (baseline)", "studies.baseline", "run"),
     ("open loop", "studies.open_loop", "run"),
     ("cost benchmark", "studies.benchmark_synth", "run_profile"),

@@ -616,6 +616,35 @@ def _best_by_ratio(result: MountingResult, name: str) -> tuple[list, list]:
     return keys, [best[k] for k in keys]
 
 
+def report_section(result: MountingResult) -> list[str]:
+    """Markdown lines of the main job's mounting section: each TMD row and each flap design,
+    margin and exact critical speeds, and what the flaps add over the better TMD."""
+    def speed(value) -> str:
+        return "-" if value is None else f"{value:.2f}"
+
+    lines = ["## Mountings (reduced form): flaps against a tuned mass damper", "",
+             f"Critical speeds [m/s] with the damping margin zeta_m = "
+             f"{100 * result.damping_margin:g} % and exact (the first crossing), physically "
+             f"consistent model; ceiling: the static divergence with free flaps, "
+             f"{result.ceiling:.2f} m/s. The full study (`python -m studies.mounting`) has "
+             "every mass ratio, mounting and order 1-3, the tuning searched.", "",
+             "| configuration | mass [% of m_d, each] | omega_a [rad/s], zeta_a | margin / "
+             "exact [m/s] (kind) | over the better TMD [m/s] |", "|---|---|---|---|---|"]
+    for t in result.tmd:
+        lines.append(f"| TMD, flaps {t.flaps} | {100 * t.mass_ratio:g} | {t.frequency:.4f}, "
+                     f"{t.damping_ratio:.3f} | {speed(t.critical_speed_margin)} / "
+                     f"{speed(t.critical_speed)} ({t.kind}) | - |")
+    for m in result.mountings:
+        mass = "-" if m.mass_ratio is None else f"{100 * m.mass_ratio:g}"
+        tuning = ("-" if m.anchor is None
+                  else f"{m.anchor.frequency:.4f}, {m.anchor.damping_ratio:.3f}")
+        benefit = "-" if m.tmd_benefit is None else f"{m.tmd_benefit:+.2f}"
+        lines.append(f"| flaps, {m.mounting}, order {m.order} | {mass} | {tuning} | "
+                     f"{speed(m.critical_speed_margin)} / {speed(m.critical_speed)} "
+                     f"({m.kind}) | {benefit} |")
+    return lines
+
+
 def plot(result: MountingResult, out: Path) -> list[Path]:
     """DIR/mounting.png (margin critical speed against mass ratio, the best order per
     mounting) and DIR/tmd_tuning.png (the TMD grids), from the result alone."""

@@ -6,8 +6,9 @@ Runs studies.open_loop, studies.baseline, studies.first_order and studies.second
 DIR/<study>/ (each with its own result.json, figures and meta.json; the design studies keep
 their solved points in DIR/<study>/points and resume from them; the second order starts from
 the first-order designs instead of a grid), and the reduced forms of studies.frontier,
-studies.buffeting and studies.robustness (DIR/limits: the bracket, index versus order and
-margins, no Monte Carlo), then writes DIR/report.md: paper versus ours, first versus second
+studies.buffeting, studies.robustness (DIR/limits: the bracket, index versus order and
+margins, no Monte Carlo) and studies.mounting (DIR/mounting: flaps on a proof mass of 2 % of
+the deck's mass against a TMD of the same mass), then writes DIR/report.md: paper versus ours, first versus second
 order, symmetric versus independent, both wind directions, quartic versus exact C(k), both
 conventions of errata E3/E4, the index between the design speeds and the speed-refined
 designs, the limits, the geometry refinement, every design's network (drawn in
@@ -35,8 +36,8 @@ from pathlib import Path
 import numpy as np
 from joblib import Parallel, delayed
 
-from . import (baseline, benchmark_synth, buffeting, frontier, open_loop, passive_design,
-               robustness)
+from . import (baseline, benchmark_synth, buffeting, frontier, mounting, open_loop,
+               passive_design, robustness)
 from .common import (add_deck_argument, add_device_spacing_argument, add_speeds_argument,
                      add_support_share_argument, add_sweep_arguments, base_parser, cli,
                      configure_logging,
@@ -47,7 +48,8 @@ from .designs import (Conventions, base_section, closed_loop_locus, design_secti
 from .exceptions import InvalidResultError
 from .figures import plot_root_locus
 from .records import (BaselineResult, BuffetingResult, CostResult, DesignStudyResult,
-                      FrontierResult, Locus, OpenLoopResult, RobustnessResult, read_result)
+                      FrontierResult, Locus, MountingResult, OpenLoopResult, RobustnessResult,
+                      read_result)
 from .reproduce_report import report
 
 logger = logging.getLogger(__name__)
@@ -84,7 +86,9 @@ class Result:
     buffeting study (buffeting.reduced_config) of the open loop, the paper's design and both
     headline designs; ``limits`` the robustness study without its Monte Carlo
     (`_limits_config`: the bracket, index versus order and the margins at the first-order
-    designs' geometries; ``python -m studies.robustness`` adds the Monte Carlo)."""
+    designs' geometries; ``python -m studies.robustness`` adds the Monte Carlo);
+    ``mounting`` the reduced mounting study (mounting.reduced_config; the full one is
+    ``python -m studies.mounting``)."""
 
     open_loop: OpenLoopResult
     baseline: BaselineResult
@@ -94,6 +98,7 @@ class Result:
     frontier: FrontierResult
     buffeting: BuffetingResult
     limits: RobustnessResult
+    mounting: MountingResult
 
 
 #: The cases of the cost benchmark that the main job runs (the independent one, about 6 s,
@@ -158,14 +163,12 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
         designs[name] = result.model_copy(update={
             "locus": _design_locus(result, cfg),
             "wall_time_total": time.perf_counter() - start})
-    cost = None
-    if cfg.deck_file is None and not cfg.quick:   # the benchmark's family is the default deck
-        # timed alone, before the studies below share the cores
-        cost = benchmark_synth.run_profile(benchmark_synth.Config(), cases=COST_CASES)
     # the other studies are independent of each other: cfg.n_jobs processes, the longest
-    # (the limits) first
+    # (the limits, the mountings) first; the cost benchmark (on the default deck, whose family
+    # it times) in one of them, each of its designs a single process as when it runs alone
     tasks = {
         "limits": delayed(robustness.run)(_limits_config(cfg, designs["first_order"])),
+        "mounting": delayed(mounting.run)(mounting.reduced_config(cfg.deck_file)),
         "frontier": delayed(frontier.run)(_frontier_config(cfg, designs["first_order"])),
         "buffeting": delayed(buffeting.run)(
             buffeting.reduced_config(cfg.deck_file),
@@ -173,9 +176,13 @@ def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
                        for name, study in designs.items()]),
         "baseline": delayed(baseline.run)(bl_cfg),
         "open_loop": delayed(open_loop.run)(ol_cfg)}
+    if cfg.deck_file is None and not cfg.quick:
+        tasks["cost"] = delayed(benchmark_synth.run_profile)(benchmark_synth.Config(),
+                                                             cases=COST_CASES)
     done = dict(zip(tasks, Parallel(n_jobs=cfg.n_jobs)(tasks.values())))
+    done.setdefault("cost", None)
     return Result(first_order=designs["first_order"], second_order=designs["second_order"],
-                  cost=cost, **done)
+                  **done)
 
 
 def _limits_config(cfg: Config, first_order: DesignStudyResult) -> robustness.Config:
@@ -218,7 +225,9 @@ def write(result: Result, cfg: Config, out: Path) -> None:
         ("buffeting", result.buffeting, functools.partial(buffeting.plot, result.buffeting),
          buffeting.reduced_config(cfg.deck_file)),
         ("limits", result.limits, functools.partial(robustness.plot, result.limits),
-         _limits_config(cfg, result.first_order))]
+         _limits_config(cfg, result.first_order)),
+        ("mounting", result.mounting, functools.partial(mounting.plot, result.mounting),
+         mounting.reduced_config(cfg.deck_file))]
     Parallel(n_jobs=cfg.n_jobs)(delayed(write_study)(out / name, study, plot, config)
                                 for name, study, plot, config in studies)
 

@@ -17,7 +17,7 @@ from models.tabulated_aero import HYBRID_ASSUMPTION
 from synth.loop.geometry import TOOL_FAILURE
 from synth.networks.elements import KINDS
 
-from . import buffeting, passive_design
+from . import buffeting, mounting, passive_design
 from .designs import Conventions, base_section, is_paper_deck
 from .records import (BaselineResult, DesignEntry, DesignNetwork, DesignStudyResult,
                       DivergenceRow, Feasibility, FrontierResult, NotRealised, OpenLoopResult,
@@ -199,6 +199,7 @@ def report(results, cfg, *, wall_time: float, peak_memory_mb: float,
     lines += _frontier_section(results.frontier)
     lines += _tool_failures_section(studies, results.frontier)
     lines += [""] + buffeting.report_section(results.buffeting)
+    lines += [""] + mounting.report_section(results.mounting)
     lines += ["", "## Geometry: grid and continuous refinement", "",
               "Each bound's best grid point is refined in chord and r to 1 mm (the main "
               "job's second order has no grid: its starts are the first-order designs, "

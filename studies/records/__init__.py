@@ -44,7 +44,8 @@ from .top_speed import LimitedBy, TopSpeedLimit, TopSpeedTrial
 RESULT_TYPES = {"open_loop": OpenLoopResult, "baseline": BaselineResult,
                 "first_order": DesignStudyResult, "second_order": DesignStudyResult,
                 "cost": CostResult, "frontier": FrontierResult, "buffeting": BuffetingResult,
-                "limits": RobustnessResult, "robustness": RobustnessResult}
+                "limits": RobustnessResult, "robustness": RobustnessResult,
+                "mounting": MountingResult}
 
 __all__ = [
     "Record", "Finite", "FloatOrInf", "Compensator", "Section",

@@ -59,7 +59,7 @@ def main_job_quick_result(main_job_quick) -> reproduce.Result:
     (studies.records.read_result; no cost benchmark in quick mode)."""
     out, _ = main_job_quick
     studies = ("open_loop", "baseline", "first_order", "second_order", "frontier",
-               "buffeting", "limits")
+               "buffeting", "limits", "mounting")
     return reproduce.Result(cost=None, **{
         study: read_result(RESULT_TYPES[study], out / study / "result.json")
         for study in studies})

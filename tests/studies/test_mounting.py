@@ -221,3 +221,16 @@ def test_mass_motion_is_reported_and_the_tmd_is_the_loop_with_a_vanishing_damper
     # speed, where the Lyapunov solution is well conditioned): 1e-4 is a wide bound
     np.testing.assert_allclose(loop["stroke"], tmd.stroke, rtol=1e-4)
     np.testing.assert_allclose(loop["force"], tmd.force, rtol=1e-4)
+
+
+def test_the_main_job_reports_its_reduced_mounting_study(main_job_quick, main_job_quick_result):
+    """The quick main job runs mounting.reduced_config into DIR/mounting and its report has
+    the section, one row per TMD and per flap design, from the result alone."""
+    out, _ = main_job_quick
+    result = main_job_quick_result.mounting
+    text = (out / "report.md").read_text()
+    section = mounting.report_section(result)
+    assert "\n".join(section) in text
+    assert len([line for line in section if line.startswith("| TMD")]) == len(result.tmd)
+    assert len([line for line in section if line.startswith("| flaps")]) == len(result.mountings)
+    assert (out / "mounting" / "mounting.png").is_file()
