@@ -18,6 +18,7 @@ import numpy as np
 from synth.exceptions import InvalidInputError
 
 __all__ = [
+    "check_bool",
     "check_frequencies",
     "check_integer",
     "check_interval",
@@ -46,6 +47,19 @@ def _is_real(value) -> bool:
 
 def _unit(unit: str | None) -> str:
     return f" ({unit})" if unit else ""
+
+
+def check_bool(value, name: str) -> bool:
+    """A flag: a Python or numpy bool (not 0 or 1, which would pass a truth test silently).
+
+    Raises
+    ------
+    InvalidInputError
+        Anything else.
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{name}: expected a bool, found {value!r}")
+    return bool(value)
 
 
 def check_integer(value, name: str, *, minimum: int | None = None,

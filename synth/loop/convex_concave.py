@@ -46,8 +46,8 @@ from synth.certify.norms import STABILITY_BOUNDARY
 from synth.certify.positive_real import certify_compensator
 from synth.start.stabilize import stabilize
 from synth.loop.step import Parametrisation, capacity_for, clarabel_settings, filled, step_problem
-from synth.validation import (check_frequencies, check_integer, check_nonnegative, check_plants,
-                              check_positive)
+from synth.validation import (check_bool, check_frequencies, check_integer, check_nonnegative,
+                              check_plants, check_positive)
 
 logger = logging.getLogger(__name__)
 
@@ -372,8 +372,7 @@ def synthesize(
     min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
     if omega is not None:
         omega = check_frequencies(omega, positive=True)
-    if not isinstance(springs, (bool, np.bool_)):
-        raise InvalidInputError(f"springs: expected a bool, found {springs!r}")
+    check_bool(springs, "springs")
     if max_spring is not None:
         if not springs:
             raise InvalidInputError("max_spring: only meaningful with springs=True, found "

@@ -31,7 +31,7 @@ from synth.loop.convex_concave import check_initial, synthesize
 from synth.certify.design import MIN_DECAY, PassiveDesign
 from synth.exceptions import InvalidInputError, NoDesignError, SynthError
 from synth.serialization import finite_or_none, number_or
-from synth.validation import check_integer, check_positive
+from synth.validation import check_bool, check_integer, check_positive
 
 logger = logging.getLogger(__name__)
 
@@ -374,8 +374,7 @@ def search_geometry(
     values = {} if grid is None else _check_grid(grid)
     order = check_integer(order, "order", minimum=1)
     n_jobs = check_integer(n_jobs, "n_jobs", nonzero=True)
-    if not isinstance(warm_starts, (bool, np.bool_)):
-        raise InvalidInputError(f"warm_starts: expected a bool, found {warm_starts!r}")
+    check_bool(warm_starts, "warm_starts")
     if "initial" in synthesize_options:
         raise InvalidInputError("initial: not accepted by search_geometry (points are started "
                                 "from the initial search or from their neighbours)")

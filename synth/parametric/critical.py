@@ -44,14 +44,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import control
-import numpy as np
 
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER, synthesize
 from synth.certify.design import MIN_DECAY, PassiveDesign, problem_scaling, verify_design
 from synth.exceptions import InvalidInputError, SolverFailedError, SynthError
 from synth.serialization import finite_or_none
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS, StabilizationResult, stabilize
-from synth.validation import check_integer, check_nonnegative, check_positive, check_statespace
+from synth.validation import (check_bool, check_integer, check_nonnegative, check_positive,
+                              check_statespace)
 
 __all__ = ["CriticalTrial", "CriticalParameterResult", "max_stabilized_parameter"]
 
@@ -250,9 +250,8 @@ def max_stabilized_parameter(
     resolution = check_positive(resolution, "resolution")
     seed = check_integer(seed, "seed", minimum=0)
     min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
-    for name, flag in (("run_loop", run_loop), ("upper_first", upper_first)):
-        if not isinstance(flag, (bool, np.bool_)):
-            raise InvalidInputError(f"{name}: expected a bool, found {flag!r}")
+    check_bool(run_loop, "run_loop")
+    check_bool(upper_first, "upper_first")
     lower = points[0] if lower is None else lower
     upper = points[-1] if upper is None else upper
     try:

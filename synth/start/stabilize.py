@@ -65,7 +65,7 @@ from synth.certify.norms import STABILITY_BOUNDARY, spring_absorption
 from synth.start.port_hamiltonian import PortHamiltonian
 from synth.certify.positive_real import Certificate, certify_compensator
 from synth.serialization import finite_or_none, number_or
-from synth.validation import check_integer, check_nonnegative, check_plants
+from synth.validation import check_bool, check_integer, check_nonnegative, check_plants
 
 __all__ = ["StabilizationResult", "stabilize", "static_obstructions"]
 
@@ -428,8 +428,7 @@ def stabilize(
     order = check_integer(order, "order", minimum=1)
     for name, flag in (("symmetric", symmetric), ("springs", springs),
                        ("continuation", continuation)):
-        if not isinstance(flag, (bool, np.bool_)):
-            raise InvalidInputError(f"{name}: expected a bool, found {flag!r}")
+        check_bool(flag, name)
     min_decay = check_nonnegative(min_decay, "min_decay", unit="1/s")
     if max_spring is not None:
         if not springs:

@@ -8,8 +8,8 @@ import pytest
 
 from synth.exceptions import InvalidInputError
 from synth.examples import family_mimo, family_siso
-from synth.validation import (check_frequencies, check_integer, check_nonnegative, check_plants,
-                              check_positive, check_statespace)
+from synth.validation import (check_bool, check_frequencies, check_integer, check_nonnegative,
+                              check_plants, check_positive, check_statespace)
 
 
 # ---- integers --------------------------------------------------------------------
@@ -33,6 +33,17 @@ def test_integer_accepts_python_and_numpy_integers(value):
 def test_integer_rejects_bool_floats_other_types_and_small_values(value, found):
     with pytest.raises(InvalidInputError, match=f"n_starts: expected an integer >= 1, {found}"):
         check_integer(value, "n_starts", minimum=1)
+
+
+@pytest.mark.parametrize("value", [True, False, np.bool_(True)])
+def test_bool_accepts_python_and_numpy_bools(value):
+    assert check_bool(value, "flag") is bool(value)
+
+
+@pytest.mark.parametrize("value", [0, 1, 1.0, "yes", None])
+def test_bool_rejects_numbers_and_other_types(value):
+    with pytest.raises(InvalidInputError, match="flag: expected a bool"):
+        check_bool(value, "flag")
 
 
 def test_integer_minimum_and_nonzero():
