@@ -163,12 +163,10 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
     p = len(model.ports) if network is not None else 0
     Y = (network.frequency_response(omega) if network is not None
          else np.zeros((omega.size, 0, 0)))
-    q = np.empty((omega.size, len(model.coordinates)), dtype=complex)
-    for i, (w, c) in enumerate(zip(omega, C)):
-        Z = dynamic_stiffness(model, U, w, c)
-        if p:
-            Z = Z + 1j * w * model.port_force @ Y[i] @ model.port_velocity
-        q[i] = np.linalg.solve(Z, loads[i])
+    Z = dynamic_stiffness(model, U, omega, C)
+    if p:
+        Z = Z + (1j * omega[:, None, None] * model.port_force) @ Y @ model.port_velocity
+    q = np.linalg.solve(Z, loads[..., None])[..., 0]
     stroke = q @ model.port_velocity.T if p else np.zeros((omega.size, 0), dtype=complex)
     velocity = 1j * omega[:, None] * stroke
     force = np.einsum("kij,kj->ki", Y, velocity)   # u = K(j omega) y at each frequency
