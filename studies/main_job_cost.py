@@ -11,8 +11,9 @@ syntheses (synth.synthesize calls) made inside it. Writes DIR/result.json
 part, calls, design points, CPU seconds; the total and the wall time) and DIR/table.md,
 the table of the parts (:func:`report`, from the result alone), which it also prints and
 which the README quotes (``python -m studies.readme_tables --from DIR``). No figure: the
-table is the study's output. Serial CPU seconds are what the job costs; the main job itself runs its sweeps and
-the studies after the designs in two processes, so its wall time is less than their sum.
+table is the study's output. Serial CPU seconds are what the job costs; the main job itself runs its sweeps in two
+processes and the studies that do not need both designs in a third beside them
+(studies.reproduce.run), so its wall time is less than their sum.
 """
 
 from __future__ import annotations

@@ -23,6 +23,8 @@ report's text is studies.reproduce_report's, from the results alone.
 
 from __future__ import annotations
 
+import concurrent.futures
+import contextlib
 import dataclasses
 import functools
 import logging
@@ -35,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 from joblib import Parallel, delayed
+from joblib.externals import loky
 
 from . import (baseline, benchmark_synth, buffeting, frontier, mounting, open_loop,
                passive_design, robustness)
@@ -148,59 +151,112 @@ def _baseline_config(cfg: Config) -> baseline.Config:
         np.arange(5.0, max(speeds) + 1.0 + step / 2, step)))
 
 
-def run(cfg: Config, *, store_dir: Path | None = None, progress=None) -> Result:
-    """Run every study; ``store_dir`` keeps the design studies' solved points (resume)."""
+def run(cfg: Config, *, store_dir: Path | None = None, progress=None, client=None) -> Result:
+    """Run every study; ``store_dir`` keeps the design studies' solved points (resume);
+    ``client``: a dask.distributed client (studies.common.sweep_backend) that takes the
+    studies run beside the designs (`_beside_designs`).
+
+    The design studies run one after the other (the second order starts from the first's
+    designs), each in cfg.n_jobs processes. The studies that need neither design (the
+    mountings, the paper's design, the open loop) start at once beside them, the limits and
+    the frontier once the first order is done (they take its geometry): their processes
+    fill the cores that the design studies leave idle between their stages. The studies that
+    need both designs (the buffeting) and the cost benchmark (on the default deck, whose
+    family it times; each of its designs a single process, as when it runs alone) follow in
+    cfg.n_jobs processes.
+    """
     ol_cfg = (open_loop.quick_config(cfg.deck_file) if cfg.quick
               else open_loop.Config(deck_file=cfg.deck_file))
-    bl_cfg = _baseline_config(cfg)
-    designs = {}
-    for name, order in (("first_order", 1), ("second_order", 2)):
-        start = time.perf_counter()
-        seeds = passive_design.seeds_from(designs["first_order"]) if order == 2 else None
-        result = passive_design.run(_design_config(cfg, order),
-                                    store_dir=None if store_dir is None else store_dir / name / "points",
-                                    progress=progress, seeds=seeds)
-        designs[name] = result.model_copy(update={
-            "locus": _design_locus(result, cfg),
-            "wall_time_total": time.perf_counter() - start})
-    # the other studies are independent of each other: cfg.n_jobs processes, the longest
-    # (the limits, the mountings) first; the cost benchmark (on the default deck, whose family
-    # it times) in one of them, each of its designs a single process as when it runs alone
-    tasks = {
-        "limits": delayed(robustness.run)(_limits_config(cfg, designs["first_order"])),
-        "mounting": delayed(mounting.run)(mounting.reduced_config(cfg.deck_file)),
-        "frontier": delayed(frontier.run)(_frontier_config(cfg, designs["first_order"])),
-        "buffeting": delayed(buffeting.run)(
+    designs, beside = {}, {}
+    with _beside_designs(cfg, client) as submit:
+        beside["mounting"] = submit(mounting.run, mounting.reduced_config(cfg.deck_file))
+        beside["baseline"] = submit(baseline.run, _baseline_config(cfg))
+        beside["open_loop"] = submit(open_loop.run, ol_cfg)
+        for name, order in (("first_order", 1), ("second_order", 2)):
+            start = time.perf_counter()
+            seeds = passive_design.seeds_from(designs["first_order"]) if order == 2 else None
+            result = passive_design.run(
+                _design_config(cfg, order),
+                store_dir=None if store_dir is None else store_dir / name / "points",
+                progress=progress, seeds=seeds)
+            designs[name] = result.model_copy(update={
+                "locus": _design_locus(result, cfg),
+                "wall_time_total": time.perf_counter() - start})
+            if order == 1:
+                beside["limits"] = submit(robustness.run,
+                                          _limits_config(cfg, designs["first_order"]))
+                beside["frontier"] = submit(frontier.run,
+                                            _frontier_config(cfg, designs["first_order"]))
+        tasks = {"buffeting": delayed(buffeting.run)(
             buffeting.reduced_config(cfg.deck_file),
             headlines=[(name.replace("_", " "), study.headline)
-                       for name, study in designs.items()]),
-        "baseline": delayed(baseline.run)(bl_cfg),
-        "open_loop": delayed(open_loop.run)(ol_cfg)}
-    if cfg.deck_file is None and not cfg.quick:
-        tasks["cost"] = delayed(benchmark_synth.run_profile)(benchmark_synth.Config(),
-                                                             cases=COST_CASES)
-    done = dict(zip(tasks, Parallel(n_jobs=cfg.n_jobs)(tasks.values())))
+                       for name, study in designs.items()])}
+        if cfg.deck_file is None and not cfg.quick:
+            tasks["cost"] = delayed(benchmark_synth.run_profile)(benchmark_synth.Config(),
+                                                                 cases=COST_CASES)
+        done = dict(zip(tasks, Parallel(n_jobs=cfg.n_jobs)(tasks.values())))
+        done.update({name: future.result() for name, future in beside.items()})
     done.setdefault("cost", None)
     return Result(first_order=designs["first_order"], second_order=designs["second_order"],
                   **done)
 
 
+#: The environment of the process beside the design studies: BLAS on one thread, as in
+#: joblib's worker processes (cpu_count // n_jobs threads each, one on 2 cores).
+ONE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                      "MKL_NUM_THREADS")}
+
+
+@contextlib.contextmanager
+def _beside_designs(cfg: Config, client=None):
+    """``submit(function, *args) -> future`` (``future.result()`` its value) for the studies
+    run beside the design studies: on ``client``'s cluster when there is one; in this
+    process, at once, with ``cfg.n_jobs`` = 1 (studies.main_job_cost clocks every part in
+    one process); else in one process of their own (`ONE_THREAD`), which takes them one
+    after another. On leaving, work not yet done is cancelled."""
+    if client is not None:
+        futures = []
+
+        def submit(function, *args):
+            futures.append(client.submit(function, *args, pure=False))
+            return futures[-1]
+        try:
+            yield submit
+        finally:
+            client.cancel([future for future in futures if not future.done()])
+    elif cfg.n_jobs == 1:
+        def submit(function, *args):
+            future = concurrent.futures.Future()
+            future.set_result(function(*args))
+            return future
+        yield submit
+    else:
+        executor = loky.ProcessPoolExecutor(max_workers=1, env=ONE_THREAD)
+        try:
+            yield executor.submit
+        finally:
+            executor.shutdown(wait=False, kill_workers=True)
+
+
 def _limits_config(cfg: Config, first_order: DesignStudyResult) -> robustness.Config:
     """The robustness study without samples at the first-order headline geometry and at the
-    geometry of the widest bound's design (studies.robustness's second geometry)."""
+    geometry of the widest bound's design (studies.robustness's second geometry), its own
+    sweeps serial (it runs in the one process beside the design studies, `_beside_designs`)."""
     chosen = (robustness.quick_config(cfg.deck_file) if cfg.quick
               else robustness.Config(deck_file=cfg.deck_file))
     speeds = cfg.design_speeds()
     return dataclasses.replace(chosen, **robustness.geometry_of(first_order), samples=0,
-                               jobs=cfg.n_jobs,
+                               jobs=1,
                                speeds=quick_speeds(speeds) if cfg.quick else speeds)
 
 
 def _frontier_config(cfg: Config, first_order: DesignStudyResult) -> frontier.Config:
-    """The reduced frontier at the first-order headline geometry (fits the time budget)."""
+    """The reduced frontier at the first-order headline geometry (fits the time budget), its
+    rows one after another (as `_limits_config`)."""
     headline = first_order.headline
     return frontier.quick_config(cfg.deck_file, flap_chord=headline.flap_chord,
-                                 pinion_radius=headline.pinion_radius, n_jobs=cfg.n_jobs)
+                                 pinion_radius=headline.pinion_radius,
+                                 n_jobs=1)
 
 
 def write(result: Result, cfg: Config, out: Path) -> None:
@@ -326,8 +382,8 @@ def main(argv=None) -> int:
     base_section(cfg.deck_file)            # a bad deck file is reported before any work
     reused = _saved_points(args.out)
     start = time.perf_counter()
-    with sweep_backend(args.scheduler), progress_bar("design points") as progress:
-        results = run(cfg, store_dir=args.out, progress=progress)
+    with sweep_backend(args.scheduler) as client, progress_bar("design points") as progress:
+        results = run(cfg, store_dir=args.out, progress=progress, client=client)
     write(results, cfg, args.out)
     wall_time = time.perf_counter() - start
     memory = _peak_memory_mb()

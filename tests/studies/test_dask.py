@@ -2,6 +2,7 @@
 processes, no saved point sent again, and one-line errors for bad --jobs and schedulers."""
 
 import json
+import os
 import re
 import shutil
 from collections import Counter
@@ -10,7 +11,7 @@ import distributed
 import numpy as np
 import pytest
 
-from studies import common, first_order
+from studies import common, first_order, reproduce
 
 #: Relative tolerance of cluster versus local numbers: the same solves of the same code on
 #: the same machine, only in other processes, so they agree to rounding.
@@ -193,3 +194,12 @@ def test_without_a_scheduler_nothing_changes():
     with common.sweep_backend(None) as client:
         assert client is None
         assert type(joblib.parallel.get_active_backend()[0]) is type(before)
+
+
+def test_main_job_runs_its_studies_beside_the_designs_on_the_cluster(cluster):
+    """studies.reproduce's studies beside the designs go to the cluster's workers (not to a
+    local process) when a scheduler is given."""
+    with distributed.Client(cluster.scheduler_address) as client:
+        workers = set(client.run(os.getpid).values())
+        with reproduce._beside_designs(reproduce.Config(), client) as submit:
+            assert submit(os.getpid).result() in workers
