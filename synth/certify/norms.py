@@ -215,21 +215,35 @@ def sensitivity_matrices(Ap, Bp, Cp, Dp, Ak, Bk, Ck, Dk):
     InvalidInputError
         I + D_P D_K is singular (the loop is ill-posed).
     """
-    m = Dp.shape[0]
-    F = np.eye(m) + Dp @ Dk
-    if np.linalg.cond(F) > 1.0 / np.finfo(float).eps:
-        raise InvalidInputError("plant and comp: I + D_P D_K is singular, the loop is ill-posed "
-                                f"(D_P D_K has an eigenvalue -1: {np.linalg.eigvals(Dp @ Dk).tolist()})")
-    E = np.linalg.inv(F)
-    # y = Cy x + E d, with x = [x_P; x_K]
-    Cy = E @ np.hstack([Cp, -Dp @ Ck])
+    m, n, k = Dp.shape[0], Ap.shape[0], Ak.shape[0]
+    if Dp.any() or np.iscomplexobj(Dp) or np.iscomplexobj(Dk):
+        F = np.eye(m) + Dp @ Dk
+        if np.linalg.cond(F) > 1.0 / np.finfo(float).eps:
+            raise InvalidInputError("plant and comp: I + D_P D_K is singular, the loop is "
+                                    "ill-posed (D_P D_K has an eigenvalue -1: "
+                                    f"{np.linalg.eigvals(Dp @ Dk).tolist()})")
+        E = np.linalg.inv(F)
+    else:       # a real strictly proper plant: F = I and its inverse are exact
+        E = np.eye(m)
+    # y = Cy x + E d, with x = [x_P; x_K]; the blocks are written into preallocated arrays
+    # of the stacked blocks' dtype (the same arithmetic as stacking them, which cost more
+    # than it: this runs for every candidate of the loop)
+    Cy = np.empty((m, n + k), dtype=np.result_type(Cp, Dp, Ck))
+    Cy[:, :n], Cy[:, n:] = Cp, -Dp @ Ck
+    Cy = E @ Cy
     # u = -Ck x_K - Dk y
-    Cu = np.hstack([np.zeros((m, Ap.shape[0])), -Ck]) - Dk @ Cy
+    Cu = np.zeros((m, n + k), dtype=Ck.dtype)
+    Cu[:, n:] = -Ck
+    Cu = Cu - Dk @ Cy
     Du = -Dk @ E
-    A = np.block([[Ap, np.zeros((Ap.shape[0], Ak.shape[0]))],
-                  [np.zeros((Ak.shape[0], Ap.shape[0])), Ak]])
-    A = A + np.vstack([Bp @ Cu, Bk @ Cy])
-    B = np.vstack([Bp @ Du, Bk @ E])
+    BCu, BCy = Bp @ Cu, Bk @ Cy
+    A = np.zeros((n + k, n + k), dtype=np.result_type(Ap, Ak, BCu, BCy))
+    A[:n, :n], A[n:, n:] = Ap, Ak
+    A[:n] += BCu
+    A[n:] += BCy
+    BDu, BE = Bp @ Du, Bk @ E
+    B = np.empty((n + k, m), dtype=np.result_type(BDu, BE))
+    B[:n], B[n:] = BDu, BE
     return A, B, Cy, E
 
 
