@@ -21,7 +21,8 @@ import control
 import numpy as np
 
 from synth.compensator import PassiveCompensator, balance_realization
-from synth.certify.norms import FrequencyResponse, ab13dd_norm, loop_matrices, spring_absorption
+from synth.certify.norms import (FrequencyResponse, ab13dd_norm, loop_matrices,
+                                 sensitivity_matrices, spring_absorption)
 
 __all__ = ["PlantFamily", "Loop"]
 
@@ -94,18 +95,35 @@ class PlantFamily:
         Returns
         -------
         ndarray, shape (len(comps), n_plants)
-            -inf for a loop without states. The eigenvalues of each plant's loops are
-            computed in one batched call (LAPACK balances each matrix itself).
+            -inf for a loop without states. The compensators without springs are stacked by
+            state size, each stack's loops built in one call
+            (:func:`synth.certify.norms.sensitivity_matrices`, bit for bit those of
+            :func:`synth.certify.norms.loop_matrices`); the eigenvalues of each plant's loops
+            of one size are computed in one batched call (LAPACK balances each matrix itself).
         """
         out = np.full((len(comps), len(self)), -np.inf)
+        stacks: dict[int, list] = {}
+        with_springs = []
+        for c, comp in enumerate(comps):
+            if np.any(comp.springs):
+                with_springs.append(c)
+            else:
+                realization = comp.realization()
+                stacks.setdefault(realization[0].shape[0], []).append((c, realization))
+        stacked = {size: ([c for c, _ in items],
+                          [np.stack([r[j] for _, r in items]) for j in range(4)])
+                   for size, items in stacks.items()}
         for i, (abcd, absorption) in enumerate(zip(self.matrices, self.absorptions)):
-            by_size: dict[int, list] = {}
-            for c, comp in enumerate(comps):
-                A = loop_matrices(*abcd, comp, absorption)[0]
-                by_size.setdefault(A.shape[0], []).append((c, A))
-            for size, items in by_size.items():
-                if size:
-                    poles = np.linalg.eigvals(np.stack([A for _, A in items]))
-                    out[[c for c, _ in items], i] = poles.real.max(axis=1)
+            by_size: dict[int, tuple[list, list]] = {
+                size: (list(rows), [sensitivity_matrices(*abcd, *matrices)[0]])
+                for size, (rows, matrices) in stacked.items()}
+            for c in with_springs:
+                A = loop_matrices(*abcd, comps[c], absorption)[0]
+                rows, blocks = by_size.setdefault(A.shape[0] - abcd[0].shape[0], ([], []))
+                rows.append(c)
+                blocks.append(A[None])
+            for rows, blocks in by_size.values():
+                loops = np.concatenate(blocks)
+                if loops.shape[-1]:
+                    out[rows, i] = np.linalg.eigvals(loops).real.max(axis=1)
         return out
-

@@ -204,6 +204,11 @@ def sensitivity_statespace(plant, comp) -> control.StateSpace:
 def sensitivity_matrices(Ap, Bp, Cp, Dp, Ak, Bk, Ck, Dk):
     """(A, B, C, D) of S = (I + P K)^-1 from realisations of P and K (numpy, unbalanced).
 
+    The compensator's matrices may carry leading batch dimensions (a stack of compensators
+    of one state size, e.g. the initial search's candidates): the results then carry them
+    too, each slice the same numbers, bit for bit, as the 2-D call with that slice (numpy's
+    matmul runs the same BLAS call per slice).
+
     Notes
     -----
     With u = -(C_K x_K + D_K y), x_K' = A_K x_K + B_K y and
@@ -215,10 +220,11 @@ def sensitivity_matrices(Ap, Bp, Cp, Dp, Ak, Bk, Ck, Dk):
     InvalidInputError
         I + D_P D_K is singular (the loop is ill-posed).
     """
-    m, n, k = Dp.shape[0], Ap.shape[0], Ak.shape[0]
+    batch = np.broadcast_shapes(Ak.shape[:-2], Bk.shape[:-2], Ck.shape[:-2], Dk.shape[:-2])
+    m, n, k = Dp.shape[0], Ap.shape[0], Ak.shape[-1]
     if Dp.any() or np.iscomplexobj(Dp) or np.iscomplexobj(Dk):
         F = np.eye(m) + Dp @ Dk
-        if np.linalg.cond(F) > 1.0 / np.finfo(float).eps:
+        if np.any(np.linalg.cond(F) > 1.0 / np.finfo(float).eps):
             raise InvalidInputError("plant and comp: I + D_P D_K is singular, the loop is "
                                     "ill-posed (D_P D_K has an eigenvalue -1: "
                                     f"{np.linalg.eigvals(Dp @ Dk).tolist()})")
@@ -228,22 +234,22 @@ def sensitivity_matrices(Ap, Bp, Cp, Dp, Ak, Bk, Ck, Dk):
     # y = Cy x + E d, with x = [x_P; x_K]; the blocks are written into preallocated arrays
     # of the stacked blocks' dtype (the same arithmetic as stacking them, which cost more
     # than it: this runs for every candidate of the loop)
-    Cy = np.empty((m, n + k), dtype=np.result_type(Cp, Dp, Ck))
-    Cy[:, :n], Cy[:, n:] = Cp, -Dp @ Ck
+    Cy = np.empty(batch + (m, n + k), dtype=np.result_type(Cp, Dp, Ck))
+    Cy[..., :n], Cy[..., n:] = Cp, -Dp @ Ck
     Cy = E @ Cy
     # u = -Ck x_K - Dk y
-    Cu = np.zeros((m, n + k), dtype=Ck.dtype)
-    Cu[:, n:] = -Ck
+    Cu = np.zeros(batch + (m, n + k), dtype=Ck.dtype)
+    Cu[..., n:] = -Ck
     Cu = Cu - Dk @ Cy
     Du = -Dk @ E
     BCu, BCy = Bp @ Cu, Bk @ Cy
-    A = np.zeros((n + k, n + k), dtype=np.result_type(Ap, Ak, BCu, BCy))
-    A[:n, :n], A[n:, n:] = Ap, Ak
-    A[:n] += BCu
-    A[n:] += BCy
+    A = np.zeros(batch + (n + k, n + k), dtype=np.result_type(Ap, Ak, BCu, BCy))
+    A[..., :n, :n], A[..., n:, n:] = Ap, Ak
+    A[..., :n, :] += BCu
+    A[..., n:, :] += BCy
     BDu, BE = Bp @ Du, Bk @ E
-    B = np.empty((n + k, m), dtype=np.result_type(BDu, BE))
-    B[:n], B[n:] = BDu, BE
+    B = np.empty(batch + (n + k, m), dtype=np.result_type(BDu, BE))
+    B[..., :n, :], B[..., n:, :] = BDu, BE
     return A, B, Cy, E
 
 

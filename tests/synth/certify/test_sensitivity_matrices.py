@@ -36,3 +36,19 @@ def test_the_same_bits_as_stacking_the_blocks(seed):
     for found, expected in zip(sensitivity_matrices(*mats), _stacked(*mats)):
         assert found.dtype == expected.dtype and found.shape == expected.shape
         assert found.tobytes() == expected.tobytes()
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_a_stack_of_compensators_gives_each_slice_bit_for_bit(seed):
+    """The batched call (the initial search's): slice c is the 2-D call with compensator c,
+    bitwise (numpy's matmul runs the same BLAS call on each slice as on a 2-D operand)."""
+    rng = np.random.default_rng(100 + seed)
+    n, k, m, count = int(rng.integers(1, 16)), int(rng.integers(1, 5)), int(rng.integers(1, 4)), 7
+    plant = [rng.normal(size=shape) for shape in ((n, n), (n, m), (m, n))]
+    plant.append(np.zeros((m, m)) if seed % 2 else rng.normal(size=(m, m)))
+    stack = [rng.normal(size=(count,) + shape) for shape in ((k, k), (k, m), (m, k))]
+    stack.append(np.stack([np.diag(rng.normal(size=m)) for _ in range(count)]))
+    found = sensitivity_matrices(*plant, *stack)
+    for c in range(count):
+        for part, expected in zip(found, sensitivity_matrices(*plant, *(X[c] for X in stack))):
+            assert (part[c] if part.ndim == 3 else part).tobytes() == expected.tobytes()
