@@ -107,7 +107,7 @@ def _children_cpu() -> float:
 
 def _time_one(number: int, folder: Path, out: Path, arguments: list[str]) -> MainJobRun:
     """One run of the main job's command into the fresh ``folder`` (see the module)."""
-    from .reproduce import _saved_points   # the count its report.md gives, not a copy of it
+    from .reproduce import saved_points   # the count its report.md gives, not a copy of it
 
     env = {k: v for k, v in os.environ.items() if k != SCHEDULER_VARIABLE}
     log = folder.with_suffix(".log")
@@ -124,7 +124,7 @@ def _time_one(number: int, folder: Path, out: Path, arguments: list[str]) -> Mai
                                     f"status {done.returncode}; its log {log} ends: {tail}")
     meta = read_json(folder / "meta.json") if (folder / "meta.json").exists() else {}
     return MainJobRun(run=number, folder=folder.relative_to(out).as_posix(), wall_time=wall,
-                      cpu_seconds=cpu, design_points=_saved_points(folder),
+                      cpu_seconds=cpu, design_points=saved_points(folder),
                       job_wall_time=meta.get("wall_time"),
                       peak_memory_mb=meta.get("peak_memory_mb"), load_average=load)
 

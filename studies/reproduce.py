@@ -326,7 +326,7 @@ def read_robustness(out: Path) -> RobustnessResult | str | None:
         return f"{path} could not be read ({error})"
 
 
-def _saved_points(out: Path) -> int:
+def saved_points(out: Path) -> int:
     """How many design points of this version the studies under `out` have saved."""
     return sum(1 for _ in Path(out).glob(f"*/points/v{passive_design.POINT_SCHEMA}_*/*.json"))
 
@@ -380,14 +380,14 @@ def main(argv=None) -> int:
     cfg = Config(quick=args.quick, deck_file=args.deck, speeds=args.speeds, n_jobs=args.jobs,
                  **options)
     base_section(cfg.deck_file)            # a bad deck file is reported before any work
-    reused = _saved_points(args.out)
+    reused = saved_points(args.out)
     start = time.perf_counter()
     with sweep_backend(args.scheduler) as client, progress_bar("design points") as progress:
         results = run(cfg, store_dir=args.out, progress=progress, client=client)
     write(results, cfg, args.out)
     wall_time = time.perf_counter() - start
     memory = _peak_memory_mb()
-    solved = _saved_points(args.out) - reused
+    solved = saved_points(args.out) - reused
     (args.out / "report.md").write_text(report(results, cfg, wall_time=wall_time,
                                               peak_memory_mb=memory,
                                               points_solved=solved, points_reused=reused,
