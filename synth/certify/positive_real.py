@@ -47,6 +47,7 @@ tolerance is a scale-free bound on how far the phase may exceed 90 degrees.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import warnings
@@ -259,7 +260,31 @@ def _scattering_norm(A, B, C, D) -> tuple[float, float, bool]:
     return value, peak, True
 
 
+#: How many PR-lemma LMI solutions `_solve_kyp` keeps (the latest used), per process.
+KYP_MEMO_SIZE = 1024
+
+
 def _solve_kyp(A, B, C, D) -> tuple[str, np.ndarray | None, float]:
+    """Margin-maximising PR-lemma LMI (`_kyp_lmi`); returns (status, P, t), P a fresh copy.
+
+    A realisation solved before in this process is not solved again (the last
+    KYP_MEMO_SIZE are kept, by their exact bytes): cvxpy and Clarabel are deterministic, so
+    a repeat gives the same numbers. The synthesis certifies each start and each result,
+    and a warm start is mostly a result already certified (in the main job 227 of 393
+    solves were repeats).
+    """
+    status, P, t = _kyp_memo(*((X.shape, X.tobytes()) for X in
+                               (np.asarray(X, dtype=float) for X in (A, B, C, D))))
+    return status, None if P is None else P.copy(), t
+
+
+@functools.lru_cache(maxsize=KYP_MEMO_SIZE)
+def _kyp_memo(*matrices) -> tuple[str, np.ndarray | None, float]:
+    """`_kyp_lmi` of the (shape, bytes) of A, B, C, D (hashable, exact)."""
+    return _kyp_lmi(*(np.frombuffer(data).reshape(shape) for shape, data in matrices))
+
+
+def _kyp_lmi(A, B, C, D) -> tuple[str, np.ndarray | None, float]:
     """Margin-maximising PR-lemma LMI; returns (status, P, t).
 
     Notes
