@@ -8,16 +8,20 @@ u = -Y(s) y (a plain damper, Y = c > 0, adds damping). This is the convention of
 springs to ground (NetworkAdmittance),
 with the exact C(k): dynamic stiffness, critical speed and sensitivity peak, and the
 quartic-C closed-loop eigenvalues (`closed_loop_poles`, springs to ground as rack stiffness).
-Networks can be grounded three ways (`COUPLINGS`: "paper", "grounded", "deck") and, with
-"grounded", on a mass per rack (`AnchorParameters`, `BridgeSection.anchor`) suspended from the
-inertial frame (a compliant anchor) or from the deck at the network's pivot (a proof mass,
-`ANCHOR_CARRIERS`); the same proof masses with no network are tuned mass dampers (`tmd`).
+Where each network's far side is attached is one validated value, `Mounting` (`FAR_SIDES`):
+the inertial ground, with or without the deck reaction (`PAPER_MOUNTING`: without, errata E4),
+the deck across the flap hinge, or a mass per rack (`AnchorParameters`) suspended from the
+inertial frame (a compliant anchor, far side "anchor") or from the deck at the network's pivot
+(a proof mass, "proof"); the same proof masses with no network are tuned mass dampers (`tmd`).
+A section carries no mounting: every function that closes a loop takes one.
 A deck may give the aerodynamics of its own motion as a table of Scanlan's flutter derivatives
 (`flutter_derivatives`, `AerodynamicParameters`): the section is then a hybrid, the table for
 the deck's loads due to heave and pitch, thin-aerofoil theory for the flap terms
 (`tabulated_aero`, its Roger fit `rational_fit` for the state space).
 Decks are read from TOML files (`load_section`); the example decks ship as package data in
-models/decks/ and are named by their stems (`shipped_decks`, `load_deck`, `deck_path`).
+models/decks/ and are named by their stems (`shipped_decks`, `load_deck`, `deck_path`). A deck
+file's ``[anchor]`` table is the anchor hardware it offers (`load_anchor`, `load_deck_anchor`),
+which a mounting of far side "anchor" or "proof" takes.
 """
 
 from .aero import AeroCoefficients, aero_coefficients, aero_matrix
@@ -30,14 +34,14 @@ from .closed_loop import (NetworkAdmittance, closed_loop_critical_speed_exact, c
                           closed_loop_sensitivity_peak, closed_loop_stiffness)
 from .exceptions import (InvalidFlutterDerivativesError, InvalidParameterError, ModelError,
                          OutsideTableError)
-from .deck_files import deck_path, load_deck, shipped_decks
+from .deck_files import deck_path, load_deck, load_deck_anchor, shipped_decks
 from .flutter_derivatives import (FlutterDerivativeTable, flat_plate_derivatives,
                                   flat_plate_table, read_flutter_derivatives)
-from .parameters import (ANCHOR_CARRIERS, INERTIA_CONVENTIONS, AerodynamicParameters,
-                         AnchorParameters,
+from .mounting import FAR_SIDES, MASS_FAR_SIDES, MOUNTING_NAMES, PAPER_MOUNTING, Mounting
+from .parameters import (INERTIA_CONVENTIONS, AerodynamicParameters, AnchorParameters,
                          BridgeSection, DeckParameters, FlapParameters, default_anchor,
-                         load_section)
-from .plant import (COUPLINGS, DEFAULT_PINION_RADIUS, WIND_DEGREE, PlantCoefficients,
+                         load_anchor, load_section)
+from .plant import (DEFAULT_PINION_RADIUS, WIND_DEGREE, PlantCoefficients,
                     frequency_response_exact, linearize, open_loop_model, plant_coefficients,
                     state_matrix, state_matrix_coefficients, stiffness_with_rack_springs)
 from .rational_fit import RogerFit, fit_roger
@@ -60,13 +64,13 @@ __all__ = [
     "NetworkAdmittance", "closed_loop_critical_speed_exact", "closed_loop_poles",
     "closed_loop_sensitivity_peak", "closed_loop_stiffness",
     "InvalidFlutterDerivativesError", "InvalidParameterError", "ModelError", "OutsideTableError",
-    "deck_path", "load_deck", "shipped_decks",
+    "deck_path", "load_deck", "load_deck_anchor", "shipped_decks",
     "FlutterDerivativeTable", "flat_plate_derivatives", "flat_plate_table",
     "read_flutter_derivatives",
-    "ANCHOR_CARRIERS", "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters",
-    "BridgeSection",
-    "DeckParameters", "FlapParameters", "default_anchor", "load_section",
-    "COUPLINGS", "DEFAULT_PINION_RADIUS", "frequency_response_exact", "linearize",
+    "FAR_SIDES", "MASS_FAR_SIDES", "MOUNTING_NAMES", "PAPER_MOUNTING", "Mounting",
+    "INERTIA_CONVENTIONS", "AerodynamicParameters", "AnchorParameters", "BridgeSection",
+    "DeckParameters", "FlapParameters", "default_anchor", "load_anchor", "load_section",
+    "DEFAULT_PINION_RADIUS", "frequency_response_exact", "linearize",
     "WIND_DEGREE", "PlantCoefficients", "open_loop_model", "plant_coefficients",
     "state_matrix_coefficients", "state_matrix", "stiffness_with_rack_springs",
     "RogerFit", "fit_roger",

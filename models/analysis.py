@@ -25,8 +25,9 @@ import numpy as np
 from scipy.optimize import OptimizeResult, linear_sum_assignment, root
 
 from .exceptions import InvalidParameterError, ModelError, OutsideTableError
+from .mounting import PAPER_MOUNTING, Mounting
 from .parameters import BridgeSection
-from .plant import (DEFAULT_PINION_RADIUS, _check_wind_speed, aeroelastic_model,
+from .plant import (DEFAULT_PINION_RADIUS, _check_options, _check_wind_speed, aeroelastic_model,
                     dynamic_stiffness, open_loop_model, state_matrix,
                     stiffness_with_rack_springs)
 from .theodorsen import theodorsen, theodorsen_quartic
@@ -288,15 +289,12 @@ def _static_aero_stiffness(model, steady_theodorsen: float) -> np.ndarray:
 
 def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
                      rack_stiffness=None, pinion_radius: float = DEFAULT_PINION_RADIUS,
-                     coupling: str = "paper") -> float:
+                     mounting: Mounting = PAPER_MOUNTING) -> float:
     """Torsional divergence speed [m/s]: lowest U with det(K + K_r + U^2 K_static) = 0.
 
     Parameters
     ----------
     section : BridgeSection
-        Its anchors (`section.anchor`) count only with `rack_stiffness`: without a spring
-        nothing holds a ground anchor to the section statically, and a proof mass (carried by
-        the deck) follows its pivot, x_a = z_p, storing no energy, so it changes nothing.
     approximation : {"quartic", "exact"}
         C(0) of the Table 1 quartic (0.99592) or the exact C(0) = 1.
     rack_stiffness : float or sequence of float, optional
@@ -305,19 +303,22 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
         force u = -K0 (rack displacement), i.e. K_r = B_u diag(K0) dy/dq'
         (`models.plant.stiffness_with_rack_springs`). A network with finite Y(0) exerts no
         static force, so it leaves the divergence speed where it is.
-    pinion_radius, coupling
-        The ports, as in `models.linearize` (used only with `rack_stiffness`).
+    pinion_radius, mounting
+        The ports, as in `models.linearize` (used only with `rack_stiffness`). A mounting's
+        masses count only with `rack_stiffness`: without a spring nothing holds a ground
+        anchor to the section statically, and a proof mass (carried by the deck) follows its
+        pivot, x_a = z_p, storing no energy, so it changes nothing.
 
     Raises
     ------
     InvalidParameterError
-        A bad approximation, rack stiffness, pinion radius or coupling.
+        A bad approximation, rack stiffness, pinion radius or mounting.
     CriticalSpeedNotFoundError
         The static stiffness never becomes singular.
 
     Notes
     -----
-    With "deck" coupling K_r is a hinge spring r^2 K0 on each flap. With an anchor the
+    With the mounting "hinge" K_r is a hinge spring r^2 K0 on each flap. With a mass the
     spring K0 runs from the rack to the anchor, held by k_a: the anchor coordinate carries
     no aerodynamic load, so eliminating it statically leaves the rack spring
     K0 k_a / (K0 + k_a) of the two in series on inertial ground, or, on a proof mass (k_a to
@@ -328,11 +329,11 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
     if rack_stiffness is None:
-        model = aeroelastic_model(section.without_anchor(), pinion_radius=pinion_radius,
-                                  coupling=coupling)
+        _check_options(pinion_radius, mounting)  # unused without springs, but checked
+        model = aeroelastic_model(section)  # its stiffness is the structure's alone
         stiffness = np.array(model.stiffness)
     else:
-        model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
+        model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
         stiffness = stiffness_with_rack_springs(model, _rack_springs(rack_stiffness, model))
     return _static_divergence_speed(model, stiffness, steady)
 
@@ -453,7 +454,6 @@ def flutter_point_exact(section: BridgeSection, *, initial: FlutterPoint | None 
         table's range (it would rest on the rational fit assumed there).
     """
     start = initial or flutter_point(section)
-    # no network: ground anchors idle, proof masses TMDs
     return _open_loop_flutter_exact(open_loop_model(section), start, xtol=xtol)
 
 

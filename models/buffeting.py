@@ -36,9 +36,10 @@ from scipy.linalg import expm, solve_continuous_lyapunov
 from .closed_loop import NetworkAdmittance, _network_state_space
 from .exceptions import InvalidParameterError, ModelError
 from .gust import fit_gust_loads, section_gust_loads
+from .mounting import PAPER_MOUNTING, Mounting
 from .parameters import BridgeSection
-from .plant import (DEFAULT_PINION_RADIUS, aeroelastic_model, dynamic_stiffness, linearize,
-                    open_loop_model, state_matrix)
+from .plant import (DEFAULT_PINION_RADIUS, _state_space_matrices, aeroelastic_model,
+                    dynamic_stiffness, linearize, open_loop_model)
 from .structure import degrees_of_freedom
 from .theodorsen import theodorsen
 from .turbulence import TurbulenceParameters, shaping_filter, von_karman_spectrum
@@ -102,16 +103,16 @@ class BuffetingRMS:
         return np.array([v for v in flat if v is not None], dtype=float)
 
 
-def _setup(section, network, pinion_radius, coupling):
+def _setup(section, network, pinion_radius, mounting):
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
     if network is None:
-        return open_loop_model(section), None  # a proof mass stays, as in state_matrix
+        return open_loop_model(section, mounting=mounting), None  # a proof mass stays (a TMD)
     if not isinstance(network, NetworkAdmittance):
         raise InvalidParameterError(
             f"network must be a models.NetworkAdmittance or None, got {type(network).__name__}")
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
+    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
     if not model.ports:
         raise InvalidParameterError("network given but the section has no flap (no port)")
     if network.n_channels != len(model.ports):
@@ -131,7 +132,7 @@ def _padded_gust(section, model, wind_speed, omega, reference="mid_chord"):
 def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omega, *,
                                  network: NetworkAdmittance | None = None,
                                  pinion_radius: float = DEFAULT_PINION_RADIUS,
-                                 coupling: str = "paper") -> dict:
+                                 mounting: Mounting = PAPER_MOUNTING) -> dict:
     """Exact transfer functions from the mid-chord gust w [m/s] to every output.
 
     Parameters
@@ -144,8 +145,8 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
     network : NetworkAdmittance or None
         The networks on the ports (None: the open loop, flaps free; a proof mass is then a
         tuned mass damper, `models.plant.open_loop_model`).
-    pinion_radius, coupling
-        As in models.linearize (ignored without a network).
+    pinion_radius, mounting
+        As in models.linearize; without a network only a proof mass counts (a TMD).
 
     Returns
     -------
@@ -153,7 +154,7 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
         "coordinates" (m, n) [m or rad per m/s] over `model.coordinates`; "stroke", "velocity",
         "force" (m, p) per network [m, m/s, N/m per m/s]; "admittance" (m, p, p) K(j omega).
     """
-    model, network = _setup(section, network, pinion_radius, coupling)
+    model, network = _setup(section, network, pinion_radius, mounting)
     U = check_positive(wind_speed, "wind_speed", unit="m/s")
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
@@ -178,7 +179,7 @@ def buffeting_state_space(section: BridgeSection, wind_speed: float,
                           turbulence: TurbulenceParameters = TurbulenceParameters(), *,
                           network: NetworkAdmittance | None = None,
                           pinion_radius: float = DEFAULT_PINION_RADIUS,
-                          coupling: str = "paper"):
+                          mounting: Mounting = PAPER_MOUNTING):
     """The rational closed loop driven by white noise: x' = A x + B n.
 
     Returns
@@ -191,11 +192,11 @@ def buffeting_state_space(section: BridgeSection, wind_speed: float,
         "force" (p, N) per network.
     noise_intensity : float
     """
-    model, network = _setup(section, network, pinion_radius, coupling)
+    model, network = _setup(section, network, pinion_radius, mounting)
     U = check_positive(wind_speed, "wind_speed", unit="m/s")
     n = len(model.coordinates)
     filt = shaping_filter(U, turbulence)
-    fit = fit_gust_loads(section.without_anchor())
+    fit = fit_gust_loads(section)
     Ag, Bg, Cg, Dg = fit.state_space(U)
     keep = [("h", "alpha", "beta", "gamma").index(d) for d in degrees_of_freedom(section)]
     Cg_n = np.zeros((n, Cg.shape[1]))
@@ -203,14 +204,14 @@ def buffeting_state_space(section: BridgeSection, wind_speed: float,
     Cg_n[:len(keep)], Dg_n[:len(keep)] = Cg[keep], Dg[keep]
     if network is not None:
         springs = np.array(network.springs)
-        plant = linearize(section, U, pinion_radius=pinion_radius, coupling=coupling)
+        plant = linearize(section, U, pinion_radius=pinion_radius, mounting=mounting)
         Ap, Bp, Cp = (np.asarray(m) for m in (plant.A, plant.B, plant.C))
         G = model.port_velocity
         Ap = Ap.copy()
         Ap[:, :n] -= Bp @ np.diag(springs) @ G  # u = -K G q: the springs on the racks
         A0, B0, C0, D0 = _network_state_space(network)
     else:
-        Ap = state_matrix(section, U)
+        Ap = _state_space_matrices(model, U)[0]   # open_loop_model's: a proof mass stays
         Bp = np.zeros((Ap.shape[0], 0))
         Cp = np.zeros((0, Ap.shape[0]))
         springs = np.zeros(0)
@@ -265,7 +266,7 @@ def buffeting_rms_rational(section: BridgeSection, wind_speed: float,
                            turbulence: TurbulenceParameters = TurbulenceParameters(), *,
                            network: NetworkAdmittance | None = None,
                            pinion_radius: float = DEFAULT_PINION_RADIUS,
-                           coupling: str = "paper") -> BuffetingRMS:
+                           mounting: Mounting = PAPER_MOUNTING) -> BuffetingRMS:
     """RMS responses of the rational model by the Lyapunov equation A X + X A^T + pi B B^T = 0.
 
     Raises
@@ -273,10 +274,10 @@ def buffeting_rms_rational(section: BridgeSection, wind_speed: float,
     UnstableLoopError
         The rational closed loop has an eigenvalue with Re >= 0 at this wind speed.
     """
-    model, network = _setup(section, network, pinion_radius, coupling)
+    model, network = _setup(section, network, pinion_radius, mounting)
     A, B, outputs, intensity = buffeting_state_space(
         section, wind_speed, turbulence, network=network, pinion_radius=pinion_radius,
-        coupling=coupling)
+        mounting=mounting)
     growth = float(np.max(np.linalg.eigvals(A).real))
     if growth >= 0.0:
         raise UnstableLoopError(f"wind_speed {wind_speed} m/s: the loop is unstable (an "
@@ -292,11 +293,11 @@ def buffeting_rms_rational(section: BridgeSection, wind_speed: float,
 def frequency_grid(section: BridgeSection, wind_speed: float, *,
                    network: NetworkAdmittance | None = None,
                    pinion_radius: float = DEFAULT_PINION_RADIUS,
-                   coupling: str = "paper") -> np.ndarray:
+                   mounting: Mounting = PAPER_MOUNTING) -> np.ndarray:
     """The integration grid [rad/s]: log-spaced from 1e-4 rad/s, dense round each pole of the
     rational closed loop (the exact loop's peaks lie within a fraction of their width)."""
     A, _, _, _ = buffeting_state_space(section, wind_speed, network=network,
-                                       pinion_radius=pinion_radius, coupling=coupling)
+                                       pinion_radius=pinion_radius, mounting=mounting)
     poles = np.linalg.eigvals(A)
     modal = poles[(poles.imag > 1e-6)]
     top = max(60.0, TOP_FACTOR * float(np.max(np.abs(modal.imag), initial=0.0)))
@@ -317,7 +318,7 @@ def buffeting_rms_exact(section: BridgeSection, wind_speed: float,
                         turbulence: TurbulenceParameters = TurbulenceParameters(), *,
                         network: NetworkAdmittance | None = None,
                         pinion_radius: float = DEFAULT_PINION_RADIUS,
-                        coupling: str = "paper", omega=None) -> BuffetingRMS:
+                        mounting: Mounting = PAPER_MOUNTING, omega=None) -> BuffetingRMS:
     """RMS responses with the exact C(k), exact gust loads and the exact spectrum.
 
     The variance int_0^inf |H|^2 S_w d omega is integrated by the trapezoidal rule on
@@ -329,18 +330,18 @@ def buffeting_rms_exact(section: BridgeSection, wind_speed: float,
     UnstableLoopError
         As `buffeting_rms_rational`.
     """
-    model, network = _setup(section, network, pinion_radius, coupling)
+    model, network = _setup(section, network, pinion_radius, mounting)
     if omega is None:
         A, _, _, _ = buffeting_state_space(section, wind_speed, turbulence, network=network,
-                                           pinion_radius=pinion_radius, coupling=coupling)
+                                           pinion_radius=pinion_radius, mounting=mounting)
         growth = float(np.max(np.linalg.eigvals(A).real))
         if growth >= 0.0:
             raise UnstableLoopError(f"wind_speed {wind_speed} m/s: the loop is unstable (an "
                                     f"eigenvalue with real part {growth:.3g} 1/s)")
         omega = frequency_grid(section, wind_speed, network=network,
-                               pinion_radius=pinion_radius, coupling=coupling)
+                               pinion_radius=pinion_radius, mounting=mounting)
     response = buffeting_frequency_response(section, wind_speed, omega, network=network,
-                                            pinion_radius=pinion_radius, coupling=coupling)
+                                            pinion_radius=pinion_radius, mounting=mounting)
     S = von_karman_spectrum(omega, wind_speed, turbulence)
 
     def integral(values):
@@ -358,7 +359,7 @@ def simulate_buffeting(section: BridgeSection, wind_speed: float,
                        duration: float = 600.0, time_step: float = 0.02, seed: int = 0,
                        network: NetworkAdmittance | None = None,
                        pinion_radius: float = DEFAULT_PINION_RADIUS,
-                       coupling: str = "paper") -> dict:
+                       mounting: Mounting = PAPER_MOUNTING) -> dict:
     """A seeded time history of the rational model in turbulence, started in its stationary
     distribution.
 
@@ -373,12 +374,12 @@ def simulate_buffeting(section: BridgeSection, wind_speed: float,
         "time" (m,) [s]; "gust" (m,) [m/s] (the leading-edge gust); "coordinates" (m, n);
         "stroke", "force" (m, p); and the names of the coordinates and ports.
     """
-    model, network = _setup(section, network, pinion_radius, coupling)
+    model, network = _setup(section, network, pinion_radius, mounting)
     duration = check_positive(duration, "duration", unit="s")
     dt = check_positive(time_step, "time_step", unit="s")
     A, B, outputs, intensity = buffeting_state_space(
         section, wind_speed, turbulence, network=network, pinion_radius=pinion_radius,
-        coupling=coupling)
+        mounting=mounting)
     if float(np.max(np.linalg.eigvals(A).real)) >= 0.0:
         raise UnstableLoopError(f"wind_speed {wind_speed} m/s: the loop is unstable")
     N = A.shape[0]

@@ -39,6 +39,7 @@ from scipy.optimize import minimize_scalar
 
 from .analysis import FlutterPoint, _neutral_point, divergence_speed
 from .exceptions import InvalidParameterError
+from .mounting import Mounting
 from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_reverse_wind, _check_wind_speed, _plant_matrices,
                     aeroelastic_model, dynamic_stiffness, frequency_response_exact)
@@ -165,12 +166,12 @@ class NetworkAdmittance:
 
 
 def _checked_model(section: BridgeSection, network, pinion_radius: float,
-                   coupling: str) -> AeroelasticModel:
+                   mounting: Mounting) -> AeroelasticModel:
     """The section's model, checked to have ports and one network channel per port."""
     if not isinstance(network, NetworkAdmittance):
         raise InvalidParameterError(
             f"network: expected a models.NetworkAdmittance, found {type(network).__name__}")
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
+    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
     if not model.ports:
         raise InvalidParameterError(
             "section: expected at least one flap (a controller port), found both flap chords 0")
@@ -210,22 +211,22 @@ def _network_state_space(network: NetworkAdmittance):
 
 
 def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_speed: float, *,
-                      pinion_radius: float, coupling: str,
+                      pinion_radius: float, mounting: Mounting,
                       reverse_wind: bool = False) -> np.ndarray:
     """Eigenvalues of the section with its networks connected, quartic C (Table 1).
 
     Parameters
     ----------
     section : BridgeSection
-        With at least one flap; anchors (`section.anchor`) included.
+        With at least one flap.
     network : NetworkAdmittance
         One channel per port of the section: K0(s) and the springs K_j on the racks.
     wind_speed : float
         U [m/s] > 0.
     pinion_radius : float
         r [m], radius of both pinions.
-    coupling : {"paper", "grounded", "deck"}
-        Where the networks' far sides are attached (`models.plant`).
+    mounting : Mounting
+        Where the networks' far sides are attached (`models.plant`), masses included.
     reverse_wind : bool
         Wind from the other side (`models.linearize`); channel j stays the real port j.
 
@@ -239,7 +240,7 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     Raises
     ------
     InvalidParameterError
-        A bad section, network, wind speed, pinion radius, coupling or reverse_wind.
+        A bad section, network, wind speed, pinion radius, mounting or reverse_wind.
 
     Notes
     -----
@@ -265,10 +266,10 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     spring that carries no information about stability; this form has none, and since the
     springs come apart from K0 no tolerance decides which poles are springs.
     """
-    model = _checked_model(section, network, pinion_radius, coupling)
+    model = _checked_model(section, network, pinion_radius, mounting)
     wind_speed = _check_wind_speed(wind_speed)
     reverse_wind = _check_reverse_wind(reverse_wind)
-    A, B, C, _ = _plant_matrices(section, wind_speed, pinion_radius, coupling, reverse_wind,
+    A, B, C, _ = _plant_matrices(section, wind_speed, pinion_radius, mounting, reverse_wind,
                                  springs=np.array(network.springs))
     A0, B0, C0, D0 = _network_state_space(network)
     closed = np.block([[A - B @ D0 @ C, -B @ C0], [B0 @ C, A0]])
@@ -278,7 +279,7 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
 
 
 def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wind_speed: float,
-                          omega, *, pinion_radius: float, coupling: str,
+                          omega, *, pinion_radius: float, mounting: Mounting,
                           approximation: str = "exact") -> np.ndarray:
     """Closed-loop dynamic stiffness Z_cl(j omega) = Z(j omega) + j omega B_u K(j omega) G.
 
@@ -294,8 +295,8 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
         Frequencies [rad/s], finite and > 0.
     pinion_radius : float
         r [m], radius of both pinions.
-    coupling : {"paper", "grounded", "deck"}
-        How the network forces enter (errata E4, `models.plant`).
+    mounting : Mounting
+        Where the networks' far sides are attached (errata E4, `models.plant`).
     approximation : {"exact", "quartic"}
         C(k) exactly (Hankel functions) or by the Table 1 quartic, k = omega b / U; on a section
         with a derivative table, the deck block by the table or by its rational fit (the
@@ -305,14 +306,14 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
     -------
     ndarray, complex, shape (k, n, n)
         Generalised force per unit coordinate amplitude over the coordinates of
-        `models.degrees_of_freedom(section)`, then the anchors' if any (N/m, N, N m per
+        `models.degrees_of_freedom(section)`, then the masses' if any (N/m, N, N m per
         unit h or x_a [m] or angle [rad], per metre of span). With the networks connected,
         the harmonic equations of motion (1)-(9) read Z_cl(j omega) q = 0.
 
     Raises
     ------
     InvalidParameterError
-        A bad section, network, wind speed, frequency, pinion radius, coupling or
+        A bad section, network, wind speed, frequency, pinion radius, mounting or
         approximation.
 
     Notes
@@ -322,7 +323,7 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
     rack velocities y = j omega G q gives the network term j omega B_u K G, with
     G = dy/dq' and B_u the generalised forces per unit rack force.
     """
-    model = _checked_model(section, network, pinion_radius, coupling)
+    model = _checked_model(section, network, pinion_radius, mounting)
     wind_speed = _check_wind_speed(wind_speed)
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
@@ -337,7 +338,8 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
 
 
 def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdmittance, *,
-                                     pinion_radius: float, coupling: str, start_speed: float,
+                                     pinion_radius: float, mounting: Mounting,
+                                     start_speed: float,
                                      start_frequency: float, xtol: float = NEUTRAL_POINT_XTOL,
                                      speed_rtol: float = EXACT_SPEED_RTOL) -> FlutterPoint:
     """Closed-loop critical speed with the exact C(k), from the quartic-C crossing.
@@ -350,8 +352,8 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
         One channel per port of the section.
     pinion_radius : float
         r [m].
-    coupling : {"paper", "grounded", "deck"}
-        Errata E4, `models.plant`.
+    mounting : Mounting
+        Where the networks' far sides are attached (errata E4, `models.plant`).
     start_speed, start_frequency : float
         The quartic-C closed-loop crossing [m/s, rad/s] (e.g. from `models.first_unstable_speed`
         on the closed-loop eigenvalues); a frequency below `STATIC_FREQUENCY_TOL` is a real
@@ -374,7 +376,7 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     Raises
     ------
     InvalidParameterError
-        A bad section, network, pinion radius, coupling, start point or tolerance.
+        A bad section, network, pinion radius, mounting, start point or tolerance.
     CriticalSpeedNotFoundError
         Static case only: the static stiffness never becomes singular.
 
@@ -387,7 +389,7 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     scaled on both sides by the inverse square root of the structural stiffness's diagonal,
     by the determinant iteration of `models.flutter_point_exact`.
     """
-    model = _checked_model(section, network, pinion_radius, coupling)
+    model = _checked_model(section, network, pinion_radius, mounting)
     for name, value, expected, positive in (
             ("start_speed", start_speed, "a finite speed > 0 m/s", True),
             ("start_frequency", start_frequency, "a finite frequency >= 0 rad/s", False),
@@ -400,7 +402,7 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     if start_frequency < STATIC_FREQUENCY_TOL:
         speed = divergence_speed(section, approximation="exact",
                                  rack_stiffness=np.array(network.springs),
-                                 pinion_radius=pinion_radius, coupling=coupling)
+                                 pinion_radius=pinion_radius, mounting=mounting)
         return FlutterPoint(speed=speed, frequency=0.0)
 
     def stiffness(model, wind_speed, omega, theodorsen_value):
@@ -422,7 +424,8 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
 
 
 def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmittance,
-                                 wind_speed: float, *, pinion_radius: float, coupling: str,
+                                 wind_speed: float, *, pinion_radius: float,
+                                 mounting: Mounting,
                                  approximation: str = "exact") -> tuple[float, float]:
     """sup_omega sigma_max(S(j omega)), S = (I + P(j omega) K(j omega))^-1, and where.
 
@@ -436,8 +439,8 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
         U [m/s] > 0.
     pinion_radius : float
         r [m].
-    coupling : {"paper", "grounded", "deck"}
-        Errata E4, `models.plant`.
+    mounting : Mounting
+        Where the networks' far sides are attached (errata E4, `models.plant`).
     approximation : {"exact", "quartic"}
         C(k) of P (`models.frequency_response_exact`). With "quartic" the peak is the
         H-infinity norm of the state-space sensitivity of `models.linearize` (to the accuracy
@@ -454,7 +457,7 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
     Raises
     ------
     InvalidParameterError
-        A bad section, network, wind speed, pinion radius, coupling or approximation.
+        A bad section, network, wind speed, pinion radius, mounting or approximation.
 
     Notes
     -----
@@ -464,7 +467,7 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
     1e-3..1e3 rad/s, can be missed. It does not check closed-loop stability: for an unstable
     loop the value is a peak of sigma_max(S(j omega)), not a norm of a stable system.
     """
-    model = _checked_model(section, network, pinion_radius, coupling)
+    model = _checked_model(section, network, pinion_radius, mounting)
     wind_speed = _check_wind_speed(wind_speed)
     _check_approximation(approximation)
     eye = np.eye(len(model.ports))
@@ -472,7 +475,7 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
     def sigma(omega):
         omega = np.asarray(omega, dtype=float)
         P = frequency_response_exact(section, wind_speed, omega, pinion_radius=pinion_radius,
-                                     coupling=coupling, approximation=approximation)
+                                     mounting=mounting, approximation=approximation)
         K = network._response(omega)
         # sigma_max(S) = 1 / sigma_min(I + P K)
         return 1.0 / np.linalg.svd(eye + P @ K, compute_uv=False)[:, -1]

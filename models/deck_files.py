@@ -14,9 +14,9 @@ from importlib import resources
 from pathlib import Path
 
 from .exceptions import InvalidParameterError
-from .parameters import BridgeSection, load_section
+from .parameters import AnchorParameters, BridgeSection, load_anchor, load_section
 
-__all__ = ["shipped_decks", "deck_path", "load_deck"]
+__all__ = ["shipped_decks", "deck_path", "load_deck", "load_deck_anchor"]
 
 #: The folder of the shipped decks inside this package (package data).
 DECK_FOLDER = "decks"
@@ -79,3 +79,15 @@ def load_deck(deck: str | Path) -> BridgeSection:
         A bad flutter-derivative table (`load_section`).
     """
     return load_section(deck_path(deck))
+
+
+def load_deck_anchor(deck: str | Path) -> AnchorParameters | None:
+    """The anchor hardware (``[anchor]``, `load_anchor`) of a deck named as `deck_path`
+    takes it, or None for a deck without one.
+
+    Raises
+    ------
+    InvalidParameterError, InvalidFlutterDerivativesError
+        As `load_deck`.
+    """
+    return load_anchor(deck_path(deck))

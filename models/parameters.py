@@ -32,12 +32,12 @@ __all__ = [
     "INERTIA_CONVENTIONS",
     "DeckParameters",
     "FlapParameters",
-    "ANCHOR_CARRIERS",
     "AnchorParameters",
     "AerodynamicParameters",
     "STRUCTURAL_KEYS",
     "BridgeSection",
     "default_anchor",
+    "load_anchor",
     "load_section",
 ]
 
@@ -148,23 +148,18 @@ class FlapParameters:
             )
 
 
-#: What a network's far-side mass hangs from (`AnchorParameters.carried_by`): "ground", the
-#: inertial frame (a compliant foundation, after Limebeer et al.), or "deck", the deck itself
-#: at the network's pivot (a proof mass: a bridge deck has nothing inertial to push against).
-ANCHOR_CARRIERS = ("ground", "deck")
-
-
 @dataclass(frozen=True)
 class AnchorParameters:
-    """A mass for the far side of each rack network, per metre of span, and what carries it.
+    """A mass for the far side of each rack network, per metre of span, and its suspension.
 
-    Without an anchor (`BridgeSection.anchor` None) each network's far side is fixed in the
-    inertial frame, as the paper's Sections 3 and 5 assume. With one, the far side of each
-    port's network is a mass m_a, moving along the rack, on a spring k_a = m_a omega_a^2 and a
-    damper c_a = 2 zeta_a m_a omega_a (its suspension) to what `carried_by` names: the inertial
-    frame (a compliant anchor) or the deck at the network's pivot, the flap's hinge line (a
-    proof mass; with no network it is a tuned mass damper, `models.tmd`). Both ports get a
-    mass with these parameters (see `models.plant` for the equations).
+    The hardware of a mounting whose far side is a mass (`models.Mounting`, far side
+    "anchor" or "proof"): each port's network has its far side on a mass m_a, moving along
+    the rack, on a spring k_a = m_a omega_a^2 and a damper c_a = 2 zeta_a m_a omega_a (its
+    suspension) to the inertial frame (a compliant anchor) or to the deck at the network's
+    pivot, the flap's hinge line (a proof mass; with no network it is a tuned mass damper,
+    `models.tmd`). What the suspension hangs from is the mounting's far side, not a field
+    here. Both ports get a mass with these parameters (see `models.plant` for the equations).
+    A deck file's ``[anchor]`` table gives these (`load_anchor`).
 
     Parameters
     ----------
@@ -175,22 +170,17 @@ class AnchorParameters:
         carries it held still.
     damping_ratio : float
         zeta_a [-] in [0, 1) (an underdamped suspension).
-    carried_by : {"ground", "deck"}
-        What the suspension is attached to (`ANCHOR_CARRIERS`); "ground" by default, the
-        compliant anchor this class described before proof masses existed.
 
     Raises
     ------
     InvalidParameterError
-        A number field that is not a finite real number in its range, or `carried_by` not one
-        of `ANCHOR_CARRIERS`; the message names the field (``anchor.mass`` ...). The number
-        fields are stored as float.
+        A field that is not a finite real number in its range; the message names the field
+        (``anchor.mass`` ...). The fields are stored as float.
     """
 
     mass: float
     frequency: float
     damping_ratio: float
-    carried_by: str = "ground"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", check_positive(self.mass, "anchor.mass", unit="kg/m"))
@@ -199,16 +189,6 @@ class AnchorParameters:
         object.__setattr__(self, "damping_ratio",
                            check_interval(self.damping_ratio, "anchor.damping_ratio", 0.0, 1.0,
                                           upper_open=True))
-        if not isinstance(self.carried_by, str) or self.carried_by not in ANCHOR_CARRIERS:
-            raise InvalidParameterError(
-                f"anchor.carried_by must be one of {ANCHOR_CARRIERS}, got "
-                f"{type(self.carried_by).__name__} {self.carried_by!r}")
-
-    @property
-    def is_proof_mass(self) -> bool:
-        """Whether the deck carries the mass (``carried_by == "deck"``): then its suspension
-        connects it to the section even without a network."""
-        return self.carried_by == "deck"
 
     @property
     def stiffness(self) -> float:
@@ -304,10 +284,9 @@ class BridgeSection:
     S [kg]; inertias J, I [kg m]. Subscripts: alpha about O, beta about the LE hinge c_l b,
     gamma about the TE hinge c_t b.
 
-    `anchor` None (the default) grounds the rack networks in the inertial frame, as the
-    paper does; an `AnchorParameters` gives each network its own mass, on a compliant
-    suspension to the inertial frame or to the deck (a proof mass), only with the "grounded"
-    coupling of `models.plant`.
+    Where the rack networks' far sides are attached is not part of the section: every
+    function that closes a loop takes a `models.Mounting` (the paper's inertial ground by
+    default), masses included.
 
     `aerodynamics` None (the default) is the thin-aerofoil deck of the paper; an
     `AerodynamicParameters` takes the loads due to the deck's own heave and pitch from a
@@ -318,7 +297,6 @@ class BridgeSection:
 
     deck: DeckParameters = dataclasses.field(default_factory=DeckParameters)
     flaps: FlapParameters = dataclasses.field(default_factory=FlapParameters)
-    anchor: AnchorParameters | None = None
     aerodynamics: AerodynamicParameters | None = None
 
     def __post_init__(self) -> None:
@@ -329,10 +307,6 @@ class BridgeSection:
         if not isinstance(self.flaps, FlapParameters):
             raise InvalidParameterError(
                 f"flaps must be FlapParameters, got {type(self.flaps).__name__}"
-            )
-        if self.anchor is not None and not isinstance(self.anchor, AnchorParameters):
-            raise InvalidParameterError(
-                f"anchor must be AnchorParameters or None, got {type(self.anchor).__name__}"
             )
         if self.aerodynamics is not None and not isinstance(self.aerodynamics,
                                                             AerodynamicParameters):
@@ -455,25 +429,16 @@ class BridgeSection:
         """The bare deck: both flap chords zero (their degrees of freedom are removed)."""
         return self.with_flaps(leading_edge_chord=0.0, trailing_edge_chord=0.0)
 
-    def without_anchor(self) -> "BridgeSection":
-        """A copy with the networks grounded in the inertial frame (``anchor=None``)."""
-        return dataclasses.replace(self, anchor=None)
-
     # -- JSON / TOML -----------------------------------------------------------------------
     def to_json_dict(self) -> dict:
-        """``{"deck": {...}, "flaps": {...}[, "anchor": {...}][, "aerodynamics": {...}]}``.
+        """``{"deck": {...}, "flaps": {...}[, "aerodynamics": {...}]}``.
 
-        No "anchor" or "aerodynamics" key when None, and no "carried_by" in "anchor" when it
-        is "ground": omitting them keeps the JSON of a section what it was before they existed
-        (saved points are keyed by it). The aerodynamics carry the table inline and the hybrid
-        model's assumption (`AerodynamicParameters.to_json_dict`), so every result that
-        records its section states it.
+        No "aerodynamics" key when None: omitting it keeps the JSON of a section what it was
+        before it existed (saved points are keyed by it). The aerodynamics carry the table
+        inline and the hybrid model's assumption (`AerodynamicParameters.to_json_dict`), so
+        every result that records its section states it.
         """
         data = {"deck": dataclasses.asdict(self.deck), "flaps": dataclasses.asdict(self.flaps)}
-        if self.anchor is not None:
-            data["anchor"] = dataclasses.asdict(self.anchor)
-            if self.anchor.carried_by == "ground":  # as before proof masses existed
-                del data["anchor"]["carried_by"]
         if self.aerodynamics is not None:
             data["aerodynamics"] = self.aerodynamics.to_json_dict()
         return data
@@ -481,16 +446,15 @@ class BridgeSection:
     @classmethod
     def from_json_dict(cls, data: dict, *, source: str = "section",
                        base_directory: str | Path | None = None) -> "BridgeSection":
-        """Build a section from ``{"deck": {...}, "flaps": {...}[, "anchor": {...}]
-        [, "aerodynamics": {...}]}``.
+        """Build a section from ``{"deck": {...}, "flaps": {...}[, "aerodynamics": {...}]}``.
 
-        Missing keys of "deck" and "flaps" take the Akashi-Kaikyo defaults; a missing or null
-        "anchor" means inertial ground, and missing keys of a present "anchor" take the values
-        of `default_anchor` for the section. "aerodynamics" has "flutter_derivatives" (a CSV
-        path, relative to `base_directory` (default: the working directory), or the inline
-        table of `AerodynamicParameters.to_json_dict`), optionally "lag_terms" and
-        "assumption" (a string, which is not read: it follows from the model); with it,
-        "deck" must give every one of `STRUCTURAL_KEYS`.
+        Missing keys of "deck" and "flaps" take the Akashi-Kaikyo defaults. "aerodynamics"
+        has "flutter_derivatives" (a CSV path, relative to `base_directory` (default: the
+        working directory), or the inline table of `AerodynamicParameters.to_json_dict`),
+        optionally "lag_terms" and "assumption" (a string, which is not read: it follows from
+        the model); with it, "deck" must give every one of `STRUCTURAL_KEYS`. A section has no
+        "anchor": where the networks are attached is a `models.Mounting` (a deck file's
+        ``[anchor]`` is read by `load_anchor`).
 
         Raises
         ------
@@ -501,17 +465,13 @@ class BridgeSection:
         """
         if not isinstance(data, dict):
             raise InvalidParameterError(f"{source} must be a table, got {type(data).__name__}")
-        _reject_unknown(source, data.keys(), ("deck", "flaps", "anchor", "aerodynamics"))
+        _reject_unknown(source, data.keys(), ("deck", "flaps", "aerodynamics"))
         section = cls(deck=DeckParameters(**_table(data, "deck", DeckParameters, source)),
                       flaps=FlapParameters(**_table(data, "flaps", FlapParameters, source)))
         if data.get("aerodynamics") is not None:
             section = dataclasses.replace(section, aerodynamics=_aerodynamics(
                 data, source, Path(base_directory) if base_directory is not None else Path()))
-        if data.get("anchor") is None:
-            return section
-        entries = _table(data, "anchor", AnchorParameters, source)
-        anchor = AnchorParameters(**{**dataclasses.asdict(default_anchor(section)), **entries})
-        return dataclasses.replace(section, anchor=anchor)
+        return section
 
 
 def _aerodynamics(data: dict, source: str, base: Path) -> AerodynamicParameters:
@@ -570,16 +530,36 @@ def _reject_unknown(where: str, found, allowed) -> None:
             )
 
 
+def _read_deck_file(path: str | Path) -> dict:
+    """The tables of a deck file (TOML)."""
+    path = Path(path)
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except OSError as error:
+        raise InvalidParameterError(f"deck file {str(path)!r} cannot be read: {error}") from error
+    except tomllib.TOMLDecodeError as error:
+        raise InvalidParameterError(f"deck file {str(path)!r} is not valid TOML: {error}") from error
+
+
+def _anchor_table(data: dict, section: BridgeSection, source: str) -> AnchorParameters | None:
+    """The ``[anchor]`` table of a deck file's `data`, its omitted keys `default_anchor`'s."""
+    if data.get("anchor") is None:
+        return None
+    entries = _table(data, "anchor", AnchorParameters, source)
+    return AnchorParameters(**{**dataclasses.asdict(default_anchor(section)), **entries})
+
+
 def load_section(path: str | Path) -> BridgeSection:
     """Read a deck from a TOML file with tables ``[deck]``, ``[flaps]`` and optional
     ``[anchor]`` and ``[aerodynamics]``.
 
     Keys are the field names of `DeckParameters`, `FlapParameters` and `AnchorParameters`
     (SI units, see their docstrings); omitted keys of ``[deck]`` and ``[flaps]`` take the
-    Akashi-Kaikyo defaults. Without ``[anchor]`` the networks are grounded in the inertial
-    frame; omitted keys of ``[anchor]`` take the values of `default_anchor`, and
-    ``carried_by = "deck"`` hangs each mass from the deck at its network's pivot (a proof mass)
-    instead of from the inertial frame (``"ground"``, the default).
+    Akashi-Kaikyo defaults. ``[anchor]`` is the anchor hardware the deck offers, a mass per
+    rack and its suspension: it is not part of the section (`load_anchor` reads it, and a
+    `models.Mounting` of far side "anchor" or "proof" uses it), but it is checked here too, so
+    that a deck file with a bad ``[anchor]`` is refused whichever is read.
     ``[aerodynamics] flutter_derivatives = "FILE.csv"`` (the path relative to the deck file;
     `models.flutter_derivatives` gives the columns) makes the section a hybrid
     (`AerodynamicParameters`); ``lag_terms = N`` sets its rational fit. Such a deck must give
@@ -593,12 +573,32 @@ def load_section(path: str | Path) -> BridgeSection:
         A bad derivative table (the message names the row or column), or a table on a deck
         without its own structural parameters.
     """
+    section, _ = _load(path)
+    return section
+
+
+def load_anchor(path: str | Path) -> AnchorParameters | None:
+    """The anchor hardware of a deck file: its ``[anchor]`` table, or None without one.
+
+    Keys are the fields of `AnchorParameters`; omitted keys take the values of
+    `default_anchor` for the file's section. Where the masses hang (from the inertial frame
+    or from the deck) is the mounting's far side, ``models.Mounting("anchor", anchor=...)``
+    or ``models.Mounting("proof", anchor=...)``, not a key of the table.
+
+    Raises
+    ------
+    InvalidParameterError, InvalidFlutterDerivativesError
+        As `load_section` (the whole file is read and checked).
+    """
+    _, anchor = _load(path)
+    return anchor
+
+
+def _load(path: str | Path) -> tuple[BridgeSection, AnchorParameters | None]:
+    """(section, anchor hardware or None) of a deck file."""
     path = Path(path)
-    try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except OSError as error:
-        raise InvalidParameterError(f"deck file {str(path)!r} cannot be read: {error}") from error
-    except tomllib.TOMLDecodeError as error:
-        raise InvalidParameterError(f"deck file {str(path)!r} is not valid TOML: {error}") from error
-    return BridgeSection.from_json_dict(data, source=str(path), base_directory=path.parent)
+    data = _read_deck_file(path)
+    _reject_unknown(str(path), data.keys(), ("deck", "flaps", "anchor", "aerodynamics"))
+    section = BridgeSection.from_json_dict({k: v for k, v in data.items() if k != "anchor"},
+                                           source=str(path), base_directory=path.parent)
+    return section, _anchor_table(data, section, str(path))

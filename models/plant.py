@@ -28,27 +28,32 @@ the loop as u = -Y(s) y, so a plain damper (Y = c > 0) takes power c y^2 out of 
 this is the sign convention of `synth` (S = (I + P K)^-1 with K = diag(Y_l, Y_t)). The paper's
 force-velocity law F = Y v is F = -u, and its flap torque r F = -r u.
 
-Coupling options (where the network's far side is attached):
+Mountings (where the network's far side is attached, `models.Mounting`, named by
+`Mounting.name`):
 
-- "paper": the network acts only through the torque -r u on its flap (K = r Y, Section 3);
-- "grounded": the network, grounded in the inertial frame, also pushes on the deck at the pivot;
-  by virtual work the generalised force is (dy/dq')^T u, i.e. u on h and c b u on alpha besides
-  the flap torque. This loop is collocated: y = (dy/dq') q' and B_u = (dy/dq')^T.
-- "deck": the far side is fixed to the deck itself at the flap hinge, so the network is a
+- "paper" (far side "ground", ``deck_reaction=False``): the network acts only through the
+  torque -r u on its flap (K = r Y, Section 3), the pinion's reaction on the deck left out;
+- "ground" (far side "ground"): the network, grounded in the inertial frame, also pushes on the
+  deck at the pivot; by virtual work the generalised force is (dy/dq')^T u, i.e. u on h and
+  c b u on alpha besides the flap torque. This loop is collocated: y = (dy/dq') q' and
+  B_u = (dy/dq')^T.
+- "hinge": the far side is fixed to the deck itself at the flap hinge, so the network is a
   passive hinge impedance: it senses only the flap's rotation relative to the deck,
   y_l = -r beta', y_t = -r gamma', and by virtual work exerts only the torque -r u on its flap
   (B_u = (dy/dq')^T again, collocated). A spring K on the rack is then a hinge spring r^2 K.
+- "anchor" and "proof": a mass per rack, below.
 
-With every coupling a spring K_j on rack j (the static part lim s Y_j(s) of a network with a
+With every mounting a spring K_j on rack j (the static part lim s Y_j(s) of a network with a
 pole at s = 0) exerts u = -K_j (G q)_j, so the structural stiffness gains B_u diag(K) G with
 G = dy/dq' (`stiffness_with_rack_springs`).
 
-Compliant anchors (`BridgeSection.anchor`, after Limebeer et al. 2011; the paper's Sections 3
-and 5 assume inertial ground; "grounded" coupling only). Each port's network has its far side
-on an anchor of mass m_a per metre of span, held by a suspension, a spring
-k_a = m_a omega_a^2 and a damper c_a = 2 zeta_a m_a omega_a, to what carries it
-(`AnchorParameters.carried_by`): the inertial frame ("ground"), or the deck at the network's
-pivot ("deck": a proof mass, the one inertial reference a deck can carry). Its displacement x_a
+Masses (`Mounting.anchor`, far side "anchor" or "proof", after Limebeer et al. 2011; the
+paper's Sections 3 and 5 assume inertial ground; the network pushes the rack and so the deck at
+the pivot, as with "ground"). Each port's network has its far side on an anchor of mass m_a per
+metre of span, held by a suspension, a spring k_a = m_a omega_a^2 and a damper
+c_a = 2 zeta_a m_a omega_a, to what carries it (the far side): the inertial frame ("anchor", a
+compliant anchor), or the deck at the network's pivot ("proof": a proof mass, the one inertial
+reference a deck can carry). Its displacement x_a
 (inertial, positive in the direction of positive rack velocity) is one more coordinate,
 appended after the structural ones as "anchor_le"/"anchor_te"; the air does not act on it.
 The network senses the relative velocity y_rel = y - x_a' and exerts u on the rack and -u on
@@ -58,7 +63,7 @@ B_u = G^T still.
 The equations follow from Lagrange's equations with, per port p (hinge c_p = c_l or c_t),
 
     T = T_s + m_a x_a'^2 / 2,   V = V_s + k_a e_p^2 / 2,   R = R_s + c_a e_p'^2 / 2,
-    e_p = x_a - z_p,   z_p = h + c_p b alpha   ("deck"),   z_p = 0   ("ground"),
+    e_p = x_a - z_p,   z_p = h + c_p b alpha   ("proof"),   z_p = 0   ("anchor"),
 
 (T_s, V_s, R_s the structure's energies and dissipation function of eqs (1)-(4); z_p the pivot's
 displacement, the deck-side attachment of the rack, which moves with the hinge line and not
@@ -75,13 +80,12 @@ rate dE/dt = -2 R + u^T y_rel, the second term the networks' power into the sect
 (-c |y_rel|^2 for dampers c).
 
 Limits of a proof mass. Soft suspension and a heavy mass (k_a, c_a -> 0, m_a -> inf): x_a''
--> 0, the mass is an inertial reference, and the loop tends to coupling "grounded" on inertial
-ground (with the mass's own modes tending to s = 0). Rigid suspension (omega_a -> inf at fixed
+-> 0, the mass is an inertial reference, and the loop tends to the mounting "ground" (with the mass's own modes tending to s = 0). Rigid suspension (omega_a -> inf at fixed
 m_a): e_p -> 0, so y_rel -> -r beta' and the network's forces on rack and mass cancel on the
-deck: coupling "deck" (a hinge impedance), with the masses m_a added to the deck at the hinge
+deck: the mounting "hinge" (a hinge impedance), with the masses m_a added to the deck at the hinge
 lines (and the mass's own modes going to |s| ~ omega_a). Without networks a proof mass is a
 tuned mass damper at the hinge line (`models.tmd`), and a ground anchor is connected to
-nothing on the section (`state_matrix` drops it).
+nothing on the section (`open_loop_model` drops it).
 """
 
 from __future__ import annotations
@@ -96,6 +100,7 @@ from scipy.linalg import block_diag
 
 from .aero import AeroCoefficients, aero_coefficients, aero_matrix
 from .exceptions import InvalidParameterError
+from .mounting import PAPER_MOUNTING, Mounting
 from .parameters import BridgeSection
 from .structure import (ALL_DOFS, damping_matrix, degrees_of_freedom, mass_matrix,
                         stiffness_matrix)
@@ -103,16 +108,10 @@ from .tabulated_aero import APPROXIMATIONS, TabulatedDeckLoads, tabulated_deck_l
 from .theodorsen import quartic_realization, theodorsen, theodorsen_quartic
 from .validation import check_frequencies, check_per_port, check_positive
 
-__all__ = ["COUPLINGS", "DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
+__all__ = ["DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
            "open_loop_model", "linearize", "state_matrix", "frequency_response_exact",
            "dynamic_stiffness", "stiffness_with_rack_springs", "PlantCoefficients",
            "plant_coefficients", "state_matrix_coefficients", "WIND_DEGREE"]
-
-#: Names of the controller couplings (errata E4, and "deck": a hinge impedance).
-COUPLINGS = ("paper", "grounded", "deck")
-#: The only coupling with which anchors are defined, compliant or proof masses (their network
-#: pushes the rack, and so the deck at the pivot).
-ANCHOR_COUPLING = "grounded"
 
 #: The paper's optimal pinion radius r [m] (Section 4), used when none is given.
 DEFAULT_PINION_RADIUS = 0.4868
@@ -130,16 +129,12 @@ def _check_wind_speed(wind_speed: float) -> float:
     return check_positive(wind_speed, "wind_speed", unit="m/s")
 
 
-def _check_options(section: BridgeSection, pinion_radius: float, coupling: str) -> None:
+def _check_options(pinion_radius: float, mounting: Mounting) -> None:
     check_positive(pinion_radius, "pinion_radius", unit="m")
-    if coupling not in COUPLINGS:
-        raise InvalidParameterError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
-    if section.anchor is not None and coupling != ANCHOR_COUPLING:
+    if not isinstance(mounting, Mounting):
         raise InvalidParameterError(
-            f"anchor: compliant anchors are defined only with coupling {ANCHOR_COUPLING!r} "
-            f"(the network between rack and anchor, carried by ground or a proof mass on the "
-            f"deck), found coupling {coupling!r} with "
-            f"anchor {section.anchor!r}")
+            f"mounting: expected a models.Mounting, found {type(mounting).__name__} "
+            f"{mounting!r}")
 
 
 @dataclass(frozen=True)
@@ -166,7 +161,7 @@ class AeroelasticModel:
     port_velocity : ndarray (p, n)
         G = dy/dq': row k gives the velocity port k's network senses from q'.
     port_force : ndarray (n, p)
-        B_u: generalised forces per unit rack force, for the chosen coupling.
+        B_u: generalised forces per unit rack force, for the chosen mounting.
     half_chord : float
         b [m].
     deck_loads : TabulatedDeckLoads or None
@@ -201,12 +196,12 @@ def _frozen(array: np.ndarray) -> np.ndarray:
 
 @functools.lru_cache(maxsize=512)
 def _cached_model(section: BridgeSection, pinion_radius: float,
-                  coupling: str) -> AeroelasticModel:
-    return _build_model(section, pinion_radius, coupling)
+                  mounting: Mounting) -> AeroelasticModel:
+    return _build_model(section, pinion_radius, mounting)
 
 
 def aeroelastic_model(section: BridgeSection, *, pinion_radius: float = DEFAULT_PINION_RADIUS,
-                      coupling: str = "paper") -> AeroelasticModel:
+                      mounting: Mounting = PAPER_MOUNTING) -> AeroelasticModel:
     """Collect the structural, aerodynamic and port matrices of `section`.
 
     Parameters
@@ -214,38 +209,40 @@ def aeroelastic_model(section: BridgeSection, *, pinion_radius: float = DEFAULT_
     section : BridgeSection
     pinion_radius : float
         r [m], radius of both pinions.
-    coupling : {"paper", "grounded", "deck"}
-        Where the networks' far sides are attached (module docstring, errata E4).
+    mounting : Mounting
+        Where the networks' far sides are attached (module docstring, errata E4); the
+        paper's by default.
 
     Raises
     ------
     InvalidParameterError
-        Not a BridgeSection, a bad pinion radius or coupling, or an anchored section with a
-        coupling other than "grounded".
+        Not a BridgeSection, a bad pinion radius, or a mounting that is not a
+        `models.Mounting`.
     """
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}"
         )
-    _check_options(section, pinion_radius, coupling)
+    _check_options(pinion_radius, mounting)
     # Sweeps over wind speed ask for the same wind-independent matrices many times.
-    return _cached_model(section, float(pinion_radius), coupling)
+    return _cached_model(section, float(pinion_radius), mounting)
 
 
 def _build_model(section: BridgeSection, pinion_radius: float,
-                 coupling: str) -> AeroelasticModel:
+                 mounting: Mounting) -> AeroelasticModel:
     dofs = degrees_of_freedom(section)
     ports = tuple(port for port, flap in _PORTS if flap in dofs)
-    anchors = tuple(f"anchor_{port}" for port in ports) if section.anchor is not None else ()
-    velocity = _port_velocity(section, dofs + anchors, ports, pinion_radius, coupling)
-    if coupling == "paper":
+    anchors = tuple(f"anchor_{port}" for port in ports) if mounting.has_mass else ()
+    velocity = _port_velocity(section, dofs + anchors, ports, pinion_radius, mounting)
+    if not mounting.deck_reaction:  # the paper's: the flap torque only
         force = np.zeros_like(velocity.T)
         for row, port in enumerate(ports):
             flap = dofs.index(dict(_PORTS)[port])
             force[flap, row] = velocity[row, flap]
     else:
         force = velocity.T.copy()  # virtual work: collocated ports
-    mass, damping, stiffness = _structure_with_anchors(section, dofs + anchors, ports)
+    mass, damping, stiffness = _structure_with_anchors(section, dofs + anchors, ports,
+                                                       mounting)
     aero, deck_loads = _aero_on(section, dofs, len(anchors)), None
     if section.aerodynamics is not None:
         deck_loads = tabulated_deck_loads(section.aerodynamics.flutter_derivatives,
@@ -284,11 +281,11 @@ def _pivot_displacement(section: BridgeSection, coordinates: tuple, port: str) -
 
 
 def _port_velocity(section: BridgeSection, coordinates: tuple, ports: tuple,
-                   pinion_radius: float, coupling: str) -> np.ndarray:
-    """G = dy/dq' (p x n): what each port's network senses, for `coupling` (module docstring)."""
+                   pinion_radius: float, mounting: Mounting) -> np.ndarray:
+    """G = dy/dq' (p x n): what each port's network senses, for `mounting` (module docstring)."""
     velocity = np.zeros((len(ports), len(coordinates)))
     for row, port in enumerate(ports):
-        if coupling != "deck":  # the rack moves with the pivot; "deck" senses it relatively
+        if mounting.senses_pivot:  # the rack moves with the pivot; "hinge" senses it relatively
             velocity[row] = _pivot_displacement(section, coordinates, port)
         velocity[row, coordinates.index(dict(_PORTS)[port])] = -pinion_radius
         if f"anchor_{port}" in coordinates:  # relative to the anchor: y_rel = y - x_a'
@@ -296,30 +293,32 @@ def _port_velocity(section: BridgeSection, coordinates: tuple, ports: tuple,
     return velocity
 
 
-def _suspension_stretch(section: BridgeSection, coordinates: tuple, ports: tuple) -> np.ndarray:
+def _suspension_stretch(section: BridgeSection, coordinates: tuple, ports: tuple,
+                        mounting: Mounting) -> np.ndarray:
     """S (a x n): row k is s_p = de_p/dq, the stretch of anchor k's suspension per unit q,
     e_p = x_a - z_p on a proof mass, x_a on ground (module docstring)."""
     anchors = [port for port in ports if f"anchor_{port}" in coordinates]
     stretch = np.zeros((len(anchors), len(coordinates)))
     for row, port in enumerate(anchors):
-        if section.anchor.is_proof_mass:
+        if mounting.is_proof_mass:
             stretch[row] = -_pivot_displacement(section, coordinates, port)
         stretch[row, coordinates.index(f"anchor_{port}")] = 1.0
     return stretch
 
 
-def _structure_with_anchors(section: BridgeSection, coordinates: tuple, ports: tuple):
+def _structure_with_anchors(section: BridgeSection, coordinates: tuple, ports: tuple,
+                            mounting: Mounting):
     """(M, C, K) over `coordinates`: the structure's of eqs (1)-(4) and the anchors', m_a on
     each anchor's own coordinate, c_a S^T S and k_a S^T S of the suspensions' stretch S."""
     matrices = (mass_matrix(section), damping_matrix(section), stiffness_matrix(section))
     n_anchors = len(coordinates) - matrices[0].shape[0]
     if not n_anchors:
         return matrices
-    anchor = section.anchor
+    anchor = mounting.anchor
     mass, damping, stiffness = (block_diag(matrix, np.zeros((n_anchors, n_anchors)))
                                 for matrix in matrices)
     mass[-n_anchors:, -n_anchors:] = anchor.mass * np.eye(n_anchors)
-    stretch = _suspension_stretch(section, coordinates, ports)
+    stretch = _suspension_stretch(section, coordinates, ports, mounting)
     return (mass, damping + anchor.damping * stretch.T @ stretch,
             stiffness + anchor.stiffness * stretch.T @ stretch)
 
@@ -366,7 +365,7 @@ def stiffness_with_rack_springs(model: AeroelasticModel, springs) -> np.ndarray:
     -----
     The spring on rack j exerts u_j = -K_j (G q)_j, G q being the rack displacement (relative
     to the anchor, if any) whose rate is y; moving B_u u to the left of M q'' + ... + K q = B_u u
-    adds B_u diag(K) G to K. With "deck" coupling that is r^2 K_j on the flap's diagonal; with
+    adds B_u diag(K) G to K. With the mounting "hinge" that is r^2 K_j on the flap's diagonal; with
     an anchor it couples the rack to the anchor coordinate.
     """
     springs = check_per_port(springs, "springs", ports=len(model.ports), unit="N/m")
@@ -522,35 +521,36 @@ def _with_deck_lags(A: np.ndarray, model: AeroelasticModel, U: float,
     return out
 
 
-def open_loop_model(section: BridgeSection) -> AeroelasticModel:
-    """The section's model without networks.
+def open_loop_model(section: BridgeSection, *,
+                    mounting: Mounting = PAPER_MOUNTING) -> AeroelasticModel:
+    """The section's model without networks, on `mounting`.
 
-    A ground anchor is connected to nothing on the section until a network is, so it is
-    dropped; a proof mass (``anchor.carried_by == "deck"``) hangs on the deck by its
-    suspension and stays: it is a tuned mass damper at the hinge line (`models.tmd`). The
-    model has the ports of coupling "grounded" then, which nothing without a network uses.
+    Without a network only a proof mass (far side "proof") changes the section: it hangs on
+    the deck by its suspension and stays, a tuned mass damper at the hinge line
+    (`models.tmd`), and the model has that mounting's ports, which nothing without a network
+    uses. Every other mounting, a ground anchor included (connected to nothing on the section
+    until a network is), gives the bare section's model.
 
     Raises
     ------
     InvalidParameterError
-        Not a BridgeSection.
+        Not a BridgeSection, or a mounting that is not a `models.Mounting`.
     """
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
-    if section.anchor is not None and section.anchor.is_proof_mass:
-        return aeroelastic_model(section, coupling=ANCHOR_COUPLING)
-    return aeroelastic_model(section.without_anchor())
+    _check_options(DEFAULT_PINION_RADIUS, mounting)
+    if mounting.is_proof_mass:
+        return aeroelastic_model(section, mounting=mounting)
+    return aeroelastic_model(section)
 
 
 def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
     """State matrix A(U) of the uncontrolled section (quartic C), any flap configuration.
 
-    States: the coordinates of `open_loop_model(section)` (those of
-    `degrees_of_freedom(section)`, then a proof mass's ``anchor_le``/``anchor_te``), their
-    rates, four lag states (and a derivative table's deck lags). Without networks a ground
-    anchor is connected to nothing on the section, so it is ignored here; a proof mass is a
-    tuned mass damper on the deck (`models.tmd`).
+    States: the coordinates of `degrees_of_freedom(section)`, their rates, four lag states
+    (and a derivative table's deck lags). The section with proof masses and no network is a
+    tuned mass damper on the deck: `models.tmd_state_matrix`.
     """
     wind_speed = _check_wind_speed(wind_speed)
     return _state_space_matrices(open_loop_model(section), wind_speed)[0]
@@ -579,9 +579,9 @@ def _check_reverse_wind(reverse_wind) -> bool:
 
 
 def _ported_model(section: BridgeSection, pinion_radius: float,
-                  coupling: str) -> AeroelasticModel:
+                  mounting: Mounting) -> AeroelasticModel:
     """`aeroelastic_model`, checked to have at least one controller port."""
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
+    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
     if not model.ports:
         raise InvalidParameterError(
             "section has no flap (both flap chords are 0), so the plant has no controller port"
@@ -595,12 +595,12 @@ def _with_springs(model: AeroelasticModel, springs) -> AeroelasticModel:
     return dataclasses.replace(model, stiffness=stiffness_with_rack_springs(model, springs))
 
 
-def _mirrored(section: BridgeSection, pinion_radius: float, coupling: str, springs):
+def _mirrored(section: BridgeSection, pinion_radius: float, mounting: Mounting, springs):
     """(mirrored model with its springs, T, Pi): the wind from the other side is the
     mirrored deck, its coordinates q_mirror = T q and ports u_mirror = Pi u."""
-    model = _ported_model(section, pinion_radius, coupling)
+    model = _ported_model(section, pinion_radius, mounting)
     mirrored = aeroelastic_model(section.mirrored(), pinion_radius=pinion_radius,
-                                 coupling=coupling)
+                                 mounting=mounting)
     T, Pi = _mirror_map(model, mirrored)
     mirror_springs = None if springs is None else Pi @ np.asarray(springs, dtype=float)
     return _with_springs(mirrored, mirror_springs), T, Pi
@@ -619,28 +619,28 @@ def _state_map(T: np.ndarray, mirrored: AeroelasticModel, size: int) -> np.ndarr
 
 
 def _plant_matrices(section: BridgeSection, wind_speed: float, pinion_radius: float,
-                    coupling: str, reverse_wind: bool, springs=None):
+                    mounting: Mounting, reverse_wind: bool, springs=None):
     """(A, B, C, model) of the plant in the real coordinates, rack springs included.
 
     No validation beyond the model's. `springs` (p,) [N/m], per real port, or None.
     """
-    model = _ported_model(section, pinion_radius, coupling)
+    model = _ported_model(section, pinion_radius, mounting)
     if not reverse_wind:
         return (*_state_space_matrices(_with_springs(model, springs), wind_speed), model)
-    mirrored, T, Pi = _mirrored(section, pinion_radius, coupling, springs)
+    mirrored, T, Pi = _mirrored(section, pinion_radius, mounting, springs)
     A, B, C = _state_space_matrices(mirrored, wind_speed)
     Tx = _state_map(T, mirrored, A.shape[0])
     # x_mirror = Tx x and u_mirror = Pi u, y = Pi^T y_mirror (T, Pi orthogonal).
     return Tx.T @ A @ Tx, Tx.T @ B @ Pi, Pi.T @ C @ Tx, model
 
 
-def _plant_coefficients(section: BridgeSection, pinion_radius: float, coupling: str,
+def _plant_coefficients(section: BridgeSection, pinion_radius: float, mounting: Mounting,
                         reverse_wind: bool):
     """((A_0, A_1, A_2), B, C, model): `_plant_matrices` (no springs) in powers of U."""
-    model = _ported_model(section, pinion_radius, coupling)
+    model = _ported_model(section, pinion_radius, mounting)
     if not reverse_wind:
         return (*_state_space_coefficients(model), model)
-    mirrored, T, Pi = _mirrored(section, pinion_radius, coupling, None)
+    mirrored, T, Pi = _mirrored(section, pinion_radius, mounting, None)
     A, B, C = _state_space_coefficients(mirrored)
     Tx = _state_map(T, mirrored, B.shape[0])
     return tuple(Tx.T @ Ak @ Tx for Ak in A), Tx.T @ B @ Pi, Pi.T @ C @ Tx, model
@@ -676,7 +676,8 @@ class PlantCoefficients:
 
 
 def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT_PINION_RADIUS,
-                       coupling: str = "paper", reverse_wind: bool = False) -> PlantCoefficients:
+                       mounting: Mounting = PAPER_MOUNTING,
+                       reverse_wind: bool = False) -> PlantCoefficients:
     """The plant of `linearize` with its state matrix as exact polynomial coefficients in U.
 
     ``linearize(section, U, ...)`` has state matrix ``plant_coefficients(section, ...)
@@ -685,7 +686,7 @@ def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT
 
     Parameters
     ----------
-    section, pinion_radius, coupling, reverse_wind
+    section, pinion_radius, mounting, reverse_wind
         As in `linearize`.
 
     Returns
@@ -695,13 +696,13 @@ def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT
     Raises
     ------
     InvalidParameterError
-        As `linearize` (no flap, a bad pinion radius, coupling or reverse_wind).
+        As `linearize` (no flap, a bad pinion radius, mounting or reverse_wind).
     """
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
     reverse_wind = _check_reverse_wind(reverse_wind)
-    A, B, C, model = _plant_coefficients(section, pinion_radius, coupling, reverse_wind)
+    A, B, C, model = _plant_coefficients(section, pinion_radius, mounting, reverse_wind)
     n = len(model.coordinates)
     displacement = np.zeros_like(C)
     displacement[:, :n] = C[:, n:2 * n]     # C = [0, G, 0]: y = G q' = d/dt (G q)
@@ -712,33 +713,33 @@ def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT
 def state_matrix_coefficients(section: BridgeSection) -> tuple:
     """(A_0, A_1, A_2) with `state_matrix(section, U)` = A_0 + U A_1 + U^2 A_2 for every U.
 
-    The uncontrolled section (quartic C), any flap configuration, anchors ignored as in
-    `state_matrix`.
+    The uncontrolled section (quartic C), any flap configuration, as in `state_matrix`.
     """
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
-    A, _, _ = _state_space_coefficients(aeroelastic_model(section.without_anchor()))
+    A, _, _ = _state_space_coefficients(aeroelastic_model(section))
     return tuple(_frozen(Ak) for Ak in A)
 
 
 def linearize(section: BridgeSection, wind_speed: float, *,
-              pinion_radius: float = DEFAULT_PINION_RADIUS, coupling: str = "paper",
+              pinion_radius: float = DEFAULT_PINION_RADIUS,
+              mounting: Mounting = PAPER_MOUNTING,
               reverse_wind: bool = False) -> control.StateSpace:
     """The plant from rack forces to rack velocities at wind speed U (quartic C(s b/U)).
 
     Parameters
     ----------
     section : BridgeSection
-        Must have at least one flap (otherwise there is no port; use `state_matrix`). With
-        `section.anchor` set, one anchor per port (coupling "grounded" only), on ground or a
-        proof mass on the deck (module docstring).
+        Must have at least one flap (otherwise there is no port; use `state_matrix`).
     wind_speed : float
         U [m/s] > 0.
     pinion_radius : float
         r [m].
-    coupling : {"paper", "grounded", "deck"}
-        Where the networks' far sides are attached, see the module docstring.
+    mounting : Mounting
+        Where the networks' far sides are attached (the module docstring): the paper's
+        inertial ground by default; with a mass (far side "anchor" or "proof") one per port,
+        suspended from the inertial frame or from the deck.
     reverse_wind : bool
         Wind from the other side: the mirrored deck, its coordinates and ports mapped back to
         the real ones (states keep their physical meaning; port "le" stays the real LE flap,
@@ -757,7 +758,7 @@ def linearize(section: BridgeSection, wind_speed: float, *,
     """
     wind_speed = _check_wind_speed(wind_speed)
     reverse_wind = _check_reverse_wind(reverse_wind)
-    A, B, C, model = _plant_matrices(section, wind_speed, pinion_radius, coupling, reverse_wind)
+    A, B, C, model = _plant_matrices(section, wind_speed, pinion_radius, mounting, reverse_wind)
     coordinates = model.coordinates
     n_deck_lag = 0 if model.deck_loads is None else model.deck_loads.lag_terms
     n_lag = A.shape[0] - 2 * len(coordinates) - 2 * n_deck_lag
@@ -793,13 +794,14 @@ def dynamic_stiffness(model: AeroelasticModel, wind_speed: float, omega,
 
 def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *,
                              pinion_radius: float = DEFAULT_PINION_RADIUS,
-                             coupling: str = "paper", approximation: str = "exact") -> np.ndarray:
+                             mounting: Mounting = PAPER_MOUNTING,
+                             approximation: str = "exact") -> np.ndarray:
     """P(j omega) from rack forces to rack velocities with the exact C(k) (or the quartic).
 
     Parameters
     ----------
-    section, wind_speed, pinion_radius, coupling
-        As in `linearize` (anchors included).
+    section, wind_speed, pinion_radius, mounting
+        As in `linearize` (masses included).
     omega : array_like
         Frequencies [rad/s], > 0: a non-empty 1-D array, or a scalar for one.
     approximation : {"exact", "quartic"}
@@ -818,7 +820,7 @@ def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *
         raise InvalidParameterError(
             f"approximation must be 'exact' or 'quartic', got {approximation!r}"
         )
-    model = _ported_model(section, pinion_radius, coupling)
+    model = _ported_model(section, pinion_radius, mounting)
     k = omega * model.half_chord / wind_speed
     values = theodorsen(k) if approximation == "exact" else theodorsen_quartic(k)
     Z = dynamic_stiffness(model, wind_speed, omega, values, approximation=approximation)

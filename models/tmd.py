@@ -2,14 +2,15 @@
 
 A deck can carry one inertial reference, a mass; hung from the deck on a spring and a damper
 it is also the standard passive flutter countermeasure, a tuned mass damper (TMD). The TMD
-baseline of a proof-mass design (`AnchorParameters.carried_by` "deck", `models.plant`) is
+baseline of a proof-mass design (a `models.Mounting` of far side "proof", `models.plant`) is
 the same masses on the same suspensions at the same hinge lines with no network, so that a
 flap design's loop u = -Y y with Y = 0 is the TMD with its flaps free. With the flaps locked to
 the deck instead (the deck a flat plate carrying the flaps' mass), the free flaps' own
 dynamics, which may help or hurt, are gone; both variants are offered, and the better of the
 two is the baseline.
 
-Flaps "free": `models.plant.open_loop_model` of the section without its ports, i.e. the
+Flaps "free": `models.plant.open_loop_model` of the section on the proof masses without its
+ports, i.e. the
 proof-mass plant's matrices with no network (its state matrix is `linearize`'s A exactly).
 
 Flaps "locked": the constraint beta = gamma = 0 (the flaps move with the deck). With q = T q_r,
@@ -39,6 +40,7 @@ from .analysis import (FLUTTER_SEARCH_FACTOR, CriticalSpeedNotFoundError, Flutte
                        _open_loop_flutter_exact, _static_divergence_speed, _steady_theodorsen,
                        first_unstable_speed)
 from .exceptions import InvalidParameterError
+from .mounting import Mounting
 from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_wind_speed, _frozen, _state_space_coefficients,
                     _state_space_matrices, open_loop_model)
@@ -54,14 +56,14 @@ TMD_FLAPS = ("free", "locked")
 #: The flap coordinates that locking removes.
 _FLAP_COORDINATES = ("beta", "gamma")
 
-def _check_section(section) -> BridgeSection:
+def _check_section(section, mounting) -> BridgeSection:
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
-    if section.anchor is None or not section.anchor.is_proof_mass:
+    if not isinstance(mounting, Mounting) or not mounting.is_proof_mass:
         raise InvalidParameterError(
-            f"section.anchor must be proof masses (AnchorParameters with carried_by 'deck'), "
-            f"the TMDs' masses and suspensions, got {section.anchor!r}")
+            f"mounting: expected a models.Mounting of far side 'proof' (the TMDs' masses and "
+            f"suspensions), found {mounting!r}")
     if not (section.has_le_flap or section.has_te_flap):
         raise InvalidParameterError(
             "section has no flap (both flap chords are 0), so no hinge line carries a TMD")
@@ -74,14 +76,16 @@ def _check_flaps(flaps) -> str:
     return flaps
 
 
-def tmd_model(section: BridgeSection, *, flaps: str) -> AeroelasticModel:
+def tmd_model(section: BridgeSection, *, mounting: Mounting, flaps: str) -> AeroelasticModel:
     """The wind-independent matrices of the section with TMDs at its hinge lines.
 
     Parameters
     ----------
     section : BridgeSection
-        With ``section.anchor`` proof masses (``carried_by="deck"``): m_a [kg/m], omega_a
-        [rad/s] and zeta_a of each TMD, one per flap's hinge line.
+        With at least one flap.
+    mounting : Mounting
+        Of far side "proof": its `anchor` gives m_a [kg/m], omega_a [rad/s] and zeta_a of each
+        TMD, one per flap's hinge line.
     flaps : {"free", "locked"}
         The flaps free on their hinges, or locked to the deck (module docstring).
 
@@ -95,11 +99,12 @@ def tmd_model(section: BridgeSection, *, flaps: str) -> AeroelasticModel:
     Raises
     ------
     InvalidParameterError
-        Not a BridgeSection, no proof masses, no flap, or `flaps` not in `TMD_FLAPS`.
+        Not a BridgeSection, a mounting that is not proof masses, no flap, or `flaps` not in
+        `TMD_FLAPS`.
     """
-    _check_section(section)
+    _check_section(section, mounting)
     flaps = _check_flaps(flaps)
-    model = open_loop_model(section)
+    model = open_loop_model(section, mounting=mounting)
     if flaps == "locked":
         model = _locked(model)
     n = len(model.coordinates)
@@ -124,12 +129,13 @@ def _locked(model: AeroelasticModel) -> AeroelasticModel:
         stiffness=restricted(model.stiffness), aero=aero)
 
 
-def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, flaps: str) -> np.ndarray:
+def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, mounting: Mounting,
+                     flaps: str) -> np.ndarray:
     """State matrix A(U) of the section with its TMDs (quartic C), open loop.
 
     Parameters
     ----------
-    section, flaps
+    section, mounting, flaps
         As in `tmd_model`.
     wind_speed : float
         U [m/s] > 0.
@@ -138,9 +144,8 @@ def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, flaps: str) -
     -------
     ndarray, shape (N, N)
         States: the coordinates of `tmd_model`, their rates, four lag states (and a derivative
-        table's deck lags, `models.linearize`). With free flaps this is
-        `models.state_matrix(section, U)` and the A of `models.linearize(section, U,
-        coupling="grounded")`, the proof-mass plant with Y = 0.
+        table's deck lags, `models.linearize`). With free flaps this is the A of
+        `models.linearize(section, U, mounting=mounting)`, the proof-mass plant with Y = 0.
 
     Raises
     ------
@@ -148,16 +153,18 @@ def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, flaps: str) -
         As `tmd_model`, or a bad wind speed.
     """
     wind_speed = _check_wind_speed(wind_speed)
-    return _state_space_matrices(tmd_model(section, flaps=flaps), wind_speed)[0]
+    return _state_space_matrices(tmd_model(section, mounting=mounting, flaps=flaps),
+                                 wind_speed)[0]
 
 
-def tmd_state_matrix_coefficients(section: BridgeSection, *, flaps: str) -> tuple:
-    """(A_0, A_1, A_2) with `tmd_state_matrix`(section, U, flaps=flaps) = A_0 + U A_1 + U^2 A_2
+def tmd_state_matrix_coefficients(section: BridgeSection, *, mounting: Mounting,
+                                  flaps: str) -> tuple:
+    """(A_0, A_1, A_2) with `tmd_state_matrix`(section, U, ...) = A_0 + U A_1 + U^2 A_2
     for every U (quartic C): the polynomial the exact crossing test takes.
 
     Parameters
     ----------
-    section, flaps
+    section, mounting, flaps
         As in `tmd_model`.
 
     Raises
@@ -165,11 +172,11 @@ def tmd_state_matrix_coefficients(section: BridgeSection, *, flaps: str) -> tupl
     InvalidParameterError
         As `tmd_model`.
     """
-    A, _, _ = _state_space_coefficients(tmd_model(section, flaps=flaps))
+    A, _, _ = _state_space_coefficients(tmd_model(section, mounting=mounting, flaps=flaps))
     return tuple(_frozen(Ak) for Ak in A)
 
 
-def tmd_divergence_speed(section: BridgeSection, *, flaps: str,
+def tmd_divergence_speed(section: BridgeSection, *, mounting: Mounting, flaps: str,
                          approximation: str = "quartic") -> float:
     """Static divergence speed [m/s] of the section with its TMDs (`models.divergence_speed`).
 
@@ -179,7 +186,7 @@ def tmd_divergence_speed(section: BridgeSection, *, flaps: str,
 
     Parameters
     ----------
-    section, flaps
+    section, mounting, flaps
         As in `tmd_model`.
     approximation : {"quartic", "exact"}
         C(0) of the Table 1 quartic or the exact C(0) = 1.
@@ -192,12 +199,13 @@ def tmd_divergence_speed(section: BridgeSection, *, flaps: str,
         The static stiffness never becomes singular.
     """
     steady = _steady_theodorsen(approximation)
-    model = tmd_model(section, flaps=flaps)
+    model = tmd_model(section, mounting=mounting, flaps=flaps)
     return _static_divergence_speed(model, np.array(model.stiffness), steady)
 
 
-def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0,
-                       upper: float | None = None, step: float = 0.5) -> FlutterPoint:
+def tmd_critical_speed(section: BridgeSection, *, mounting: Mounting, flaps: str,
+                       lower: float = 1.0, upper: float | None = None,
+                       step: float = 0.5) -> FlutterPoint:
     """The lowest wind speed at which the section with its TMDs loses stability (quartic C).
 
     `models.first_unstable_speed` on the spectra of `tmd_state_matrix`: flutter (frequency
@@ -205,7 +213,7 @@ def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0
 
     Parameters
     ----------
-    section, flaps
+    section, mounting, flaps
         As in `tmd_model`.
     lower, upper, step : float
         Sweep range and resolution [m/s]; ``upper`` None:
@@ -219,7 +227,7 @@ def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0
     CriticalSpeedNotFoundError, UnstableAtLowerSpeedError
         As `models.first_unstable_speed`.
     """
-    model = tmd_model(section, flaps=flaps)
+    model = tmd_model(section, mounting=mounting, flaps=flaps)
     if upper is None:
         upper = FLUTTER_SEARCH_FACTOR * _static_divergence_speed(
             model, np.array(model.stiffness), _steady_theodorsen("quartic"))
@@ -234,17 +242,16 @@ def tmd_critical_speed(section: BridgeSection, *, flaps: str, lower: float = 1.0
 EXACT_XTOL = 1e-12
 
 
-def tmd_flutter_point_exact(section: BridgeSection, *, flaps: str,
+def tmd_flutter_point_exact(section: BridgeSection, *, mounting: Mounting, flaps: str,
                             initial: FlutterPoint | None = None) -> FlutterPoint:
     """Flutter speed [m/s] and frequency [rad/s] of the section with its TMDs, exact C(k).
 
     det Z(j omega; U, C(omega b / U)) = 0 for real (U, omega) on `tmd_model`'s matrices (as
-    `models.flutter_point_exact`; with free flaps it is that function on the proof-mass
-    section), started from `initial` or from `tmd_critical_speed`.
+    `models.flutter_point_exact`), started from `initial` or from `tmd_critical_speed`.
 
     Parameters
     ----------
-    section, flaps
+    section, mounting, flaps
         As in `tmd_model`.
     initial : FlutterPoint, optional
         Start (U [m/s], omega [rad/s]) of the iteration.
@@ -259,8 +266,8 @@ def tmd_flutter_point_exact(section: BridgeSection, *, flaps: str,
     ModelError, OutsideTableError
         As `models.flutter_point_exact`.
     """
-    model = tmd_model(section, flaps=flaps)
-    start = initial or tmd_critical_speed(section, flaps=flaps)
+    model = tmd_model(section, mounting=mounting, flaps=flaps)
+    start = initial or tmd_critical_speed(section, mounting=mounting, flaps=flaps)
     if start.frequency <= 0.0:
         raise CriticalSpeedNotFoundError(
             f"the TMD's first instability at {start.speed:.6g} m/s is static divergence, not "

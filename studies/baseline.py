@@ -26,8 +26,8 @@ from synth import PassiveCompensator, sensitivity_response
 
 from .common import base_parser, cli, configure_logging, write_study
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
-                      closed_loop_locus, design_section, evaluate, first_order_network,
-                      lag_compensator, plant_family)
+                      closed_loop_locus, design_mounting, design_section, evaluate,
+                      first_order_network, lag_compensator, plant_family)
 from .figures import plot_root_locus, plot_sensitivity
 from .passive_design import network_anchor, network_record, plot_networks
 from .records import (BaselineResult, BaselineVariant, Curves, Locus, PaperFigures,
@@ -35,8 +35,8 @@ from .records import (BaselineResult, BaselineVariant, Curves, Locus, PaperFigur
 
 logger = logging.getLogger(__name__)
 
-VARIANTS = (Conventions("physical", "paper"), Conventions("paper", "grounded"),
-            Conventions("physical", "grounded"))
+VARIANTS = (Conventions("physical", "paper"), Conventions("paper", "ground"),
+            Conventions("physical", "ground"))
 
 #: The paper's closed-loop critical speed of its design [m/s] (Section 4: 70 m/s).
 PAPER_CRITICAL_SPEED = 70.0
@@ -73,13 +73,13 @@ def run(cfg: Config) -> BaselineResult:
     comp = cfg.compensator()
     conventions = Conventions()
     section = design_section(base, cfg.flap_chord, conventions)
-    evaluation = evaluate(section, comp, cfg.pinion_radius, conventions.coupling,
+    mounting = design_mounting(conventions, section, cfg.deck_file)
+    evaluation = evaluate(section, comp, cfg.pinion_radius, mounting,
                           speeds=cfg.speeds, exact=cfg.exact)
     omega = np.logspace(-2, 2, 600)
-    plants = plant_family(section, cfg.speeds, cfg.pinion_radius, conventions.coupling)
+    plants = plant_family(section, cfg.speeds, cfg.pinion_radius, mounting)
     sigma = sensitivity_response(plants, comp, omega)
-    locus = closed_loop_locus(section, comp, cfg.pinion_radius, conventions.coupling,
-                              cfg.locus_speeds)
+    locus = closed_loop_locus(section, comp, cfg.pinion_radius, mounting, cfg.locus_speeds)
     variants = []
     if cfg.variants:
         for variant in VARIANTS:
@@ -87,7 +87,8 @@ def run(cfg: Config) -> BaselineResult:
             other = design_section(base, cfg.flap_chord, variant)
             variants.append(BaselineVariant(
                 key=VariantKey(kind="conventions", conventions=variant),
-                evaluation=evaluate(other, comp, cfg.pinion_radius, variant.coupling,
+                evaluation=evaluate(other, comp, cfg.pinion_radius,
+                                    design_mounting(variant, other, cfg.deck_file),
                                     speeds=cfg.speeds, exact=cfg.exact)))
     return BaselineResult(
         paper=PaperFigures(index=PAPER_DESIGN["index"], critical_speed=PAPER_CRITICAL_SPEED),

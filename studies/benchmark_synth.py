@@ -50,6 +50,7 @@ import control
 import numpy as np
 from joblib import Parallel, delayed
 
+from models import PAPER_MOUNTING
 from studies.common import (base_parser, cli, configure_logging, positive_integer, run_metadata,
                             write_json_atomic)
 from synth import (NoStabilizingCompensatorError, initial_compensator, local_search, stabilize,
@@ -61,8 +62,8 @@ from synth.loop.step import CLARABEL_SETTINGS
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
-                      closed_loop_critical_speed, design_section, max_spring_for_share,
-                      plant_family, sweep_end)
+                      closed_loop_critical_speed, design_mounting, design_section,
+                      max_spring_for_share, plant_family, sweep_end)
 from .records import (Case, Comparison, CostConfig, CostResult, CriticalCase, CriticalPoint,
                       PhaseOneCase, Profile, TABLE_FILE, write_result)
 from .top_speed import TopSpeedProblem, bridge_plants, search_top_speed
@@ -87,7 +88,7 @@ def bridge_family(n_plants: int = len(PAPER_SPEEDS), flap_chord: float = PAPER_D
                   pinion_radius: float = PAPER_DESIGN["pinion_radius"]) -> list:
     """The Akashi-Kaikyo rack-force -> rack-velocity plants at the first n_plants U_i."""
     section = design_section(base_section(None), flap_chord, Conventions())
-    return plant_family(section, PAPER_SPEEDS[:n_plants], pinion_radius, "paper")
+    return plant_family(section, PAPER_SPEEDS[:n_plants], pinion_radius, PAPER_MOUNTING)
 
 
 FAMILIES = {"siso": family_siso, "mimo": family_mimo, "bridge": bridge_family}
@@ -218,9 +219,9 @@ def run_compare(cfg: Config) -> CostResult:
 #: The bridge families of ``--phase1``: a mounting each (studies.designs.Conventions).
 BRIDGE_MOUNTINGS = {
     "bridge: paper's model": Conventions("paper", "paper"),
-    "bridge: physical, inertial ground": Conventions("physical", "grounded"),
-    "bridge: compliant anchor": Conventions("physical", "grounded", "compliant"),
-    "bridge: deck hinge": Conventions("physical", "deck"),
+    "bridge: physical, inertial ground": Conventions("physical", "ground"),
+    "bridge: compliant anchor": Conventions("physical", "anchor"),
+    "bridge: deck hinge": Conventions("physical", "hinge"),
 }
 #: Their geometry (flap chord, pinion radius) [m]: the main job's first-order headline.
 BRIDGE_GEOMETRY = (1.5180, 1.0)
@@ -260,12 +261,12 @@ SYNTHETIC_SEARCHES = {
 
 
 def _bridge(name: str):
-    """(section, coupling, max_spring) of a bridge family."""
+    """(section, models.Mounting, max_spring) of a bridge family."""
     conventions = BRIDGE_MOUNTINGS[name]
     chord, radius = BRIDGE_GEOMETRY
     section = design_section(base_section(None), chord, conventions)
-    return (section, conventions.coupling,
-            max_spring_for_share(section, SUPPORT_SHARE, radius, conventions.coupling))
+    mounting = design_mounting(conventions, section)
+    return section, mounting, max_spring_for_share(section, SUPPORT_SHARE, radius, mounting)
 
 
 def _phase1_case(family: str, plants, order: int, springs: bool,
@@ -316,16 +317,16 @@ def _phase1_task(kind: str, name: str, order: int) -> PhaseOneCase | CriticalCas
     """One case of ``--phase1`` (module level, so that joblib can run it in a worker):
     ``kind`` "bridge" (phase 1 on the U_i), "bridge_search", "synthetic" or "search"."""
     if kind in ("bridge", "bridge_search"):
-        section, coupling, max_spring = _bridge(name)
-        plant_of = bridge_plants(section, BRIDGE_GEOMETRY[1], coupling)
+        section, mounting, max_spring = _bridge(name)
+        plant_of = bridge_plants(section, BRIDGE_GEOMETRY[1], mounting)
         if kind == "bridge":
             return _phase1_case(name, [plant_of(u) for u in PAPER_SPEEDS], order, True,
                                 max_spring)
         radius = BRIDGE_GEOMETRY[1]
 
         def critical(comp):
-            return CriticalPoint.of(closed_loop_critical_speed(section, comp, radius, coupling),
-                                    sweep_end(section, comp.springs, radius, coupling))
+            return CriticalPoint.of(closed_loop_critical_speed(section, comp, radius, mounting),
+                                    sweep_end(section, comp.springs, radius, mounting))
         return _critical_case(name, plant_of, order, True, max_spring, PAPER_SPEEDS,
                               **BRIDGE_SEARCH, critical=critical)
     if kind == "synthetic":

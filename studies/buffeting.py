@@ -4,7 +4,7 @@
                                 [--speeds LIST] [--designs RESULT.json ...] [--quick] [-v]
 
 Configurations: the open loop (flaps free, no networks), the paper's lag design (paper
-conventions: inertia "paper", coupling "paper", chord 1.5579 m, r = 0.4868 m), and the headline
+conventions: inertia "paper", mounting "paper", chord 1.5579 m, r = 0.4868 m), and the headline
 design of every design-study result.json given (its own chord, r and conventions). A deck
 without flaps has the open loop only. Wind speeds: by default 5, 10, ... m/s below the highest
 critical speed; each configuration is null at and above its own. Per metre of span, the gust
@@ -29,8 +29,9 @@ from pathlib import Path
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
-from models import (BridgeSection, CriticalSpeedNotFoundError, InvalidParameterError,
-                    divergence_speed, flutter_point_exact, flutter_search_upper)
+from models import (PAPER_MOUNTING, BridgeSection, CriticalSpeedNotFoundError,
+                    InvalidParameterError, Mounting, divergence_speed, flutter_point_exact,
+                    flutter_search_upper)
 from models.buffeting import (buffeting_frequency_response, buffeting_rms_exact,
                               buffeting_rms_rational, buffeting_state_space,
                               simulate_buffeting)
@@ -38,8 +39,8 @@ from models.turbulence import TurbulenceParameters, von_karman_spectrum
 
 from .common import (add_deck_argument, add_speeds_argument, base_parser, cli, configure_logging,
                      write_study)
-from .designs import (PAPER_DESIGN, base_section, closed_loop_critical_speed, design_section,
-                      lag_compensator, network_admittance, open_loop_flutter)
+from .designs import (PAPER_DESIGN, base_section, closed_loop_critical_speed, design_mounting,
+                      design_section, lag_compensator, network_admittance, open_loop_flutter)
 from .records import (RMS_FIELDS, BuffetingDesign, BuffetingResult, BuffetingTolerance,
                       ComparisonRow, Conventions, DesignSpectra, DesignStudyResult, HeavePitch,
                       HeavePitchInterval, RmsTable, SimulatedDesign, Simulation, Spectra,
@@ -126,6 +127,7 @@ class _Setup:
     network: object
     pinion_radius: float | None
     conventions: Conventions
+    mounting: Mounting
     flap_chord: float
     critical_speed: float | None
 
@@ -149,38 +151,41 @@ def _open_loop_critical(section: BridgeSection) -> float | None:
     return _lower(flutter, *divergence)
 
 
-def _headline_setup(name: str, entry, base: BridgeSection) -> _Setup:
+def _headline_setup(name: str, entry, base: BridgeSection, deck_file: str | None) -> _Setup:
     """A design study's headline design (a DesignEntry) as a configuration of the study."""
     section = design_section(base, entry.flap_chord, entry.conventions)
+    mounting = design_mounting(entry.conventions, section, deck_file)
     exact = entry.evaluation.exact_theodorsen
     critical = _lower(entry.evaluation.critical.speed,
                       None if exact is None else exact.critical.speed)
     order = len(entry.compensator.den[0]) - 1
     return _Setup(f"{name}: order {order}, r = {entry.pinion_radius:g} m", section,
                   network_admittance(entry.compensator), entry.pinion_radius,
-                  entry.conventions, entry.flap_chord, critical)
+                  entry.conventions, mounting, entry.flap_chord, critical)
 
 
 def _configurations(cfg: Config, headlines=()) -> list[_Setup]:
     base = base_section(cfg.deck_file)
-    setups = [_Setup("open loop (flaps free)", base, None, None, Conventions(),
+    setups = [_Setup("open loop (flaps free)", base, None, None, Conventions(), PAPER_MOUNTING,
                      base.flaps.leading_edge_chord if base.has_le_flap else 0.0,
                      _open_loop_critical(base))]
     if not (base.has_le_flap or base.has_te_flap):
         if cfg.designs:
             logger.warning("the deck has no flaps: the designs %s are skipped", cfg.designs)
         return setups
-    paper = Conventions(inertia="paper", coupling="paper")
+    paper = Conventions(inertia="paper", mounting="paper")
     section = design_section(base, PAPER_DESIGN["flap_chord"], paper)
     comp = lag_compensator()
-    point = closed_loop_critical_speed(section, comp, PAPER_DESIGN["pinion_radius"], "paper")
+    point = closed_loop_critical_speed(section, comp, PAPER_DESIGN["pinion_radius"],
+                                       PAPER_MOUNTING)
     setups.append(_Setup("paper's lag design", section, network_admittance(comp),
-                         PAPER_DESIGN["pinion_radius"], paper, PAPER_DESIGN["flap_chord"],
-                         None if point is None else point.speed))
+                         PAPER_DESIGN["pinion_radius"], paper, PAPER_MOUNTING,
+                         PAPER_DESIGN["flap_chord"], None if point is None else point.speed))
     for path in cfg.designs:
         entry = read_result(DesignStudyResult, Path(path)).headline
-        setups.append(_headline_setup(Path(path).parent.name or str(path), entry, base))
-    setups += [_headline_setup(name, entry, base) for name, entry in headlines]
+        setups.append(_headline_setup(Path(path).parent.name or str(path), entry, base,
+                                      cfg.deck_file))
+    setups += [_headline_setup(name, entry, base, cfg.deck_file) for name, entry in headlines]
     return setups
 
 
@@ -203,7 +208,7 @@ def _kwargs(setup: _Setup) -> dict:
     if setup.network is None:
         return {}
     return {"network": setup.network, "pinion_radius": setup.pinion_radius,
-            "coupling": setup.conventions.coupling}
+            "mounting": setup.mounting}
 
 
 def _stable(setup: _Setup, speed: float) -> bool:

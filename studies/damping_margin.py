@@ -103,17 +103,18 @@ class FlapModes:
         return share > FLAP_SHARE
 
 
-def loop_flap_modes(section) -> FlapModes:
-    """The coordinates and mass matrix of the plant of `models.linearize(section, ...)`:
-    ``degrees_of_freedom(section)`` and, with an anchor (on ground or a proof mass), one
-    ``anchor_<port>`` of mass m_a per flap's port (models.plant's layout)."""
+def loop_flap_modes(section, mounting) -> FlapModes:
+    """The coordinates and mass matrix of the plant of `models.linearize(section, ...,
+    mounting=mounting)`: ``degrees_of_freedom(section)`` and, on a mass (a models.Mounting of
+    far side "anchor" or "proof"), one ``anchor_<port>`` of mass m_a per flap's port
+    (models.plant's layout)."""
     dofs = tuple(degrees_of_freedom(section))
     mass = np.asarray(mass_matrix(section), dtype=float)
-    if section.anchor is None:
+    if not mounting.has_mass:
         return FlapModes(dofs, mass)
     ports = [port for port, flap in (("le", "beta"), ("te", "gamma")) if flap in dofs]
     return FlapModes(dofs + tuple(f"anchor_{port}" for port in ports),
-                     block_diag(mass, section.anchor.mass * np.eye(len(ports))))
+                     block_diag(mass, mounting.anchor.mass * np.eye(len(ports))))
 
 
 def _matrix(coefficients, speed: float) -> np.ndarray:

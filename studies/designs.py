@@ -14,18 +14,18 @@ models.closed_loop_critical_speed_exact).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from models.plant import aeroelastic_model
-from models import (BridgeSection, CriticalSpeedNotFoundError, FlutterPoint, NetworkAdmittance,
+from models import (MASS_FAR_SIDES, PAPER_MOUNTING, AnchorParameters, BridgeSection,
+                    CriticalSpeedNotFoundError, FlutterPoint, Mounting, NetworkAdmittance,
                     UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
                     default_anchor, closed_loop_sensitivity_peak, divergence_speed, is_stable,
-                    linearize, load_deck, plant_coefficients, state_matrix_coefficients,
-                    track_eigenvalues)
+                    linearize, load_deck, load_deck_anchor, plant_coefficients,
+                    state_matrix_coefficients, track_eigenvalues)
 from synth import (PassiveCompensator, PolynomialPlant, closed_loop_coefficients,
                    find_crossings, loop_eigenvalues, sensitivity_norms)
 from synth.certify.family import PlantFamily
@@ -34,7 +34,8 @@ from synth.certify.norms import STABILITY_BOUNDARY
 from .records import (ContinuousIndex, Conventions, CriticalPoint, Evaluation, ExactTheodorsen,
                       Fig7Elements, Reverse, SpeedNorm)
 
-__all__ = ["PAPER_SPEEDS", "PAPER_DESIGN", "lag_compensator", "base_section", "Conventions", "design_section", "plant_family",
+__all__ = ["PAPER_SPEEDS", "PAPER_DESIGN", "lag_compensator", "base_section", "Conventions",
+           "design_section", "deck_anchor", "design_mounting", "plant_family",
            "Evaluation", "evaluate", "closed_loop_critical_speed", "closed_loop_locus",
            "first_order_network", "network_admittance", "design_speeds", "quick_speeds",
            "is_paper_deck", "support_shares", "max_spring_for_share",
@@ -113,34 +114,46 @@ def quick_speeds(speeds) -> tuple[float, ...]:
 
 
 def design_section(base: BridgeSection, flap_chord: float, conventions: Conventions) -> BridgeSection:
-    """`base` with both flap chords set to `flap_chord` [m], the inertia convention applied
-    and the networks mounted as the conventions say.
+    """`base` with both flap chords set to `flap_chord` [m] and the inertia convention
+    applied (where its networks are attached is `design_mounting`)."""
+    return base.with_flaps(leading_edge_chord=flap_chord, trailing_edge_chord=flap_chord,
+                           inertia_convention=conventions.inertia)
 
-    Where a network's far side is fixed is a convention of each design, like its coupling:
-    "inertial" mounts it on the inertial frame, as the paper does (a deck file's [anchor] is
-    not used); "compliant" on a compliant anchor per rack, the deck file's [anchor] if it
-    has one (``base.anchor``), otherwise the study's default (models.default_anchor). So
-    every design of every study is defined on every deck, and a deck's anchor changes only
-    the designs mounted on one (which need the grounded coupling, models.ANCHOR_COUPLING).
+
+def deck_anchor(deck_file: str | None) -> AnchorParameters | None:
+    """The anchor hardware of the deck named by `deck_file` (its ``[anchor]`` table,
+    models.load_deck_anchor), or None: no deck file, or a deck without one."""
+    return load_deck_anchor(deck_file) if deck_file else None
+
+
+def design_mounting(conventions: Conventions, section: BridgeSection,
+                    deck_file: str | None = None) -> Mounting:
+    """The models.Mounting that ``conventions.mounting`` names, on `section`.
+
+    "paper": the inertial ground without the deck reaction (errata E4, the paper's);
+    "ground": the same ground with it; "hinge": across the flap hinge; "anchor" and "proof":
+    a mass per rack hung from the inertial frame or from the deck, the deck file's
+    ``[anchor]`` if it has one (`deck_anchor`), otherwise the study's default
+    (models.default_anchor). So every design of every study is defined on every deck, and a
+    deck's anchor hardware changes only the designs mounted on a mass.
     """
-    section = base.with_flaps(leading_edge_chord=flap_chord, trailing_edge_chord=flap_chord,
-                              inertia_convention=conventions.inertia)
-    if conventions.anchor == "compliant":
-        return dataclasses.replace(section, anchor=base.anchor or default_anchor(section))
-    if conventions.anchor != "inertial":
-        raise ValueError(f"conventions.anchor: expected 'inertial' or 'compliant', found "
-                         f"{conventions.anchor!r}")
-    return section.without_anchor()
+    name = conventions.mounting
+    if name == "paper":
+        return PAPER_MOUNTING
+    if name in MASS_FAR_SIDES:
+        return Mounting(name, anchor=deck_anchor(deck_file) or default_anchor(section))
+    return Mounting(name)
 
 
-def plant_family(section: BridgeSection, speeds, pinion_radius: float, coupling: str, *,
+def plant_family(section: BridgeSection, speeds, pinion_radius: float, mounting: Mounting, *,
                  reverse_wind: bool = False) -> list:
     """One models.linearize plant per wind speed (quartic C)."""
-    return [linearize(section, float(u), pinion_radius=pinion_radius, coupling=coupling,
+    return [linearize(section, float(u), pinion_radius=pinion_radius, mounting=mounting,
                       reverse_wind=reverse_wind) for u in speeds]
 
 
-def sweep_end(section: BridgeSection, springs, pinion_radius: float, coupling: str) -> float:
+def sweep_end(section: BridgeSection, springs, pinion_radius: float,
+              mounting: Mounting) -> float:
     """Where the critical-speed searches of a loop end [m/s]: SWEEP_DIVERGENCE_FACTOR times the
     static divergence speed of ``section`` with rack springs ``springs`` (quartic C;
     models.divergence_speed), or of its bare deck if the loop never diverges.
@@ -158,7 +171,7 @@ def sweep_end(section: BridgeSection, springs, pinion_radius: float, coupling: s
     """
     speed = divergence_or_none(section, approximation="quartic",
                                rack_stiffness=None if springs is None else list(springs),
-                               pinion_radius=pinion_radius, coupling=coupling)
+                               pinion_radius=pinion_radius, mounting=mounting)
     if speed is None:
         speed = divergence_speed(section.without_flaps())
     return SWEEP_DIVERGENCE_FACTOR * speed
@@ -233,7 +246,8 @@ def _horner(coefficients, speed: float) -> np.ndarray:
     return out
 
 
-def loop_coefficients(section, comp: PassiveCompensator, pinion_radius: float, coupling: str,
+def loop_coefficients(section, comp: PassiveCompensator, pinion_radius: float,
+                      mounting: Mounting,
                       *, reverse_wind: bool = False) -> tuple[np.ndarray, ...]:
     """The closed loop u = -K(s) y of ``comp`` on the plant of models.linearize (quartic C)
     as exact coefficients of its state matrix in U: A_cl(U) = A_0 + U A_1 + U^2 A_2.
@@ -242,14 +256,14 @@ def loop_coefficients(section, comp: PassiveCompensator, pinion_radius: float, c
     the loop adds a constant to A_0 (synth.closed_loop_coefficients; springs to ground act
     on the rack displacement, without an integrator state, as in synth.loop_eigenvalues).
     """
-    poly = plant_coefficients(section, pinion_radius=pinion_radius, coupling=coupling,
+    poly = plant_coefficients(section, pinion_radius=pinion_radius, mounting=mounting,
                               reverse_wind=reverse_wind)
     plant = PolynomialPlant(A=poly.A, B=poly.B, C=poly.C, D=np.zeros((poly.C.shape[0],) * 2),
                             displacement=poly.displacement, interval=(0.0, math.inf))
     return closed_loop_coefficients(plant, comp)
 
 
-def closed_loop_critical_speed(section, comp, pinion_radius, coupling, *, reverse_wind=False):
+def closed_loop_critical_speed(section, comp, pinion_radius, mounting, *, reverse_wind=False):
     """First wind speed at which the closed loop (quartic C) is unstable, or None if none up
     to `sweep_end` (which the closed loop of a network with a static divergence always
     reaches first): `first_instability` of `loop_coefficients`, from SEARCH_LOWER.
@@ -259,16 +273,16 @@ def closed_loop_critical_speed(section, comp, pinion_radius, coupling, *, revers
     mirrored, which leaves the divergence of equal flaps with equal springs unchanged.
     """
     return first_instability(
-        loop_coefficients(section, comp, pinion_radius, coupling, reverse_wind=reverse_wind),
-        upper=sweep_end(section, comp.springs, pinion_radius, coupling))
+        loop_coefficients(section, comp, pinion_radius, mounting, reverse_wind=reverse_wind),
+        upper=sweep_end(section, comp.springs, pinion_radius, mounting))
 
 
-def closed_loop_flutter_speed(section, comp, pinion_radius, coupling) -> float | None:
+def closed_loop_flutter_speed(section, comp, pinion_radius, mounting) -> float | None:
     """First wind speed [m/s] at which an oscillatory closed-loop mode (quartic C) becomes
     unstable, or None if none up to `sweep_end`: `first_instability` with
     ``oscillatory=True`` (a divergence before it is passed over)."""
-    point = first_instability(loop_coefficients(section, comp, pinion_radius, coupling),
-                              upper=sweep_end(section, comp.springs, pinion_radius, coupling),
+    point = first_instability(loop_coefficients(section, comp, pinion_radius, mounting),
+                              upper=sweep_end(section, comp.springs, pinion_radius, mounting),
                               oscillatory=True)
     return None if point is None else point.speed
 
@@ -293,20 +307,20 @@ def open_loop_flutter(section: BridgeSection, *, upper: float,
 
 
 def divergence_or_none(section, *, approximation: str, rack_stiffness, pinion_radius: float,
-                       coupling: str) -> float | None:
+                       mounting: Mounting) -> float | None:
     """models.divergence_speed [m/s], or None where the static stiffness never turns singular."""
     try:
         return divergence_speed(section, approximation=approximation,
                                 rack_stiffness=rack_stiffness, pinion_radius=pinion_radius,
-                                coupling=coupling)
+                                mounting=mounting)
     except CriticalSpeedNotFoundError:
         return None
 
 
-def closed_loop_locus(section, comp, pinion_radius, coupling, speeds) -> np.ndarray:
+def closed_loop_locus(section, comp, pinion_radius, mounting, speeds) -> np.ndarray:
     """Tracked closed-loop eigenvalues (len(speeds), n) for a root locus like Fig. 8."""
     return track_eigenvalues([loop_eigenvalues(
-        linearize(section, float(u), pinion_radius=pinion_radius, coupling=coupling), comp)
+        linearize(section, float(u), pinion_radius=pinion_radius, mounting=mounting), comp)
         for u in speeds])
 
 
@@ -322,7 +336,7 @@ CONTINUOUS_STEP = 0.5
 CONTINUOUS_XTOL = 1e-3
 
 
-def continuous_index(section, comp, pinion_radius, coupling, speeds) -> ContinuousIndex:
+def continuous_index(section, comp, pinion_radius, mounting, speeds) -> ContinuousIndex:
     """max over U in [min U_i, max U_i] of ||S(U)||_inf (quartic C, slycot ab13dd), and where.
 
     The paper's index (11) takes the U_i only, and a design can exploit the gaps. A sweep
@@ -338,7 +352,7 @@ def continuous_index(section, comp, pinion_radius, coupling, speeds) -> Continuo
 
     def norms(us) -> np.ndarray:
         # synth's numpy family: ab13dd on balanced arrays, the sweep's bulk at low cost
-        loops = PlantFamily(plant_family(section, us, pinion_radius, coupling)).loops(comp)
+        loops = PlantFamily(plant_family(section, us, pinion_radius, mounting)).loops(comp)
         return np.array([loop.norm()[0] if loop.abscissa < STABILITY_BOUNDARY else math.inf
                          for loop in loops])
 
@@ -357,8 +371,8 @@ def continuous_index(section, comp, pinion_radius, coupling, speeds) -> Continuo
     return ContinuousIndex(index=float(values[k]), wind_speed=float(grid[k]))
 
 
-def _index(section, comp, pinion_radius, coupling, speeds, reverse_wind=False):
-    plants = plant_family(section, speeds, pinion_radius, coupling, reverse_wind=reverse_wind)
+def _index(section, comp, pinion_radius, mounting, speeds, reverse_wind=False):
+    plants = plant_family(section, speeds, pinion_radius, mounting, reverse_wind=reverse_wind)
     norms, peaks = sensitivity_norms(plants, comp, method="exact")
     rows = tuple(SpeedNorm(wind_speed=float(u), norm=float(n),
                            peak_frequency=float(w) if np.isfinite(w) else None)
@@ -367,7 +381,7 @@ def _index(section, comp, pinion_radius, coupling, speeds, reverse_wind=False):
 
 
 def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: float,
-             coupling: str, *, speeds=PAPER_SPEEDS, exact: bool = True) -> Evaluation:
+             mounting: Mounting, *, speeds=PAPER_SPEEDS, exact: bool = True) -> Evaluation:
     """Evaluate `comp` on `section` (see the module docstring).
 
     The quartic-C critical speeds (forward and reverse wind) are `closed_loop_critical_speed`:
@@ -380,11 +394,11 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
     to 0.14 m/s (divergence, C(0) = 0.99592 against 1), far inside 5%. An exact-C
     instability with no quartic crossing within 5% is not searched for.
     """
-    index, rows = _index(section, comp, pinion_radius, coupling, speeds)
-    critical = closed_loop_critical_speed(section, comp, pinion_radius, coupling)
-    end = sweep_end(section, comp.springs, pinion_radius, coupling)
-    reverse_index, _ = _index(section, comp, pinion_radius, coupling, speeds, reverse_wind=True)
-    reverse_critical = closed_loop_critical_speed(section, comp, pinion_radius, coupling,
+    index, rows = _index(section, comp, pinion_radius, mounting, speeds)
+    critical = closed_loop_critical_speed(section, comp, pinion_radius, mounting)
+    end = sweep_end(section, comp.springs, pinion_radius, mounting)
+    reverse_index, _ = _index(section, comp, pinion_radius, mounting, speeds, reverse_wind=True)
+    reverse_critical = closed_loop_critical_speed(section, comp, pinion_radius, mounting,
                                                   reverse_wind=True)
     exact_result = None
     unstable_at_lower = critical is not None and math.isnan(critical.frequency)
@@ -395,11 +409,11 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
     elif exact:
         network = network_admittance(comp)
         peaks = [closed_loop_sensitivity_peak(section, network, u, pinion_radius=pinion_radius,
-                                              coupling=coupling)[0] for u in speeds]
+                                              mounting=mounting)[0] for u in speeds]
         point = None
         if critical is not None:
             point = closed_loop_critical_speed_exact(
-                section, network, pinion_radius=pinion_radius, coupling=coupling,
+                section, network, pinion_radius=pinion_radius, mounting=mounting,
                 start_speed=critical.speed, start_frequency=critical.frequency)
         stable_exact = point is None or point.speed > max(speeds)
         # Where the exact-C loop is unstable at some U_i, the index over the stable ones.
@@ -410,7 +424,7 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
             critical=CriticalPoint.of(point, end), per_speed_norm=tuple(map(float, peaks)),
             index_stable_speeds=float(max(stable_peaks)) if stable_peaks else None)
     return Evaluation(
-        index_continuous=(continuous_index(section, comp, pinion_radius, coupling, speeds)
+        index_continuous=(continuous_index(section, comp, pinion_radius, mounting, speeds)
                           if np.isfinite(index) else None),
         index=index, per_speed_norm=rows, critical=CriticalPoint.of(critical, end),
         reverse=Reverse(index=reverse_index,
@@ -420,21 +434,22 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
 
 
 def support_shares(section: BridgeSection, springs, pinion_radius: float,
-                   coupling: str) -> dict:
+                   mounting: Mounting) -> dict:
     """How much of a design's effect is support: the deck stiffness its rack springs add.
 
     A spring K_j on rack j (far side on the inertial frame) adds B_u diag(K) G to the
     structural stiffness (models.stiffness_with_rack_springs). Returned as fractions of the
     deck's own stiffnesses: ``pitch`` = added K_alpha,alpha / (J_d omega_alpha^2) (with the
-    grounded coupling sum_j K_j (c_j b)^2), ``heave`` = added K_hh / (m_d omega_h^2) (sum_j K_j);
-    both 0 under the paper's torque-only coupling, where a spring supports nothing.
+    mounting "ground" sum_j K_j (c_j b)^2), ``heave`` = added K_hh / (m_d omega_h^2)
+    (sum_j K_j); both 0 on the paper's mounting (the flap torque only), where a spring supports
+    nothing.
 
     Parameters
     ----------
     springs : sequence of float
         K_j [N/m per metre of span], one per port.
     """
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling)
+    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
     added = model.port_force @ np.diag(np.asarray(springs, dtype=float)) @ model.port_velocity
     h, alpha = model.dofs.index("h"), model.dofs.index("alpha")
     deck = section.deck
@@ -443,14 +458,14 @@ def support_shares(section: BridgeSection, springs, pinion_radius: float,
 
 
 def max_spring_for_share(section: BridgeSection, share: float, pinion_radius: float,
-                         coupling: str) -> float | None:
+                         mounting: Mounting) -> float | None:
     """The equal rack spring [N/m per metre] whose pitch support share is ``share``.
 
-    None when springs add no pitch support (the paper's coupling): there the share does
+    None when springs add no pitch support (the paper's mounting): there the share does
     not bound them.
     """
-    ports = aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling).ports
-    per_unit = support_shares(section, np.ones(len(ports)), pinion_radius, coupling)["pitch"]
+    ports = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting).ports
+    per_unit = support_shares(section, np.ones(len(ports)), pinion_radius, mounting)["pitch"]
     return None if per_unit <= 0.0 else float(share / per_unit)
 
 

@@ -4,7 +4,7 @@
                                [--flap-chord C] [--pinion-radius R] [--jobs N] [-v]
 
 At one geometry (both flap chords ``flap_chord``, pinions of radius ``pinion_radius``) and
-the physically consistent model (flap inertia "physical", coupling "grounded", errata
+the physically consistent model (flap inertia "physical", mounting "ground", errata
 E3/E4), the study finds the highest top design speed U_top with a certified design, i.e. a
 symmetric passive compensator, certified positive real, with every closed loop stable at the
 design speeds U_i = 4, 9, ... below U_top plus U_top itself, by the critical-speed search of
@@ -35,7 +35,7 @@ support shares. Beside it, the same springs as a plain support, with the network
 removed (Y = K/s on both racks): its first unstable speed (``support_only``, quartic C,
 the same crossing test on the same range), the highest U_top at which that
 support alone is stable at every design speed; the difference is what the network adds.
-Under the paper's torque-only coupling ("paper", "paper") the frontier without springs is
+On the paper's mounting, torque only (conventions "paper", "paper"), the frontier without springs is
 computed too, with the open-loop divergence speed of the deck with each row's rack spring,
 which only lowers it there (a spring pulls the flaps, not the deck).
 
@@ -44,7 +44,7 @@ exists; a search that fails for numerical reasons is recorded as a failure of th
 (the row's ``search.limited_by`` "tool_failure") and reported. The proof comes from
 statics: a passive network acts statically only through its springs K <= max_spring, so
 no design is stable above the open-loop divergence speed of the deck with springs
-max_spring on the racks (with the grounded coupling it rises with K; each row's
+max_spring on the racks (on the mounting "ground" it rises with K; each row's
 ``divergence_speed``), which is where each row's search ends; each row says what limits
 it (``search.limited_by``, ``search.limit``). On the default deck phase 1 stabilises every
 row up to that end, so every frontier is the statics' bound to the resolution.
@@ -75,7 +75,8 @@ from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 from .common import (add_deck_argument, add_sweep_arguments, base_parser, cli, configure_logging,
                      positive_integer, positive_number, progress_bar, sweep_backend, write_study)
 from .designs import (SPEED_START, SPEED_STEP, Conventions, base_section,
-                      closed_loop_critical_speed, design_section, first_instability,
+                      closed_loop_critical_speed, design_mounting, design_section,
+                      first_instability,
                       design_speeds, divergence_or_none, max_spring_for_share,
                       loop_coefficients, support_shares, sweep_end)
 from .records import (CriticalPoint, FrontierResult, FrontierRow, PaperCouplingFrontier,
@@ -88,9 +89,9 @@ __all__ = ["Config", "quick_config", "run", "plot", "main", "top_design_speeds",
            "search_row", "speed_margin_of", "PHYSICAL", "PAPER"]
 
 #: The physically consistent model (errata E3 flap inertia, E4 grounded reaction).
-PHYSICAL = Conventions("physical", "grounded")
+PHYSICAL = Conventions("physical", "ground")
 
-#: The paper-literal model: printed flap inertia, torque-only coupling.
+#: The paper-literal model: printed flap inertia, the paper's mounting (torque only).
 PAPER = Conventions("paper", "paper")
 
 #: A design speed within this of U_top [m/s] is U_top itself.
@@ -231,8 +232,8 @@ def search_row(task: _RowTask) -> TopSpeedOutcome:
     geometry and conventions): its record and its verified design."""
     conventions = Conventions(*task.conventions)
     section = design_section(base_section(task.deck_file), task.flap_chord, conventions)
-    return search_top_speed(bridge_plants(section, task.pinion_radius, conventions.coupling),
-                            task.problem)
+    mounting = design_mounting(conventions, section, task.deck_file)
+    return search_top_speed(bridge_plants(section, task.pinion_radius, mounting), task.problem)
 
 
 def _search(cfg: Config, highest: float, specs: list[_RowSpec], divergences: list[float],
@@ -270,10 +271,10 @@ def _spring_network(springs) -> PassiveCompensator:
                               den=tuple((1.0, 0.0) for _ in springs))
 
 
-def _static_divergence(section, springs, pinion_radius, coupling) -> float:
+def _static_divergence(section, springs, pinion_radius, mounting) -> float:
     """Quartic-C divergence with the rack springs [m/s]; inf where there is none."""
     speed = divergence_or_none(section, approximation="quartic", rack_stiffness=list(springs),
-                               pinion_radius=pinion_radius, coupling=coupling)
+                               pinion_radius=pinion_radius, mounting=mounting)
     return math.inf if speed is None else speed
 
 
@@ -293,21 +294,22 @@ def _bound(spec: _RowSpec) -> tuple[float, float]:
 def _row(cfg: Config, spec: _RowSpec, outcome: TopSpeedOutcome, top_speed: float) -> FrontierRow:
     """A row's frontier design evaluated, and its springs alone as a support; its speed
     margin over ``top_speed``, the deck's top default design speed [m/s]."""
-    coupling, radius = spec.conventions.coupling, cfg.pinion_radius
+    radius = cfg.pinion_radius
     section = design_section(base_section(cfg.deck_file), cfg.flap_chord, spec.conventions)
+    mounting = design_mounting(spec.conventions, section, cfg.deck_file)
     found = outcome.design
     design = None if found is None else found.compensator
     critical, springs, shares = None, (), None
     if design is not None:
         critical = CriticalPoint.of(closed_loop_critical_speed(section, design, radius,
-                                                               coupling),
-                                    sweep_end(section, design.springs, radius, coupling))
+                                                               mounting),
+                                    sweep_end(section, design.springs, radius, mounting))
         springs = tuple(float(k) for k in design.springs)
-        shares = SupportShares(**support_shares(section, springs, radius, coupling))
+        shares = SupportShares(**support_shares(section, springs, radius, mounting))
     support = springs if spec.springs and design is not None else _bound(spec)
     network = _spring_network(support)
-    end = sweep_end(section, support, radius, coupling)
-    alone = first_instability(loop_coefficients(section, network, radius, coupling), upper=end)
+    end = sweep_end(section, support, radius, mounting)
+    alone = first_instability(loop_coefficients(section, network, radius, mounting), upper=end)
     return FrontierRow(
         share=float(spec.share), max_spring_stiffness=spec.max_spring,
         springs_allowed=spec.springs, search=outcome.record,
@@ -325,9 +327,10 @@ def _highest_top(cfg: Config, base, specs: list[_RowSpec]) -> float:
     its static divergence, which that end lies well beyond."""
     if cfg.highest_top is not None:
         return float(cfg.highest_top)
-    return max(sweep_end(design_section(base, cfg.flap_chord, spec.conventions),
-                         (float(spec.max_spring or 0.0),) * 2, cfg.pinion_radius,
-                         spec.conventions.coupling) for spec in specs)
+    sections = [design_section(base, cfg.flap_chord, spec.conventions) for spec in specs]
+    return max(sweep_end(section, (float(spec.max_spring or 0.0),) * 2, cfg.pinion_radius,
+                         design_mounting(spec.conventions, section, cfg.deck_file))
+               for spec, section in zip(specs, sections))
 
 
 def run(cfg: Config, *, progress=None) -> FrontierResult:
@@ -347,8 +350,9 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     physical = design_section(base, cfg.flap_chord, PHYSICAL)
     shares = tuple(sorted(float(s) for s in cfg.shares))
     specs = [_RowSpec(PHYSICAL, 0.0, None, False)] + [
-        _RowSpec(PHYSICAL, s, max_spring_for_share(physical, s, cfg.pinion_radius,
-                                                    PHYSICAL.coupling), True)
+        _RowSpec(PHYSICAL, s, max_spring_for_share(
+            physical, s, cfg.pinion_radius, design_mounting(PHYSICAL, physical, cfg.deck_file)),
+            True)
         for s in shares]
     if cfg.paper_coupling:
         specs.append(_RowSpec(PAPER, 0.0, None, False))
@@ -356,23 +360,26 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
     if not cfg.lowest_top < highest:
         raise ValueError(f"Config.lowest_top: expected below the highest top speed "
                          f"{highest:g} m/s, got {cfg.lowest_top}")
-    divergences = [_static_divergence(design_section(base, cfg.flap_chord, spec.conventions),
-                                      _bound(spec), cfg.pinion_radius, spec.conventions.coupling)
-                   for spec in specs]
+    divergences = [_static_divergence(section, _bound(spec), cfg.pinion_radius,
+                                      design_mounting(spec.conventions, section, cfg.deck_file))
+                   for spec, section in ((spec, design_section(base, cfg.flap_chord,
+                                                               spec.conventions))
+                                         for spec in specs)]
     outcomes = _search(cfg, highest, specs, divergences, progress)
     rows = [_row(cfg, spec, outcome, top_speed) for spec, outcome in zip(specs, outcomes)]
     paper = None
     if cfg.paper_coupling:
         section = design_section(base, cfg.flap_chord, PAPER)
+        mounting = design_mounting(PAPER, section, cfg.deck_file)
         paper = PaperCouplingFrontier(
             conventions=PAPER, no_springs=rows[-1],
             divergence_speed=_static_divergence(section, (0.0, 0.0), cfg.pinion_radius,
-                                                PAPER.coupling),
+                                                mounting),
             divergence_with_rack_spring=tuple(
                 QuarticSpringRow(spring_stiffness=spec.max_spring,
                                  divergence_speed=_static_divergence(
                                      section, (spec.max_spring,) * 2, cfg.pinion_radius,
-                                     PAPER.coupling))
+                                     mounting))
                 for spec in specs[1:len(shares) + 1]))
     return FrontierResult(
         conventions=PHYSICAL, flap_chord=float(cfg.flap_chord),

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
-from models import BridgeSection, TurbulenceParameters, open_loop_model
+from models import BridgeSection, Mounting, TurbulenceParameters, open_loop_model
 from models.buffeting import buffeting_state_space
 from models.plant import aeroelastic_model
 from synth import PassiveCompensator
@@ -31,14 +31,15 @@ __all__ = ["mass_motion"]
 _PORTS = (("le", "le_hinge"), ("te", "te_hinge"))
 
 
-def mass_motion(section: BridgeSection, num_den, pinion_radius: float, coupling: str, speeds,
-                turbulence: TurbulenceParameters = TurbulenceParameters()) -> list[dict]:
+def mass_motion(section: BridgeSection, num_den, pinion_radius: float, mounting: Mounting,
+                speeds, turbulence: TurbulenceParameters = TurbulenceParameters()) -> list[dict]:
     """RMS stroke [m] and inertial force [N/m] of each proof mass at each speed [m/s].
 
     Parameters
     ----------
     section : BridgeSection
-        With proof masses (``anchor.carried_by == "deck"``).
+    mounting : models.Mounting
+        Proof masses (far side "proof").
     num_den : (num, den) per channel, or None
         The network (a synth.PassiveCompensator's coefficients); None: the TMD (no network).
 
@@ -49,15 +50,15 @@ def mass_motion(section: BridgeSection, num_den, pinion_radius: float, coupling:
     """
     network = None if num_den is None else network_admittance(
         PassiveCompensator(num=num_den[0], den=num_den[1]))
-    model = (open_loop_model(section) if network is None else
-             aeroelastic_model(section, pinion_radius=pinion_radius, coupling=coupling))
+    model = (open_loop_model(section, mounting=mounting) if network is None else
+             aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting))
     names = list(model.coordinates)
-    n, b, m_a = len(names), section.deck.half_chord, section.anchor.mass
+    n, b, m_a = len(names), section.deck.half_chord, mounting.anchor.mass
     out = []
     for speed in speeds:
         A, B, outputs, intensity = buffeting_state_space(
             section, float(speed), turbulence, network=network, pinion_radius=pinion_radius,
-            coupling=coupling)
+            mounting=mounting)
         if np.max(np.linalg.eigvals(A).real) >= 0.0:
             out.append({"speed": float(speed), "stable": False, "stroke": None, "force": None})
             continue

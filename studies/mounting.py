@@ -3,15 +3,15 @@
     python -m studies.mounting --out DIR [--deck FILE] [--mass-ratios LIST] [--orders LIST]
                                [--mountings LIST] [--damping-margin Z] [--quick | --reduced] [-v]
 
-Model: the physically consistent one (flap inertia "physical"; coupling "grounded" wherever
-the far side is grounded, "deck" across the hinge). Geometry: both flap chords 1.5579 m (the
+Model: the physically consistent one (flap inertia "physical"; the deck reaction on every
+mounting, models.Mounting). Geometry: both flap chords 1.5579 m (the
 paper's) and pinion radius r = 1 m (the headline bound), fixed: the geometry is not searched
 here, the mass's tuning is. Mountings:
 
 * "ground": the inertial ground, the reference (no mass);
 * "anchor": a compliant ground anchor per rack (a mass on a spring and damper to the ground);
 * "proof": a proof mass per rack carried by the deck at the hinge line (`models.plant`);
-* "hinge": the network across the flap hinge (coupling "deck", no mass);
+* "hinge": the network across the flap hinge (no mass);
 * and the TMD baseline: the same proof masses with no network, flaps free or locked
   (`models.tmd`), tuned on a coarse and then a fine grid over (omega_a / omega_h, zeta_a)
   for the highest margin critical speed (`studies.tmd_tuning`; no synthesis).
@@ -61,7 +61,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models import AnchorParameters, BridgeSection, divergence_speed, linearize
+from models import AnchorParameters, BridgeSection, Mounting, divergence_speed, linearize
 from synth import (InvalidInputError, PassiveCompensator, SynthError, max_stabilized_parameter,
                    realize_admittance, synthesize, verify_design)
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
@@ -70,8 +70,8 @@ from synth.networks.elements import Element, Network
 
 from .common import base_parser, cli, configure_logging, progress_bar, write_study
 from .damping_margin import DEFAULT_DAMPING_MARGIN, loop_flap_modes, margin_critical_speed
-from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, design_section,
-                      first_instability, loop_coefficients, sweep_end)
+from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, deck_anchor,
+                      design_section, first_instability, loop_coefficients, sweep_end)
 from .exceptions import InvalidConfigError
 from .mass_motion import mass_motion
 from .records import (AnchorTuning, Conventions, MassMotion, MountingResult, MountingRow, RoundedDesign,
@@ -83,9 +83,8 @@ logger = logging.getLogger(__name__)
 __all__ = ["MOUNTINGS", "Config", "quick_config", "reduced_config", "run", "plot", "main",
            "round_significant", "rounded_compensator", "TMD_START_DAMPING"]
 
-#: The model of every design: physical flap inertia; the coupling is per mounting.
-PHYSICAL = Conventions("physical", "grounded")
-HINGE = Conventions("physical", "deck")
+#: The section of every design: physical flap inertia (the mounting is per row).
+PHYSICAL = Conventions("physical", "ground")
 
 #: The TMD start's damper on each rack, relative to the suspension's damper c_a: PR (a damper),
 #: and so small that the loop is the TMD's to ~1e-6 relative in every matrix entry it touches.
@@ -218,13 +217,14 @@ class _Speeds:
         return self.searched_up_to if self.margin is None else self.margin
 
 
-def _loop_speeds(section, comp, radius, coupling, zeta_m) -> _Speeds:
-    coefficients = loop_coefficients(section, comp, radius, coupling)
-    end = sweep_end(section, comp.springs, radius, coupling)
+def _loop_speeds(section, comp, radius, mounting, zeta_m) -> _Speeds:
+    coefficients = loop_coefficients(section, comp, radius, mounting)
+    end = sweep_end(section, comp.springs, radius, mounting)
     critical = first_instability(coefficients, upper=end)
     return _Speeds(critical, margin_critical_speed(coefficients, critical, zeta_m,
                                                    lower=SEARCH_LOWER,
-                                                   modes=loop_flap_modes(section)), end)
+                                                   modes=loop_flap_modes(section, mounting)),
+                   end)
 
 
 # -- rounding ---------------------------------------------------------------------------------
@@ -290,16 +290,20 @@ def _rounded_anchor(anchor: AnchorParameters | None) -> AnchorParameters | None:
 # -- designs ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class _Mount:
-    """A mounting at one mass and tuning: its section and coupling."""
+    """A mounting at one mass and tuning: its section and models.Mounting."""
 
-    name: str
     section: BridgeSection
-    coupling: str
+    mounting: Mounting
     mass_ratio: float | None
 
     @property
+    def name(self) -> str:
+        """The mounting's name (MOUNTINGS)."""
+        return self.mounting.name
+
+    @property
     def conventions(self) -> Conventions:
-        return HINGE if self.coupling == "deck" else PHYSICAL
+        return Conventions(PHYSICAL.inertia, self.mounting.name)
 
 
 def _points(top: float, spacing: float) -> tuple[float, ...]:
@@ -311,7 +315,7 @@ def _points(top: float, spacing: float) -> tuple[float, ...]:
 def _plant_of(mount: _Mount, radius: float):
     def plant(speed):
         return linearize(mount.section, float(speed), pinion_radius=radius,
-                         coupling=mount.coupling)
+                         mounting=mount.mounting)
     return plant
 
 
@@ -384,7 +388,7 @@ def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float):
         if design is None:
             break
         speeds = _loop_speeds(mount.section, design.compensator, cfg.pinion_radius,
-                              mount.coupling, cfg.damping_margin)
+                              mount.mounting, cfg.damping_margin)
         out.append(_Candidate(mount, design, float(result.top), result.limit, method, speeds))
         window = speeds.critical
         if window is None or not window.speed < result.top - cfg.resolution:
@@ -396,11 +400,11 @@ def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float):
 def _tmd_start(cfg: Config, mount: _Mount, ceiling: float) -> _Candidate | None:
     """The TMD start: a damper of TMD_START_DAMPING c_a on each rack, verified on the design
     points below its own first instability."""
-    c = TMD_START_DAMPING * mount.section.anchor.damping
+    c = TMD_START_DAMPING * mount.mounting.anchor.damping
     if not c > 0:
         return None
     comp = PassiveCompensator.symmetric((c,), (1.0,), 2)
-    speeds = _loop_speeds(mount.section, comp, cfg.pinion_radius, mount.coupling,
+    speeds = _loop_speeds(mount.section, comp, cfg.pinion_radius, mount.mounting,
                           cfg.damping_margin)
     stable_to = ceiling if speeds.critical is None else speeds.critical.speed
     points = tuple(p for p in _points(ceiling - CEILING_GAP, cfg.speed_spacing) if p < stable_to)
@@ -415,11 +419,9 @@ def _tmd_start(cfg: Config, mount: _Mount, ceiling: float) -> _Candidate | None:
                       "tmd_start", speeds)
 
 
-def _tuned_mount(name, base_section_, mass, frequency, damping, mass_ratio) -> _Mount:
-    anchor = AnchorParameters(mass=mass, frequency=frequency, damping_ratio=damping,
-                              carried_by="deck" if name == "proof" else "ground")
-    return _Mount(name, dataclasses.replace(base_section_, anchor=anchor), "grounded",
-                  mass_ratio)
+def _tuned_mount(name, section, mass, frequency, damping, mass_ratio) -> _Mount:
+    anchor = AnchorParameters(mass=mass, frequency=frequency, damping_ratio=damping)
+    return _Mount(section, Mounting(name, anchor=anchor), mass_ratio)
 
 
 def _tuning_mounts(cfg: Config, name, section, mass, start, mass_ratio) -> list[_Mount]:
@@ -455,7 +457,7 @@ def _designs(cfg: Config, mounts: list, order: int, ceiling: float) -> _Designs:
         found, failed = _synthesized(cfg, mount, order, ceiling)
         candidates += found
         failures += failed
-        anchor = mount.section.anchor
+        anchor = mount.mounting.anchor
         best = max(found, key=lambda c: c.speeds.objective, default=None)
         if anchor is not None:
             tunings.append(TuningCandidate(
@@ -481,9 +483,9 @@ def _row(cfg: Config, designs: _Designs, order: int, tmd_best: float | None,
     design, speeds, mount = chosen.design, chosen.speeds, chosen.mount
     comp = design.compensator
     rounded_comp, how = rounded_compensator(comp)
-    anchor = mount.section.anchor
-    rounded_section = dataclasses.replace(mount.section, anchor=_rounded_anchor(anchor))
-    rounded = _loop_speeds(rounded_section, rounded_comp, cfg.pinion_radius, mount.coupling,
+    anchor = mount.mounting.anchor
+    rounded_mounting = dataclasses.replace(mount.mounting, anchor=_rounded_anchor(anchor))
+    rounded = _loop_speeds(mount.section, rounded_comp, cfg.pinion_radius, rounded_mounting,
                            cfg.damping_margin)
     certified = (all(c.passed for c in design.certificates)
                  and max(design.spectral_abscissae) < 0.0)
@@ -501,7 +503,7 @@ def _row(cfg: Config, designs: _Designs, order: int, tmd_best: float | None,
             mass=anchor.mass, frequency=anchor.frequency, damping_ratio=anchor.damping_ratio),
         conventions=mount.conventions, tmd_benefit=benefit,
         diagnostics=tuple(designs.failures), tunings=designs.tunings,
-        motion=(_motion(cfg, mount.section, (comp.num, comp.den), mount.coupling)
+        motion=(_motion(cfg, mount.section, (comp.num, comp.den), mount.mounting)
                 if mount.name == "proof" else ()),
         rounded=RoundedDesign(
             rounding=how, compensator=rounded_comp,
@@ -509,9 +511,9 @@ def _row(cfg: Config, designs: _Designs, order: int, tmd_best: float | None,
             critical_speed_margin=rounded.margin, kind=critical_kind(rounded.critical)))
 
 
-def _motion(cfg: Config, section, num_den, coupling) -> tuple:
+def _motion(cfg: Config, section, num_den, mounting) -> tuple:
     return tuple(MassMotion(**entry) for entry in mass_motion(
-        section, num_den, cfg.pinion_radius, coupling, cfg.motion_speeds))
+        section, num_den, cfg.pinion_radius, mounting, cfg.motion_speeds))
 
 
 def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
@@ -528,9 +530,9 @@ def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
             critical_speed_margin=point.margin_speed, kind=critical_kind(point.critical),
             frequency=point.frequency, damping_ratio=point.damping_ratio, flaps=flaps,
             flap_chord=float(cfg.flap_chord), divergence_speed=float(point.divergence_speed),
-            motion=_motion(cfg, dataclasses.replace(section, anchor=AnchorParameters(
-                mass=mass, frequency=point.frequency, damping_ratio=point.damping_ratio,
-                carried_by="deck")), None, "grounded") if flaps == "free" else ()))
+            motion=_motion(cfg, section, None, Mounting("proof", anchor=AnchorParameters(
+                mass=mass, frequency=point.frequency, damping_ratio=point.damping_ratio)))
+            if flaps == "free" else ()))
         grids += [TuningGrid(mass_ratio=float(ratio), flaps=flaps, stage=stage,
                              frequency_ratios=tuple(map(float, ratios)),
                              damping_ratios=tuple(map(float, dampings)),
@@ -566,15 +568,15 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
             progress(done, total)
 
     rows, tmd, grids = [], [], []
-    for name, coupling in (("ground", "grounded"), ("hinge", "deck")):
+    for name in ("ground", "hinge"):
         if name not in cfg.mountings:
             continue
-        mount = _Mount(name, section, coupling, None)
+        mount = _Mount(section, Mounting(name), None)
         for order in orders:
             row = _row(cfg, _designs(cfg, [mount], order, ceiling), order, None)
             rows += [] if row is None else [row]
             step()
-    default = base.anchor if base.anchor is not None and not base.anchor.is_proof_mass else None
+    default = deck_anchor(cfg.deck_file)
     for ratio in ratios:
         mass = ratio * section.deck.mass
         tmd_rows, tmd_grids, best = _tmd_rows(cfg, section, ratio)

@@ -94,7 +94,7 @@ def critical_speeds(section: BridgeSection, cfg: Config) -> CriticalSpeeds:
 def tabulated_aerodynamics(section: BridgeSection, bare: CriticalSpeeds,
                            flaps: CriticalSpeeds) -> TabulatedAerodynamics | None:
     """The table, its fit and the flutter points' V_r on a deck with a table, else None."""
-    loads = aeroelastic_model(section.without_anchor()).deck_loads   # no network: idle anchors
+    loads = aeroelastic_model(section).deck_loads
     if loads is None:
         return None
     def reduced_velocity(speeds: CriticalSpeeds) -> float | None:

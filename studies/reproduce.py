@@ -36,6 +36,8 @@ from pathlib import Path
 import numpy as np
 from joblib import Parallel, delayed
 
+from models import PAPER_MOUNTING
+
 from . import (baseline, benchmark_synth, buffeting, frontier, mounting, open_loop,
                passive_design, robustness)
 from .common import (add_deck_argument, add_device_spacing_argument, add_speeds_argument,
@@ -128,7 +130,7 @@ def _design_config(cfg: Config, order: int) -> passive_design.Config:
     # `python -m studies.benchmark_synth --phase1` searches that mounting at orders 1-3)
     chords = tuple(c for c in chosen.flap_chords if c < chosen.max_flap_chord)
     springs = None if order == 1 else tuple(
-        key.label for key in passive_design.SPRING_VARIANTS if key.conventions.coupling != "deck")
+        key.label for key in passive_design.SPRING_VARIANTS if key.conventions.mounting != "hinge")
     return dataclasses.replace(chosen, deck_file=cfg.deck_file, n_jobs=cfg.n_jobs,
                                flap_chords=chords or chosen.flap_chords,
                                spring_search=False, search_grid=order == 1,
@@ -243,8 +245,8 @@ def _design_locus(result: DesignStudyResult, cfg: Config) -> Locus:
     section = design_section(base_section(cfg.deck_file), headline.flap_chord, Conventions())
     step = 5.0 if cfg.quick else 0.5
     speeds = np.arange(5.0, max(cfg.design_speeds()) + 1.0 + step / 2, step)
-    locus = closed_loop_locus(section, headline.compensator, headline.pinion_radius, "paper",
-                              speeds)
+    locus = closed_loop_locus(section, headline.compensator, headline.pinion_radius,
+                              PAPER_MOUNTING, speeds)
     return Locus.of(speeds, locus)
 
 

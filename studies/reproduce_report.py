@@ -170,13 +170,13 @@ def report(results, cfg, *, wall_time: float, peak_memory_mb: float,
                  if isinstance(independent, VariantFailure) else independent.index)
         lines.append(f"| {name} | {_fmt(result.headline.index)} | {_fmt(shown)} |")
     lines += ["", "## Conventions of errata E3 (flap inertia) and E4 (network coupling)", "",
-              "| design | inertia | coupling | index | stable on U_i | critical [m/s] | note |",
+              "| design | inertia | mounting | index | stable on U_i | critical [m/s] | note |",
               "|---|---|---|---|---|---|---|",
               f"| paper's design | paper | paper | {_fmt(bl.index)} | "
               f"{_fmt(bl.evaluation.stable)} | {_critical(bl.evaluation)} | |"]
     for variant in bl.variants:
         conventions, evaluation = variant.key.conventions, variant.evaluation
-        lines.append(f"| paper's design | {conventions.inertia} | {conventions.coupling} | "
+        lines.append(f"| paper's design | {conventions.inertia} | {conventions.mounting} | "
                      f"{_fmt(evaluation.index)} | {_fmt(evaluation.stable)} | "
                      f"{_critical(evaluation)} | |")
     for name, result in studies:
@@ -185,11 +185,12 @@ def report(results, cfg, *, wall_time: float, peak_memory_mb: float,
                 rows = variant.feasibility.divergence_by_chord if variant.feasibility else ()
                 note = (_infeasibility_note(variant.feasibility, rows[0]) if rows
                         else _failure_note(variant))
-                c = variant.conventions or Conventions("-", "-")
-                lines.append(f"| {name} | {c.inertia} | {c.coupling} | - | no | - | {note} |")
+                c = variant.conventions
+                inertia, where = ("-", "-") if c is None else (c.inertia, c.mounting)
+                lines.append(f"| {name} | {inertia} | {where} | - | no | - | {note} |")
             else:
                 c = variant.conventions
-                lines.append(f"| {name} | {c.inertia} | {c.coupling} | {_fmt(variant.index)} | "
+                lines.append(f"| {name} | {c.inertia} | {c.mounting} | {_fmt(variant.index)} | "
                              f"{_fmt(variant.evaluation.stable)} | "
                              f"{_critical(variant.evaluation)} | |")
     lines += _networks_section(bl, studies, cfg.device_spacing)
@@ -329,14 +330,15 @@ def _spring_section(studies, speeds) -> list[str]:
              "are mounted", "",
              "Each channel is Y = K/s + Y0 (K a spring to ground, Y0 positive real of one "
              "order less), designed with the quartic C at the headline bound and checked with "
-             "the exact C(k). With the grounded coupling a rack spring also supports the deck; "
+             "the exact C(k). With the deck reaction (every mounting but the paper's) a rack "
+             "spring also supports the deck; "
              "the support share is the stiffness it adds as a fraction of the deck's own "
              f"(pitch J_d omega_alpha^2, bounded by {_fmt(share, 2)}; heave m_d omega_h^2 "
-             "beside it). Mountings: the inertial ground of the paper, a compliant anchor (the "
+             "beside it). Mountings: the inertial ground (\"paper\": the deck reaction left out, "
+             "\"ground\": with it), a compliant anchor (\"anchor\": the "
              "deck file's [anchor] if it has one, else mass 10% of the deck's, frequency the "
              "deck's heave frequency, damping 2%: models.default_anchor) and the deck itself "
-             "(coupling \"deck\": the network "
-             "works across the flap hinge). Where no design meets every U_i the design is made "
+             "(\"hinge\": the network works across the flap hinge). Where no design meets every U_i the design is made "
              "at the highest top speed the critical-speed search reaches ('top U_i': the U_i "
              "below it plus it), and the static evidence and what limits it are quoted.", "",
              "| design | model | top U_i [m/s] | index | critical [m/s] | divergence / flutter "
@@ -378,17 +380,17 @@ def _spring_section(studies, speeds) -> list[str]:
                          f"{search.limited_by.replace('_', ' ')}: {search.limit[:300]}"
                          + (" (evidence, not a proof, that none exists above)"
                             if search.limited_by == "phase1" else "") + ".")
-        if exact is not None and not exact.stable and variant.conventions.coupling == "paper":
+        if exact is not None and not exact.stable and variant.conventions.mounting == "paper":
             table = min(result.feasibility.divergence_by_chord,
                         key=lambda r: abs(r.flap_chord - variant.flap_chord))
             trend = ", ".join(f"K0 = {x.spring_stiffness:g}: {_fmt(x.divergence_speed_exact, 2)}"
                               for x in table.divergence_with_rack_spring)
             notes.append(f"- {name}, {model}: with the exact C(k) the deck diverges at "
-                         f"{_fmt(exact.critical.speed, 2)} m/s < {max(speeds):g} m/s. Under the "
-                         "torque-only coupling a rack spring supports nothing: exact-C "
+                         f"{_fmt(exact.critical.speed, 2)} m/s < {max(speeds):g} m/s. On the "
+                         "paper's mounting (torque only) a rack spring supports nothing: exact-C "
                          f"divergence at chord {table.flap_chord:g} m against the rack spring "
                          f"K0 [N/m]: {trend} m/s. No passive network can help there; what can "
-                         "is a coupling that loads the deck (the grounded one above), or a "
+                         "is a mounting that loads the deck (\"ground\" above), or a "
                          "specification ending below the exact-C divergence speed.")
     return lines + [""] + notes
 
@@ -511,8 +513,8 @@ def _limits_section(limits: RobustnessResult, robustness_run) -> list[str]:
     springs = robustness_run.spring_design
     if isinstance(springs, DesignEntry) and springs.springs is not None:
         c = springs.conventions
-        lines += ["", f"The design with springs to ground ({c.inertia} inertia, {c.coupling} "
-                  f"coupling, the same geometry) has rack springs of "
+        lines += ["", f"The design with springs to ground ({c.inertia} inertia, mounting "
+                  f"{c.mounting}, the same geometry) has rack springs of "
                   f"{', '.join(f'{k:.0f}' for k in springs.springs.spring_stiffness)} N/m per "
                   f"metre (pitch support share "
                   f"{springs.springs.support_shares.pitch:.3f}) and nominal index "

@@ -72,8 +72,9 @@ from . import passive_design
 from .common import (PointStore, add_deck_argument, base_parser, check_support_share, cli,
                      configure_logging, positive_integer, progress_bar, write_study)
 from .designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
-                      closed_loop_critical_speed, design_section, divergence_or_none,
-                      first_instability, lag_compensator, plant_family, sweep_end)
+                      closed_loop_critical_speed, design_mounting, design_section,
+                      divergence_or_none, first_instability, lag_compensator, plant_family,
+                      sweep_end)
 from .exceptions import InvalidConfigError
 from .records import (AddedPlant, BracketRow, CertificateSummary, DesignEntry, DesignNorms,
                       DesignStudyResult, Diagnostics, Geometry, GuaranteedMargins, MarginRow,
@@ -142,11 +143,11 @@ class Config:
     robust_plants_per_round: int = 3
     #: The spring design of the Monte Carlo (only with samples): first order, Y = K/s + Y0,
     #: at the headline geometry under these conventions (the physically consistent model,
-    #: where a rack spring supports the deck and can move divergence; under the paper's
-    #: torque-only coupling it only lowers it), the spring bounded by this pitch support
+    #: where a rack spring supports the deck and can move divergence; on the paper's
+    #: mounting, torque only, it only lowers it), the spring bounded by this pitch support
     #: share (studies.passive_design.spring_variant, as the design studies' variant).
     spring_conventions: Conventions = field(
-        default_factory=lambda: Conventions("physical", "grounded"))
+        default_factory=lambda: Conventions("physical", "ground"))
     max_support_share: float = 0.1
 
 
@@ -288,34 +289,38 @@ def _sampled_base(base, parameters):
         frequency=base.flaps.frequency * f["flap_frequency"], damping_ratio=z["flap_damping_ratio"])
 
 
-def _below_divergence(sampled, chord, radius, speeds, conventions, springs=None):
-    """The section at `chord`, its divergence speed (None: none) with free flaps or, given
-    ``springs`` (N/m per rack), with those rack springs (the static limit of a design that
-    has them: no network passes it), the U_i below it and their plants."""
+def _below_divergence(sampled, chord, radius, speeds, conventions, deck_file, springs=None):
+    """The section at `chord` and its mounting (on a mass: the deck file's [anchor], else the
+    default for the sampled deck: studies.designs.design_mounting), its divergence speed
+    (None: none) with free flaps or, given ``springs`` (N/m per rack), with those rack
+    springs (the static limit of a design that has them: no network passes it), the U_i
+    below it and their plants."""
     section = design_section(sampled, chord, conventions)
+    mounting = design_mounting(conventions, section, deck_file)
     diverge = divergence_or_none(section, approximation="quartic", rack_stiffness=springs,
-                                 pinion_radius=radius, coupling=conventions.coupling)
+                                 pinion_radius=radius, mounting=mounting)
     below = [float(u) for u in speeds if diverge is None or u < diverge]
-    return section, diverge, below, plant_family(section, below, radius, conventions.coupling)
+    return (section, mounting, diverge, below,
+            plant_family(section, below, radius, mounting))
 
 
-def _evaluate_sample(base, parameters, designs, speeds) -> dict:
+def _evaluate_sample(base, parameters, designs, speeds, deck_file) -> dict:
     """Per design: critical speed and kind, divergence speed (with the design's springs to
     ground, if it has any), index below divergence."""
     sampled = _sampled_base(base, parameters)
     out = {}
     for name, comp, radius, chord, conventions in designs:
         springs = None if comp is None or comp.springs is None else comp.springs
-        section, diverge, below, plants = _below_divergence(sampled, chord, radius, speeds,
-                                                            conventions, springs)
+        section, mounting, diverge, below, plants = _below_divergence(
+            sampled, chord, radius, speeds, conventions, deck_file, springs)
         if comp is None:
             point = first_instability(plant_coefficients(
-                section, pinion_radius=radius, coupling=conventions.coupling).A,
-                upper=sweep_end(section, None, radius, conventions.coupling))
+                section, pinion_radius=radius, mounting=mounting).A,
+                upper=sweep_end(section, None, radius, mounting))
             index = 1.0 if all(is_stable(np.linalg.eigvals(np.asarray(p.A)))
                                for p in plants) else math.inf
         else:
-            point = closed_loop_critical_speed(section, comp, radius, conventions.coupling)
+            point = closed_loop_critical_speed(section, comp, radius, mounting)
             index = float(np.max(sensitivity_norms(plants, comp, method="exact")[0])) \
                 if plants else math.inf
         out[name] = {"critical_speed": None if point is None else point.speed,
@@ -359,7 +364,7 @@ def monte_carlo(cfg: Config, designs, *, store: MutableMapping | None = None,
     if progress is not None:
         progress(done, cfg.samples)
     tasks = (delayed(_evaluate_sample)(base, sample_parameters(cfg.seed, i), designs,
-                                       cfg.speeds) for i in missing)
+                                       cfg.speeds, cfg.deck_file) for i in missing)
     results = Parallel(n_jobs=cfg.jobs, return_as="generator")(tasks) if missing else []
     for i, value in zip(missing, results):
         store[keys[i]] = {"index": i, "parameters": sample_parameters(cfg.seed, i),
@@ -403,8 +408,8 @@ def training_plants(cfg: Config) -> list[tuple[int, float, object]]:
     out = []
     for i in range(cfg.robust_training_samples):
         sampled = _sampled_base(base, training_parameters(cfg.seed, i))
-        _, _, below, plants = _below_divergence(sampled, cfg.flap_chord, cfg.pinion_radius,
-                                                cfg.speeds, cfg.conventions)
+        _, _, _, below, plants = _below_divergence(sampled, cfg.flap_chord, cfg.pinion_radius,
+                                                   cfg.speeds, cfg.conventions, cfg.deck_file)
         out += [(i, u, p) for u, p in zip(below, plants)]
     return out
 
@@ -591,14 +596,16 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
     base = base_section(cfg.deck_file)
     conv = cfg.conventions
     section = design_section(base, cfg.flap_chord, conv)
-    plants = plant_family(section, cfg.speeds, cfg.pinion_radius, conv.coupling)
+    plants = plant_family(section, cfg.speeds, cfg.pinion_radius,
+                          design_mounting(conv, section, cfg.deck_file))
     logger.info("bracket at r = %g m, chord %g m", cfg.pinion_radius, cfg.flap_chord)
     rows = bracket(plants, cfg.speeds)
     headline = order_sweep(plants, cfg.orders, cfg.pinion_radius, cfg.flap_chord, rows)
 
     other_r, other_chord = cfg.other_geometry
     other_section = design_section(base, other_chord, conv)
-    other_plants = plant_family(other_section, cfg.speeds, other_r, conv.coupling)
+    other_plants = plant_family(other_section, cfg.speeds, other_r,
+                                design_mounting(conv, other_section, cfg.deck_file))
     # the gap at r = 5 m is to the lower bound there (the upper estimates only at the headline)
     other_rows = tuple(BracketRow(wind_speed=float(u), lower=sensitivity_lower_bound(p),
                                   upper=None, rhp_poles=len(rhp_poles(p)),
@@ -623,7 +630,7 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
 
     paper_section = design_section(base, PAPER_DESIGN["flap_chord"], conv)
     paper_plants = plant_family(paper_section, cfg.speeds, PAPER_DESIGN["pinion_radius"],
-                                conv.coupling)
+                                design_mounting(conv, paper_section, cfg.deck_file))
     margin_rows = [margins("paper", paper_plants, cfg.speeds, paper,
                            PAPER_DESIGN["pinion_radius"], PAPER_DESIGN["flap_chord"])]
     margin_rows += [margins(f"headline order {r.order}", plants, cfg.speeds, r.compensator,
@@ -634,8 +641,10 @@ def run(cfg: Config, *, store: MutableMapping | None = None,
         margin_rows.append(margins("robust", plants, cfg.speeds, robust.compensator,
                                    cfg.pinion_radius, cfg.flap_chord))
     if isinstance(springs, DesignEntry):
-        spring_plants = plant_family(design_section(base, cfg.flap_chord, springs.conventions),
-                                     cfg.speeds, cfg.pinion_radius, springs.conventions.coupling)
+        spring_section = design_section(base, cfg.flap_chord, springs.conventions)
+        spring_plants = plant_family(spring_section, cfg.speeds, cfg.pinion_radius,
+                                     design_mounting(springs.conventions, spring_section,
+                                                     cfg.deck_file))
         margin_rows.append(margins(SPRING_NAME, spring_plants, cfg.speeds, springs.compensator,
                                    cfg.pinion_radius, cfg.flap_chord))
 

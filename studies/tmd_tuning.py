@@ -10,13 +10,13 @@ the coarse grid's edge, which the result's grids show).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from models import (AnchorParameters, BridgeSection, CriticalSpeedNotFoundError, divergence_speed,
-                    tmd_divergence_speed, tmd_model, tmd_state_matrix_coefficients)
+from models import (AnchorParameters, BridgeSection, CriticalSpeedNotFoundError, Mounting,
+                    divergence_speed, tmd_divergence_speed, tmd_model,
+                    tmd_state_matrix_coefficients)
 
 from .damping_margin import FlapModes, margin_critical_speed
 from .designs import SEARCH_LOWER, SWEEP_DIVERGENCE_FACTOR, first_instability
@@ -41,25 +41,25 @@ class TmdPoint:
         return self.searched_up_to if self.margin_speed is None else self.margin_speed
 
 
-def _divergence(section: BridgeSection, flaps: str) -> float:
+def _divergence(section: BridgeSection, mounting: Mounting, flaps: str) -> float:
     try:
-        return tmd_divergence_speed(section, flaps=flaps)
+        return tmd_divergence_speed(section, mounting=mounting, flaps=flaps)
     except CriticalSpeedNotFoundError:
         return float("inf")
 
 
 def tmd_point(section: BridgeSection, mass: float, frequency: float, damping_ratio: float,
               flaps: str, zeta_m: float) -> TmdPoint:
-    """The TMDs of mass `mass` [kg/m] at (`frequency` [rad/s], `damping_ratio`) on `section`
-    (which must have no anchor), flaps "free" or "locked"."""
-    tuned = dataclasses.replace(section, anchor=AnchorParameters(
-        mass=mass, frequency=frequency, damping_ratio=damping_ratio, carried_by="deck"))
-    coefficients = tmd_state_matrix_coefficients(tuned, flaps=flaps)
-    divergence = _divergence(tuned, flaps)
+    """The TMDs of mass `mass` [kg/m] at (`frequency` [rad/s], `damping_ratio`) on `section`,
+    flaps "free" or "locked"."""
+    tuned = Mounting("proof", anchor=AnchorParameters(mass=mass, frequency=frequency,
+                                                      damping_ratio=damping_ratio))
+    coefficients = tmd_state_matrix_coefficients(section, mounting=tuned, flaps=flaps)
+    divergence = _divergence(section, tuned, flaps)
     end = SWEEP_DIVERGENCE_FACTOR * (divergence if np.isfinite(divergence)
                                      else divergence_speed(section.without_flaps()))
     critical = first_instability(coefficients, upper=end)
-    model = tmd_model(tuned, flaps=flaps)
+    model = tmd_model(section, mounting=tuned, flaps=flaps)
     margin = margin_critical_speed(coefficients, critical, zeta_m, lower=SEARCH_LOWER,
                                    modes=FlapModes(tuple(model.coordinates), model.mass))
     return TmdPoint(frequency=float(frequency), damping_ratio=float(damping_ratio),

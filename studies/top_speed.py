@@ -26,7 +26,7 @@ import math
 import time
 from dataclasses import dataclass
 
-from models import BridgeSection, linearize, plant_coefficients
+from models import BridgeSection, Mounting, linearize, plant_coefficients
 from synth import (CriticalParameterResult, InvalidInputError, PassiveDesign, SynthError,
                    max_stabilized_parameter)
 
@@ -125,7 +125,7 @@ def _limit(search: TopSpeedProblem, upper: float, result: CriticalParameterResul
     return "phase1", result.limit
 
 
-def free_flap_limit(section: BridgeSection, pinion_radius: float, coupling: str,
+def free_flap_limit(section: BridgeSection, pinion_radius: float, mounting: Mounting,
                     upper: float) -> float:
     """The first speed [m/s] at which the section with free flaps (no network: Y = 0, a
     positive-real network with no elements) is unstable, quartic C, by the crossing test
@@ -133,16 +133,16 @@ def free_flap_limit(section: BridgeSection, pinion_radius: float, coupling: str,
     below it. Every top design speed below it has a design (Y = 0 itself), so a search for
     the highest one need not look lower."""
     point = first_instability(plant_coefficients(section, pinion_radius=pinion_radius,
-                                                 coupling=coupling).A, upper=upper)
+                                                 mounting=mounting).A, upper=upper)
     return float(upper) if point is None else float(point.speed)
 
 
-def bridge_plants(section: BridgeSection, pinion_radius: float, coupling: str):
+def bridge_plants(section: BridgeSection, pinion_radius: float, mounting: Mounting):
     """The wind-speed family U [m/s] -> models.linearize plant (quartic C) of a deck with its
-    flaps, inertia convention and mounting (studies.designs.design_section), pinion radius
-    r [m] and coupling."""
+    flaps and inertia convention (studies.designs.design_section), pinion radius r [m] and
+    mounting (studies.designs.design_mounting)."""
     def plant_of(speed: float):
-        return linearize(section, float(speed), pinion_radius=pinion_radius, coupling=coupling)
+        return linearize(section, float(speed), pinion_radius=pinion_radius, mounting=mounting)
     return plant_of
 
 

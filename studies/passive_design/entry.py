@@ -13,7 +13,7 @@ import logging
 from synth import SynthError
 from synth.loop.geometry import TOOL_FAILURE
 
-from ..designs import Conventions, base_section, design_section, evaluate
+from ..designs import Conventions, base_section, design_mounting, design_section, evaluate
 from ..records import CertificateSummary, DesignEntry, Diagnostics, VariantFailure
 from .config import Config, _margin_warning
 from .networks import network_record
@@ -34,7 +34,8 @@ def _design_entry(design, params, bound, cfg: Config, conventions: Conventions,
     base = base_section(cfg.deck_file)
     section = design_section(base, params["flap_chord"], conventions)
     evaluation = evaluate(section, design.compensator, params["pinion_radius"],
-                          conventions.coupling, speeds=cfg.speeds, exact=cfg.exact)
+                          design_mounting(conventions, section, cfg.deck_file),
+                          speeds=cfg.speeds, exact=cfg.exact)
     extra["warnings"] = tuple(sorted(set(extra.get("warnings", ()))
                                      | set(_margin_warning(cfg, evaluation))))
     return DesignEntry(

@@ -106,12 +106,17 @@ def network_per_device(network: DesignNetwork, spacing: float) -> DesignNetwork:
     return _NETWORK.validate_json(json.dumps(scale(network.model_dump(mode="json"))))
 
 
+#: The far terminal of a network as drawn, per mounting (Conventions.mounting): the ground
+#: (with or without the deck reaction), the deck for the hinge network, the anchor, the proof
+#: mass.
+NETWORK_TERMINALS = {"paper": "ground", "ground": "ground", "hinge": "deck",
+                     "anchor": "anchor", "proof": "proof mass"}
+
+
 def network_anchor(conventions: Conventions) -> str:
-    """The far terminal of a design's network as drawn: "anchor" on a compliant anchor
-    (models.default_anchor), "deck" for the hinge network of coupling "deck", else "ground"."""
-    if conventions.anchor == "compliant":
-        return "anchor"
-    return "deck" if conventions.coupling == "deck" else "ground"
+    """The far terminal of a design's network as drawn (`NETWORK_TERMINALS` of its
+    mounting): "ground", "deck", "anchor" or "proof mass"."""
+    return NETWORK_TERMINALS[conventions.mounting]
 
 
 def network_designs(result: DesignStudyResult) -> list[tuple[str, str, DesignEntry]]:

@@ -24,8 +24,8 @@ from synth.loop.geometry import best_point
 from synth.serialization import number_or
 
 from ..common import PointStore
-from ..designs import (Conventions, base_section, design_section, divergence_or_none,
-                       max_spring_for_share, plant_family)
+from ..designs import (Conventions, base_section, deck_anchor, design_mounting, design_section,
+                       divergence_or_none, max_spring_for_share, plant_family)
 from ..exceptions import NoDesignFoundError
 from ..records import DivergenceRow, Feasibility, Geometry, SpringRow
 from ..tolerances import at_most, is_close
@@ -36,8 +36,10 @@ def make_plants(params: dict, *, deck_file, conventions: tuple, speeds: tuple,
                 reverse_wind: bool = False) -> list:
     """Plant family of one grid point (module level, so joblib can pickle it)."""
     base = base_section(deck_file)
-    section = design_section(base, params["flap_chord"], Conventions(*conventions))
-    return plant_family(section, speeds, params["pinion_radius"], conventions[1],
+    conventions = Conventions(*conventions)
+    section = design_section(base, params["flap_chord"], conventions)
+    return plant_family(section, speeds, params["pinion_radius"],
+                        design_mounting(conventions, section, deck_file),
                         reverse_wind=reverse_wind)
 
 
@@ -59,13 +61,19 @@ def _store_name(cfg: Config, conventions: Conventions, springs: bool = False) ->
     so the family is in the directory name, after the schema version (POINT_SCHEMA). Other
     code changes are not: after changing the model, start in a fresh output directory.
     The speeds are those of the plant sets (`design_speeds_of`): U_m joins them with a
-    speed margin, and without one the name is that of a study without the option.
+    speed margin, and without one the name is that of a study without the option. The deck's
+    anchor hardware (`deck_anchor`) is in the digest beside its section, as it was when
+    sections carried it, so that a deck's saved points keep their digest.
     """
-    family = json.dumps({"section": base_section(cfg.deck_file).to_json_dict(),
-                         "speeds": list(design_speeds_of(cfg))}, sort_keys=True)
+    deck = base_section(cfg.deck_file).to_json_dict()
+    anchor = deck_anchor(cfg.deck_file)
+    if anchor is not None:
+        deck["anchor"] = dataclasses.asdict(anchor)
+    family = json.dumps({"section": deck, "speeds": list(design_speeds_of(cfg))},
+                        sort_keys=True)
     digest = hashlib.sha256(family.encode()).hexdigest()[:12]
-    return (f"v{POINT_SCHEMA}_order{cfg.order}_{conventions.inertia}_{conventions.coupling}_"
-            f"{conventions.anchor}_{'springs' if springs else 'symmetric'}_{digest}")
+    return (f"v{POINT_SCHEMA}_order{cfg.order}_{conventions.inertia}_{conventions.mounting}_"
+            f"{'springs' if springs else 'symmetric'}_{digest}")
 
 
 def _plants_of(cfg: Config, conventions: Conventions):
@@ -136,8 +144,9 @@ def _spring_options(params: dict, *, deck_file, conventions: tuple, share: float
     pitch support share (module level, so joblib can pickle it)."""
     conventions = Conventions(*conventions)
     section = design_section(base_section(deck_file), params["flap_chord"], conventions)
+    mounting = design_mounting(conventions, section, deck_file)
     return {"springs": True, "max_spring": max_spring_for_share(
-        section, share, params["pinion_radius"], conventions.coupling)}
+        section, share, params["pinion_radius"], mounting)}
 
 
 def _spring_options_of(cfg: Config, conventions: Conventions):
@@ -198,6 +207,7 @@ def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float,
     rows = []
     for chord in cfg.feasibility_chords:
         section = design_section(base, chord, conventions)
+        mounting = design_mounting(conventions, section, cfg.deck_file)
         rows.append(DivergenceRow(
             flap_chord=float(chord), divergence_speed=divergence_speed(section),
             divergence_speed_exact=divergence_speed(section, approximation="exact"),
@@ -205,7 +215,7 @@ def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float,
                 SpringRow(spring_stiffness=float(k), **{
                     key: number_or(divergence_or_none(
                         section, approximation=approximation, rack_stiffness=k,
-                        pinion_radius=pinion_radius, coupling=conventions.coupling), math.inf)
+                        pinion_radius=pinion_radius, mounting=mounting), math.inf)
                     for key, approximation in (("divergence_speed", "quartic"),
                                                ("divergence_speed_exact", "exact"))})
                 for k in springs)))

@@ -18,8 +18,9 @@ from synth import NoDesignError, PassiveCompensator, SynthError, search_geometry
 from synth.loop.geometry import NO_DESIGN, TOOL_FAILURE
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 
-from ..designs import (Conventions, base_section, closed_loop_flutter_speed, design_section,
-                       divergence_or_none, max_spring_for_share, support_shares)
+from ..designs import (Conventions, base_section, closed_loop_flutter_speed, design_mounting,
+                       design_section, divergence_or_none, max_spring_for_share,
+                       support_shares)
 from ..records import (DesignEntry, Feasibility, Refinement, SpringSummary, SupportShares,
                        TopSpeedLimit, VariantFailure, local_optima_of)
 from ..tolerances import at_most
@@ -37,19 +38,20 @@ def _spring_summary(cfg: Config, conventions: Conventions, params: dict,
     """The springs of a design, their support shares, and divergence and flutter apart; the
     top-speed search that set its U_i, if one did."""
     section = design_section(base_section(cfg.deck_file), params["flap_chord"], conventions)
-    r, coupling = params["pinion_radius"], conventions.coupling
+    r = params["pinion_radius"]
+    mounting = design_mounting(conventions, section, cfg.deck_file)
     springs = comp.springs
-    share_bound = max_spring_for_share(section, cfg.max_support_share, r, coupling)
+    share_bound = max_spring_for_share(section, cfg.max_support_share, r, mounting)
     divergence = {approximation: divergence_or_none(
         section, approximation=approximation, rack_stiffness=springs, pinion_radius=r,
-        coupling=coupling) for approximation in ("quartic", "exact")}
+        mounting=mounting) for approximation in ("quartic", "exact")}
     return SpringSummary(
         spring_stiffness=tuple(map(float, springs)),
-        support_shares=SupportShares(**support_shares(section, springs, r, coupling)),
+        support_shares=SupportShares(**support_shares(section, springs, r, mounting)),
         max_support_share=None if share_bound is None else float(cfg.max_support_share),
         max_spring_stiffness=share_bound, divergence_speed=divergence["quartic"],
         divergence_speed_exact=divergence["exact"],
-        flutter_speed=closed_loop_flutter_speed(section, comp, r, coupling),
+        flutter_speed=closed_loop_flutter_speed(section, comp, r, mounting),
         top_speed=float(max(cfg.speeds)), evidence=evidence,
         top_speed_search=top_speed_search)
 
@@ -100,8 +102,9 @@ def _top_speed_search(cfg: Config, params: dict, conventions: Conventions,
     what limits U_top (``limited_by``)."""
     section = design_section(base_section(cfg.deck_file), params["flap_chord"], conventions)
     speeds = tuple(float(u) for u in cfg.speeds)
-    r, coupling = params["pinion_radius"], conventions.coupling
-    free = free_flap_limit(section, r, coupling, min(max(speeds), static_limit))
+    r = params["pinion_radius"]
+    mounting = design_mounting(conventions, section, cfg.deck_file)
+    free = free_flap_limit(section, r, mounting, min(max(speeds), static_limit))
     lower = max(min(speeds), free - cfg.top_speed_resolution)
     problem = TopSpeedProblem(
         order=cfg.order, springs=True,
@@ -110,7 +113,7 @@ def _top_speed_search(cfg: Config, params: dict, conventions: Conventions,
         resolution=cfg.top_speed_resolution, static_divergence=static_limit,
         gamma_rtol=cfg.gamma_rtol, max_iter=cfg.max_iter, shape_starts=SHAPE_STARTS,
         random_starts=RANDOM_STARTS, upper_first=False)
-    return search_top_speed(bridge_plants(section, r, coupling), problem)
+    return search_top_speed(bridge_plants(section, r, mounting), problem)
 
 
 def spring_variant(cfg: Config, params: dict, conventions: Conventions,
@@ -139,8 +142,9 @@ def spring_variant(cfg: Config, params: dict, conventions: Conventions,
                 message = f"{type(error).__name__}: {error}"
                 section = design_section(base_section(cfg.deck_file), params["flap_chord"],
                                          conventions)
-                stiffest = max_spring_for_share(section, cfg.max_support_share,
-                                                params["pinion_radius"], conventions.coupling)
+                stiffest = max_spring_for_share(
+                    section, cfg.max_support_share, params["pinion_radius"],
+                    design_mounting(conventions, section, cfg.deck_file))
                 evidence = _feasibility(
                     dataclasses.replace(cfg, feasibility_chords=(params["flap_chord"],)),
                     conventions, params["pinion_radius"],

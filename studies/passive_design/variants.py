@@ -18,7 +18,8 @@ from joblib import Parallel, delayed
 
 from synth import NoDesignError, PassiveCompensator, SynthError, synthesize
 
-from ..designs import Conventions, base_section, continuous_index, design_section
+from ..designs import (Conventions, base_section, continuous_index, design_mounting,
+                       design_section)
 from ..exceptions import InvalidConfigError
 from ..records import DesignEntry, DesignVariant, SpeedRefinement, VariantFailure, VariantKey
 from .config import Config, design_speeds_of
@@ -29,13 +30,13 @@ from .springs import spring_variant
 
 #: The designs with springs to ground (Y = K/s + Y0, synth.synthesize(springs=True)) of
 #: every design study, at the headline bound: the physically consistent model (physical
-#: inertia, grounded coupling) with the pitch support share bounded (Config.max_support_share),
-#: the paper's model for comparison, and two mountings of the networks' far side: a
-#: compliant anchor (models.default_anchor) and the deck itself (coupling "deck", a hinge
-#: impedance).
+#: inertia, mounting "ground") with the pitch support share bounded (Config.max_support_share),
+#: the paper's model for comparison, and two more mountings of the networks' far side: a
+#: compliant anchor ("anchor": the deck file's [anchor] or models.default_anchor) and the
+#: deck itself ("hinge", a hinge impedance).
 SPRING_VARIANTS = tuple(VariantKey(kind="springs", conventions=c) for c in (
-    Conventions("physical", "grounded"), Conventions("paper", "paper"),
-    Conventions("physical", "grounded", "compliant"), Conventions("physical", "deck")))
+    Conventions("physical", "ground"), Conventions("paper", "paper"),
+    Conventions("physical", "anchor"), Conventions("physical", "hinge")))
 
 
 def spring_variants_of(cfg: Config) -> tuple[VariantKey, ...]:
@@ -72,8 +73,8 @@ def _variants(cfg: Config, headline: DesignEntry, conventions: Conventions,
     comp = headline.compensator
     cases = [(VariantKey(kind="independent", conventions=conventions), False)] + [
         (VariantKey(kind="conventions", conventions=other), True)
-        for other in (Conventions("physical", "paper"), Conventions("paper", "grounded"),
-                      Conventions("physical", "grounded"))]
+        for other in (Conventions("physical", "paper"), Conventions("paper", "ground"),
+                      Conventions("physical", "ground"))]
     jobs = {key: delayed(_variant)(cfg, params, comp, key.conventions, symmetric)
             for key, symmetric in cases}
     agreed = {}     # the bounds' designs that are their own speed-refined designs
@@ -201,7 +202,8 @@ def _speed_refined(cfg: Config, params: dict, comp: PassiveCompensator,
             except SynthError as error:
                 return _tool_failure(error)
             worst = continuous_index(section, design.compensator, params["pinion_radius"],
-                                     conventions.coupling, cfg.speeds)
+                                     design_mounting(conventions, section, cfg.deck_file),
+                                     cfg.speeds)
             agreement = worst.index / design.index - 1.0
             if agreement <= SPEED_REFINED_RTOL:
                 break

@@ -26,7 +26,7 @@ from .io import (RESULT_FILE, SCHEMA_FILE, TABLE_FILE, read_result, schema_of, w
                  write_schema)
 from .main_job_cost import MainJobCostResult, PartCost
 from .main_job_time import Machine, MainJobRun, MainJobTimeResult
-from .mounting import (AnchorTuning, MassMotion, Mounting, MountingResult, MountingRow,
+from .mounting import (AnchorTuning, FlapMounting, MassMotion, MountingResult, MountingRow,
                        RoundedDesign, TmdRow, TuningCandidate, TuningGrid)
 from .network import (ELEMENT_UNITS, Alternative, DesignNetwork, ElementCounts, ElementPart,
                       GraphBody, GraphEdge, GraphPart, LargestValues, NetworkPart, NotRealised,
@@ -36,7 +36,7 @@ from .open_loop import (CriticalSpeeds, FlutterReducedVelocity, OpenLoopResult,
 from .robustness import (AddedPlant, BracketRow, DesignNorms, GuaranteedMargins, MarginRow,
                          MonteCarloDesign, MonteCarloSummary, OrderRow, Quantiles,
                          RobustDesign, RobustnessResult, Spread, WorstDiskMargin)
-from .shared import (Anchor, Conventions, Coupling, Curves, Geometry, Inertia, Locus,
+from .shared import (Conventions, Curves, Geometry, Inertia, Locus, MountingName,
                      SupportShares, VariantKey, VariantKind)
 from .top_speed import LimitedBy, TopSpeedLimit, TopSpeedTrial
 
@@ -49,7 +49,7 @@ RESULT_TYPES = {"open_loop": OpenLoopResult, "baseline": BaselineResult,
 
 __all__ = [
     "Record", "Finite", "FloatOrInf", "Compensator", "Section",
-    "Inertia", "Coupling", "Anchor", "Conventions", "Geometry", "SupportShares", "Curves",
+    "Inertia", "MountingName", "Conventions", "Geometry", "SupportShares", "Curves",
     "Locus", "VariantKind", "VariantKey",
     "ChannelCertificate", "CertificateSummary", "Diagnostics",
     "ElementCounts", "LargestValues", "ElementPart", "SeriesParallel", "GraphEdge",
@@ -74,7 +74,7 @@ __all__ = [
     "CriticalSpeeds", "FlutterReducedVelocity", "TabulatedAerodynamics", "OpenLoopResult",
     "CostConfig", "Case", "Profile", "Comparison", "PhaseOneCase", "CriticalCase", "CostResult",
     "PartCost", "MainJobCostResult", "Machine", "MainJobRun", "MainJobTimeResult",
-    "Mounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+    "FlapMounting", "AnchorTuning", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
     "TuningCandidate",
     "MountingResult",
     "RESULT_TYPES", "RESULT_FILE", "SCHEMA_FILE", "TABLE_FILE", "schema_of", "write_schema",

@@ -17,7 +17,7 @@ from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fi
                       PlainSerializer, PlainValidator, TypeAdapter, ValidationInfo,
                       WithJsonSchema)
 
-from models.parameters import AnchorParameters, BridgeSection, DeckParameters, FlapParameters
+from models.parameters import BridgeSection, DeckParameters, FlapParameters
 from synth import PassiveCompensator
 
 __all__ = ["Record", "Finite", "FloatOrInf", "Compensator", "Section"]
@@ -90,11 +90,9 @@ def _section_schema() -> dict:
     def table(kind) -> dict:
         return TypeAdapter(kind).json_schema()
     return {"type": "object", "additionalProperties": False, "required": ["deck", "flaps"],
-            "description": "models.BridgeSection.to_json_dict: the deck, its flaps and, "
-                           "when the networks' far side is a compliant anchor, the anchor "
+            "description": "models.BridgeSection.to_json_dict: the deck and its flaps "
                            "(units in each table's description)",
             "properties": {"deck": table(DeckParameters), "flaps": table(FlapParameters),
-                           "anchor": table(AnchorParameters),
                            "aerodynamics": {
                                "type": "object",
                                "description": "models.AerodynamicParameters.to_json_dict: "

@@ -112,7 +112,7 @@ class SpringSummary(Record):
         description="K_j = lim s Y_j(s) per channel [N/m per metre of span]")
     support_shares: SupportShares
     max_support_share: Finite | None = Field(
-        description="the design's bound on the pitch share [-]; null: under this coupling "
+        description="the design's bound on the pitch share [-]; null: on this mounting "
                     "springs add no pitch support, so the share bounds nothing")
     max_spring_stiffness: Finite | None = Field(
         description="the bound on each K that max_support_share gives [N/m per metre]; null "

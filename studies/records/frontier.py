@@ -42,7 +42,7 @@ class FrontierRow(Record):
     springs_allowed: bool = Field(description="synthesize ran with springs=True")
     max_spring_stiffness: Finite | None = Field(
         description="the equal rack spring of that share [N/m per metre of span]; null: no "
-                    "springs allowed, or a coupling where springs support nothing")
+                    "springs allowed, or a mounting where springs support nothing")
     search: TopSpeedLimit = Field(description="the search of U_top (studies.top_speed): its "
                                               "trials, and what limits it")
     index: FloatOrInf = Field(description="the index (11) of the design at top_speed [-]; "
@@ -108,7 +108,7 @@ class QuarticSpringRow(Record):
 
 
 class PaperCouplingFrontier(Record):
-    """The frontier under the paper's torque-only coupling."""
+    """The frontier on the paper's mounting (errata E4: the flap torque only)."""
 
     conventions: Conventions
     no_springs: FrontierRow
@@ -116,7 +116,7 @@ class PaperCouplingFrontier(Record):
                                                      "free flaps [m/s]; null: inf")
     divergence_with_rack_spring: tuple[QuarticSpringRow, ...] = Field(
         description="the same with each physical row's rack spring on both racks: under "
-                    "this coupling a spring pulls the flaps, not the deck, and only lowers it")
+                    "this mounting a spring pulls the flaps, not the deck, and only lowers it")
 
 
 class FrontierResult(Record):

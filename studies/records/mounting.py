@@ -11,12 +11,13 @@ from .base import Compensator, Finite, FloatOrInf, Record
 from .evaluation import CriticalKind
 from .shared import Conventions
 
-__all__ = ["Mounting", "AnchorTuning", "TuningCandidate", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
+__all__ = ["FlapMounting", "AnchorTuning", "TuningCandidate", "MassMotion", "RoundedDesign", "MountingRow", "TmdRow", "TuningGrid",
            "MountingResult"]
 
-#: Where a network's far side is: the inertial ground (no mass), a compliant ground anchor,
-#: a proof mass carried by the deck, or the flap hinge (a hinge impedance, no mass).
-Mounting = Literal["ground", "anchor", "proof", "hinge"]
+#: The mountings the study designs flaps on (models.FAR_SIDES, with the deck reaction): the
+#: inertial ground (no mass), a compliant ground anchor, a proof mass carried by the deck, or
+#: the flap hinge (a hinge impedance, no mass).
+FlapMounting = Literal["ground", "anchor", "proof", "hinge"]
 
 
 class AnchorTuning(Record):
@@ -72,7 +73,7 @@ class MountingRow(Record):
     """The certified design that maximises the critical speed on one mounting, mass and
     order (issue 21 item 6)."""
 
-    mounting: Mounting = Field(description="where the networks' far side is")
+    mounting: FlapMounting = Field(description="where the networks' far side is")
     mass_ratio: Finite | None = Field(description="each mass m_a over the deck's mass per "
                                                   "metre m_d [-]; null: no mass")
     order: int = Field(ge=1, description="McMillan degree of each channel's Y")
@@ -103,7 +104,7 @@ class MountingRow(Record):
     pinion_radius: Finite = Field(description="pinion radius r [m]")
     anchor: AnchorTuning | None = Field(description="the chosen mass and suspension; null: "
                                                     "no mass")
-    conventions: Conventions = Field(description="inertia and coupling of the model")
+    conventions: Conventions = Field(description="inertia and mounting of the model")
     tmd_benefit: Finite | None = Field(
         description="critical_speed_margin minus the better TMD's (free or locked flaps) of "
                     "the same mass [m/s]; null: no mass or no value")

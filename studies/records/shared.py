@@ -12,23 +12,24 @@ from pydantic import Field, model_validator
 from ..exceptions import InvalidConfigError
 from .base import Finite, FloatOrInf, Record
 
-__all__ = ["Inertia", "Coupling", "Anchor", "Conventions", "Geometry", "SupportShares",
+__all__ = ["Inertia", "MountingName", "Conventions", "Geometry", "SupportShares",
            "Curves", "Locus", "VariantKind", "VariantKey"]
 
 #: Errata E3: the flap inertia of the paper's Table 2 or the physical one (models
 #: INERTIA_CONVENTIONS).
 Inertia = Literal["paper", "physical"]
-#: Errata E4: how a network's rack force acts (models.COUPLINGS): the paper's torque only,
-#: a far side on the ground, or a hinge network across the deck.
-Coupling = Literal["paper", "grounded", "deck"]
-#: Where the networks' far side is fixed: the paper's inertial ground, or a compliant anchor
-#: (models.default_anchor).
-Anchor = Literal["inertial", "compliant"]
+#: Where the networks' far side is attached (models.Mounting, named as models.MOUNTING_NAMES,
+#: errata E4): "paper" the inertial ground with the deck reaction left out (the paper's torque
+#: only), "ground" the same ground with it, "hinge" the deck across the flap hinge, "anchor" /
+#: "proof" a mass per rack hung from the inertial frame / from the deck
+#: (studies.designs.design_mounting: the deck file's [anchor] or models.default_anchor).
+MountingName = Literal["paper", "ground", "hinge", "anchor", "proof"]
 
 
 @dataclass(frozen=True)
 class Conventions:
-    """The modelling choices of errata E3 and E4 and the networks' anchor.
+    """The modelling choices of errata E3 (flap inertia) and E4 (where the networks' far side
+    is attached, `MountingName`): one field each, so no contradictory pair can be built.
 
     A plain frozen dataclass (built positionally across the studies, taken apart with
     dataclasses.astuple), validated here and, inside a record, by pydantic from its types.
@@ -36,12 +37,12 @@ class Conventions:
 
     inertia: Annotated[Inertia, Field(description="flap inertia convention (errata E3)")] = \
         "paper"
-    coupling: Annotated[Coupling, Field(description="network coupling (errata E4)")] = "paper"
-    anchor: Annotated[Anchor, Field(description="where the networks' far side is fixed")] = \
-        "inertial"
+    mounting: Annotated[MountingName, Field(
+        description="where the networks' far side is attached (models.Mounting.name; errata "
+                    "E4: 'paper' is the inertial ground without the deck reaction)")] = "paper"
 
     def __post_init__(self):
-        for name, kind in (("inertia", Inertia), ("coupling", Coupling), ("anchor", Anchor)):
+        for name, kind in (("inertia", Inertia), ("mounting", MountingName)):
             allowed = get_args(kind)
             if getattr(self, name) not in allowed:
                 raise InvalidConfigError(f"conventions.{name}: expected one of {allowed}, "
@@ -135,7 +136,7 @@ class VariantKey(Record):
 
     @property
     def label(self) -> str:
-        """The variant as the report names it (e.g. "inertia=physical,coupling=grounded,
+        """The variant as the report names it (e.g. "inertia=physical,mounting=ground,
         springs", without the line break)."""
         c = self.conventions
         if self.kind == "independent":
@@ -143,9 +144,8 @@ class VariantKey(Record):
         if self.kind == "speed_refined":
             bound = self.pinion_radius_bound
             return "speed_refined" + ("" if bound is None else f",bound={bound:g}")
-        words = [f"inertia={c.inertia}", f"coupling={c.coupling}"]
+        words = [f"inertia={c.inertia}", f"mounting={c.mounting}"]
         words += ["springs"] if self.kind == "springs" else []
-        words += [] if c.anchor == "inertial" else [f"anchor={c.anchor}"]
         return ",".join(words)
 
     @property

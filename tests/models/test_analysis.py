@@ -14,6 +14,9 @@ from models.exceptions import InvalidParameterError
 from models.parameters import BridgeSection
 from models.plant import state_matrix
 from models.theodorsen import theodorsen
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
 
 BARE = BridgeSection().without_flaps()
 
@@ -171,8 +174,8 @@ def test_first_unstable_speed_finds_flutter_and_divergence(bare_flutter):
         first_unstable_speed(spectrum, lower=5.0, upper=40.0, step=1.0)
 
 
-@pytest.mark.parametrize("coupling", ["paper", "grounded"])
-def test_rack_springs_move_divergence_as_the_closed_loop_says(coupling):
+@pytest.mark.parametrize("mounting", [PAPER_MOUNTING, GROUND], ids=lambda m: m.name)
+def test_rack_springs_move_divergence_as_the_closed_loop_says(mounting):
     """Static divergence with springs to ground on the racks equals the closed loop's.
 
     The networks Y = (c s + K)/s (damper parallel spring) close u = -Y y; their closed loop
@@ -182,7 +185,7 @@ def test_rack_springs_move_divergence_as_the_closed_loop_says(coupling):
 
     section = BridgeSection().with_flaps(leading_edge_chord=2.0, trailing_edge_chord=2.0)
     spring, damper = 5.0e3, 2.0e3
-    u_d = divergence_speed(section, rack_stiffness=spring, pinion_radius=1.0, coupling=coupling)
+    u_d = divergence_speed(section, rack_stiffness=spring, pinion_radius=1.0, mounting=mounting)
     # the springs move it by 6e-3 (paper) and 0.16 (grounded) of itself, not by rounding
     assert u_d != pytest.approx(divergence_speed(section), rel=1e-3)
     network = control.ss(control.tf([damper, spring], [1.0, 0.0]))
@@ -191,7 +194,7 @@ def test_rack_springs_move_divergence_as_the_closed_loop_says(coupling):
     def unstable_real_eigenvalues(u):
         # The spring's integrator adds a conserved mode (its state minus the rack
         # displacement) with eigenvalue 0: count only clearly positive real eigenvalues.
-        plant = linearize(section, u, pinion_radius=1.0, coupling=coupling)
+        plant = linearize(section, u, pinion_radius=1.0, mounting=mounting)
         poles = control.feedback(plant, control.append(network, network), sign=-1).poles()
         return int(np.sum((np.abs(poles.imag) < 1e-9) & (poles.real > 1e-9)))
 

@@ -1,4 +1,5 @@
-"""Compliant anchors: AnchorParameters, BridgeSection.anchor, and the anchored plant.
+"""Compliant anchors: AnchorParameters, a deck file's [anchor], and the plant on
+Mounting("anchor").
 
 Each rack network's far side sits on an anchor mass m_a held by k_a = m_a omega_a^2 and
 c_a = 2 zeta_a m_a omega_a to the inertial frame; the network senses y - x_a' and pushes the
@@ -7,7 +8,6 @@ a rigid network carries its anchor along; statically the anchor spring is in ser
 a rack spring; the two constructions of the plant agree; reversed wind is the mirrored deck.
 """
 
-import dataclasses
 import math
 
 import control
@@ -17,15 +17,16 @@ from numpy.testing import assert_allclose
 from networks import static_network
 from spectra import assert_same_spectrum
 
-from models import (AnchorParameters, BridgeSection, InvalidParameterError,
+from models import (AnchorParameters, BridgeSection, InvalidParameterError, Mounting,
                     closed_loop_poles, closed_loop_sensitivity_peak, closed_loop_stiffness,
                     default_anchor, divergence_speed, frequency_response_exact, linearize,
-                    load_deck, load_section)
+                    load_anchor, load_deck, load_deck_anchor, load_section)
 from models.plant import aeroelastic_model
 
 BASE = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
 ANCHOR = AnchorParameters(mass=2500.0, frequency=0.6, damping_ratio=0.05)
-ANCHORED = dataclasses.replace(BASE, anchor=ANCHOR)
+ANCHORED = Mounting("anchor", anchor=ANCHOR)
+GROUND = Mounting("ground")
 R = 0.6  # pinion radius [m]
 OMEGA = np.array([0.05, 0.3, 0.6, 0.9, 2.0, 7.0, 30.0, 120.0])
 
@@ -50,7 +51,6 @@ def test_default_anchor_is_a_tenth_of_the_deck_mass_at_the_heave_frequency():
     anchor = default_anchor(section)
     # exact: 0.1 * 33600 rounds to 3360.0 and the other fields are copied
     assert anchor == AnchorParameters(mass=3360.0, frequency=0.427, damping_ratio=0.02)
-    assert BridgeSection().anchor is None  # inertial ground by default
 
 
 @pytest.mark.parametrize("field, value, match", [
@@ -70,31 +70,25 @@ def test_bad_anchor_fields_are_named(field, value, match):
         AnchorParameters(**fields)
 
 
-def test_anchor_of_the_wrong_type_is_rejected():
-    with pytest.raises(InvalidParameterError, match=r"anchor must be AnchorParameters or None"):
-        BridgeSection(anchor={"mass": 1.0})
-
-
-def test_json_round_trip_and_old_json():
-    data = ANCHORED.to_json_dict()
-    # exact: the fields as given, and JSON keeps doubles exactly
-    assert data["anchor"] == {"mass": 2500.0, "frequency": 0.6, "damping_ratio": 0.05}
-    assert BridgeSection.from_json_dict(data) == ANCHORED
-    # inertial ground: no "anchor" key, so the JSON of every existing section is unchanged
+def test_a_section_carries_no_anchor():
+    """Where the networks hang is the mounting's: a section's JSON has no "anchor", and a
+    section table with one is refused (the key is named)."""
     assert set(BASE.to_json_dict()) == {"deck", "flaps"}
     assert BridgeSection.from_json_dict(BASE.to_json_dict()) == BASE
-    assert BridgeSection.from_json_dict({**BASE.to_json_dict(), "anchor": None}) == BASE
+    with pytest.raises(InvalidParameterError, match=r"section: unknown key 'anchor'"):
+        BridgeSection.from_json_dict({**BASE.to_json_dict(), "anchor": None})
 
 
-def test_deck_file_round_trip(tmp_path):
-    section = load_deck("akashi_anchored")
-    assert section == BridgeSection(anchor=default_anchor(BridgeSection()))
-    assert BridgeSection.from_json_dict(section.to_json_dict()) == section
-    assert load_deck("akashi").anchor is None
+def test_deck_file_anchor_is_the_deck_s_hardware(tmp_path):
+    """akashi_anchored is akashi's section with the default anchor as its hardware."""
+    assert load_deck("akashi_anchored") == BridgeSection()
+    assert load_deck_anchor("akashi_anchored") == default_anchor(BridgeSection())
+    assert load_deck_anchor("akashi") is None
     partial = tmp_path / "partial.toml"
     partial.write_text("[deck]\nmass = 40000.0\n[anchor]\ndamping_ratio = 0.1\n")
     # omitted anchor keys take default_anchor of the section read: 4000 kg/m, omega_h
-    assert load_section(partial).anchor == AnchorParameters(4000.0, 0.427, 0.1)
+    assert load_anchor(partial) == AnchorParameters(4000.0, 0.427, 0.1)
+    assert load_section(partial) == BridgeSection().with_deck(mass=40000.0)
 
 
 @pytest.mark.parametrize("text, match", [
@@ -106,42 +100,29 @@ def test_deck_file_round_trip(tmp_path):
 def test_bad_anchor_tables(tmp_path, text, match):
     path = tmp_path / "bad.toml"
     path.write_text(text)
-    with pytest.raises(InvalidParameterError, match=match):
-        load_section(path)
+    for load in (load_section, load_anchor):   # the whole file is checked by either
+        with pytest.raises(InvalidParameterError, match=match):
+            load(path)
 
 
 # --- the anchored plant --------------------------------------------------------------------
 
 def test_anchor_coordinates_and_ports():
-    m = aeroelastic_model(ANCHORED, pinion_radius=R, coupling="grounded")
+    m = aeroelastic_model(BASE, pinion_radius=R, mounting=ANCHORED)
     assert m.coordinates == ("h", "alpha", "beta", "gamma", "anchor_le", "anchor_te")
     assert_allclose(m.port_velocity[:, 4:], -np.eye(2), rtol=0, atol=0)  # exact: entries 0, -1
     assert_allclose(m.port_force, m.port_velocity.T, rtol=0, atol=0)  # virtual work
-    plant = linearize(ANCHORED, 30.0, pinion_radius=R, coupling="grounded")
+    plant = linearize(BASE, 30.0, pinion_radius=R, mounting=ANCHORED)
     assert plant.nstates == 16
     assert plant.state_labels[4:6] == ["anchor_le", "anchor_te"]
     assert plant.state_labels[10:12] == ["anchor_le_dot", "anchor_te_dot"]
 
 
-@pytest.mark.parametrize("function", ["linearize", "frequency_response_exact", "divergence"])
-@pytest.mark.parametrize("coupling", ["paper", "deck"])
-def test_anchors_need_the_grounded_coupling(function, coupling):
-    calls = {
-        "linearize": lambda: linearize(ANCHORED, 30.0, coupling=coupling),
-        "frequency_response_exact": lambda: frequency_response_exact(ANCHORED, 30.0, [1.0],
-                                                                     coupling=coupling),
-        "divergence": lambda: divergence_speed(ANCHORED, rack_stiffness=1e3, coupling=coupling),
-    }
-    with pytest.raises(InvalidParameterError,
-                       match=rf"^anchor: .*only with coupling 'grounded'.*{coupling!r}"):
-        calls[function]()
-
-
 def test_without_networks_the_anchors_are_free_oscillators():
     """Nothing connects an anchor to the deck until a network does: the open-loop spectrum
     is the anchorless plant's plus -zeta_a omega_a +/- j omega_a sqrt(1 - zeta_a^2) per anchor."""
-    anchored = linearize(ANCHORED, 30.0, pinion_radius=R, coupling="grounded").poles()
-    bare = linearize(BASE, 30.0, pinion_radius=R, coupling="grounded").poles()
+    anchored = linearize(BASE, 30.0, pinion_radius=R, mounting=ANCHORED).poles()
+    bare = linearize(BASE, 30.0, pinion_radius=R, mounting=GROUND).poles()
     zeta, omega = ANCHOR.damping_ratio, ANCHOR.frequency
     anchor_pole = complex(-zeta * omega, omega * math.sqrt(1.0 - zeta**2))
     expected = np.concatenate([bare, [anchor_pole, anchor_pole.conjugate()] * 2])
@@ -154,15 +135,15 @@ def test_a_rigid_network_carries_its_anchor_with_the_rack():
     """Harmonic heave load at 0.3 rad/s: with a stiff spring (K = 1e9 N/m) in each network
     the anchor displacement equals the rack's to ~|k_a - m_a w^2 + j w c_a| / K ~ 1e-6; with
     a soft one (1 N/m) the anchor barely moves."""
-    m = aeroelastic_model(ANCHORED, pinion_radius=R, coupling="grounded")
+    m = aeroelastic_model(BASE, pinion_radius=R, mounting=ANCHORED)
     rack = m.port_velocity[:, :4]  # rack displacement of h, alpha, beta, gamma
     load = np.zeros(6)
     load[0] = 1.0e5  # N/m on heave
 
     def displacements(K):
         spring = static_network((0.0, 0.0), springs=(K, K))
-        Z = closed_loop_stiffness(ANCHORED, spring, 20.0, [0.3], pinion_radius=R,
-                                  coupling="grounded")[0]
+        Z = closed_loop_stiffness(BASE, spring, 20.0, [0.3], pinion_radius=R,
+                                  mounting=ANCHORED)[0]
         q = np.linalg.solve(Z, load)
         return rack @ q[:4], q[4:]
 
@@ -177,17 +158,17 @@ def test_a_rigid_network_carries_its_anchor_with_the_rack():
 @pytest.mark.parametrize("speed", [8.0, 45.0, 69.0])
 def test_state_space_equals_frequency_domain_construction(speed):
     """As tests/models/test_plant.py for the anchored plant: quartic C in both forms."""
-    plant = linearize(ANCHORED, speed, pinion_radius=R, coupling="grounded")
-    direct = frequency_response_exact(ANCHORED, speed, OMEGA, pinion_radius=R,
-                                      coupling="grounded", approximation="quartic")
+    plant = linearize(BASE, speed, pinion_radius=R, mounting=ANCHORED)
+    direct = frequency_response_exact(BASE, speed, OMEGA, pinion_radius=R,
+                                      mounting=ANCHORED, approximation="quartic")
     # both are backward-stable solves: Skeel's componentwise bound n eps |C||M^-1||M||M^-1 B|
     # (blind to the units' scaling, unlike cond(M) ~ 2e9) is below 1/300 of this tolerance
     # for both forms here
     assert_allclose(response(plant, OMEGA), direct, rtol=1e-9,
                     atol=1e-12 * np.abs(direct).max())
     # a model difference: Table 1's quartic is within 0.0022 of C, 0.15% of max |P| here
-    exact = frequency_response_exact(ANCHORED, speed, OMEGA, pinion_radius=R,
-                                     coupling="grounded")
+    exact = frequency_response_exact(BASE, speed, OMEGA, pinion_radius=R,
+                                     mounting=ANCHORED)
     assert np.abs(exact - direct).max() < 0.01 * np.abs(exact).max()  # as the bare plant
     # P(0) = 0 (velocity outputs); the zeros are structural (Skeel's bound is 0 at w = 0)
     assert np.abs(response(plant, [0.0])).max() <= 1e-12 * np.abs(direct).max()
@@ -199,12 +180,12 @@ def test_static_anchor_spring_is_in_series_with_the_rack_spring(approximation, K
     """No air acts on the anchor, so statically x_a minimises the spring energy
     K (g q - x_a)^2 / 2 + k_a x_a^2 / 2 (g q the rack displacement): x_a = K g q / (K + k_a),
     leaving the energy of the rack spring K k_a / (K + k_a) on inertial ground."""
-    anchored = divergence_speed(ANCHORED, approximation=approximation, rack_stiffness=K,
-                                pinion_radius=R, coupling="grounded")
+    anchored = divergence_speed(BASE, approximation=approximation, rack_stiffness=K,
+                                pinion_radius=R, mounting=ANCHORED)
     k_a = ANCHOR.stiffness
     series = divergence_speed(BASE, approximation=approximation,
                               rack_stiffness=K * k_a / (K + k_a), pinion_radius=R,
-                              coupling="grounded")
+                              mounting=GROUND)
     # two static eigenproblems whose entries agree to a few eps: each speed to eps (cond(K)
     # + kappa ||K^-1 Ks|| / mu) / 2 < 1.5e4 eps = 4e-12 here (kappa the eigenvalue's
     # condition number); 1e-9 is 250 times that
@@ -212,23 +193,23 @@ def test_static_anchor_spring_is_in_series_with_the_rack_spring(approximation, K
     # and the anchor matters: the same spring on inertial ground gives another speed (4e-4 of
     # it at K = 100, 0.7 at K = 1e5), far beyond the agreement above
     direct = divergence_speed(BASE, approximation=approximation, rack_stiffness=K,
-                              pinion_radius=R, coupling="grounded")
+                              pinion_radius=R, mounting=GROUND)
     assert abs(direct - anchored) > 1e-6 * anchored
 
 
 def test_divergence_without_springs_ignores_the_anchor():
-    # exact: without springs both drop the anchor first, the same computation
-    assert divergence_speed(ANCHORED) == divergence_speed(BASE)
+    # exact: without springs the stiffness is the structure's, the same computation
+    assert divergence_speed(BASE, mounting=ANCHORED) == divergence_speed(BASE)
 
 
 @pytest.mark.parametrize("speed", [20.0, 45.0])
 def test_reversed_wind_is_the_hand_mirrored_deck_with_ports_and_anchors_swapped(speed):
-    mirrored = dataclasses.replace(BASE.mirrored(), anchor=ANCHOR)
-    reversed_wind = linearize(ANCHORED, speed, pinion_radius=R, coupling="grounded",
+    mirrored = BASE.mirrored()
+    reversed_wind = linearize(BASE, speed, pinion_radius=R, mounting=ANCHORED,
                               reverse_wind=True)
-    assert reversed_wind.state_labels == linearize(ANCHORED, speed, pinion_radius=R,
-                                                   coupling="grounded").state_labels
-    by_hand = response(linearize(mirrored, speed, pinion_radius=R, coupling="grounded"),
+    assert reversed_wind.state_labels == linearize(BASE, speed, pinion_radius=R,
+                                                   mounting=ANCHORED).state_labels
+    by_hand = response(linearize(mirrored, speed, pinion_radius=R, mounting=ANCHORED),
                        OMEGA)[:, ::-1, ::-1]
     # two backward-stable solves: Skeel's bound n eps |C||M^-1||M||M^-1 B| is below 1e-12 of
     # the largest entry for both; 1e-10 is a hundred times that
@@ -242,11 +223,11 @@ def test_closed_loop_with_anchors_is_the_state_space_one():
     and against a dense grid of it."""
     c = 2.0e4
     damper = static_network((c, c))
-    plant = linearize(ANCHORED, 30.0, pinion_radius=R, coupling="grounded")
+    plant = linearize(BASE, 30.0, pinion_radius=R, mounting=ANCHORED)
     S = control.feedback(control.ss([], [], [], np.eye(2)), plant * (c * np.eye(2)))
     assert np.max(S.poles().real) < 0.0
-    value, frequency = closed_loop_sensitivity_peak(ANCHORED, damper, 30.0, pinion_radius=R,
-                                                    coupling="grounded",
+    value, frequency = closed_loop_sensitivity_peak(BASE, damper, 30.0, pinion_radius=R,
+                                                    mounting=ANCHORED,
                                                     approximation="quartic")
 
     def sigma(omega):
@@ -260,5 +241,5 @@ def test_closed_loop_with_anchors_is_the_state_space_one():
     assert value >= sigma(np.logspace(-3, 3, 4000)).max() * (1.0 - 1e-9)
     # Bauer-Fike after geev's balancing: eps ||A|| kappa_max is 2.6e-14 of the largest
     # |eigenvalue| for S's realisation; 1e-9 leaves the block form's own rounding room
-    spectrum = closed_loop_poles(ANCHORED, damper, 30.0, pinion_radius=R, coupling="grounded")
+    spectrum = closed_loop_poles(BASE, damper, 30.0, pinion_radius=R, mounting=ANCHORED)
     assert_same_spectrum(spectrum, S.poles(), rtol=1e-9)

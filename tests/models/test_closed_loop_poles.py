@@ -11,19 +11,21 @@ import numpy as np
 import pytest
 from spectra import assert_same_spectrum as _assert_same_spectrum
 
-from models import (BridgeSection, InvalidParameterError, closed_loop_poles,
-                    default_anchor, linearize)
+from models import (PAPER_MOUNTING, BridgeSection, InvalidParameterError, Mounting,
+                    closed_loop_poles, default_anchor, linearize)
 from networks import diagonal_network, static_network
 
+GROUND, HINGE = Mounting("ground"), Mounting("hinge")
+
 SECTION = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
-ANCHORED = BridgeSection(deck=SECTION.deck, flaps=SECTION.flaps,
-                         anchor=default_anchor(SECTION))
+ANCHORED = Mounting("anchor", anchor=default_anchor(SECTION))
 R = 0.6  # pinion radius [m]
 SPRINGS = (1.0e3, 2.5e3)  # N/m, the order of the README's 1 kN/m rack springs
-# (section, coupling, reverse_wind): every coupling, anchors, both wind directions.
-CASES = [(SECTION, "paper", False), (SECTION, "grounded", False), (SECTION, "deck", False),
-         (SECTION, "grounded", True), (SECTION, "deck", True), (ANCHORED, "grounded", False),
-         (ANCHORED, "grounded", True)]
+# (section, mounting, reverse_wind): every mounting without a mass, anchors, both wind
+# directions.
+CASES = [(SECTION, PAPER_MOUNTING, False), (SECTION, GROUND, False), (SECTION, HINGE, False),
+         (SECTION, GROUND, True), (SECTION, HINGE, True), (SECTION, ANCHORED, False),
+         (SECTION, ANCHORED, True)]
 IDS = ["paper", "grounded", "deck", "grounded-reverse", "deck-reverse", "anchored",
        "anchored-reverse"]
 # A rtol of 1e-9: both sides are eigenvalues of 12-22 state matrices built in different ways;
@@ -37,8 +39,8 @@ def assert_same_spectrum(actual, expected):
     _assert_same_spectrum(actual, expected, rtol=RTOL)
 
 
-def plant_of(section, coupling, reverse, speed=30.0):
-    return linearize(section, speed, pinion_radius=R, coupling=coupling, reverse_wind=reverse)
+def plant_of(section, mounting, reverse, speed=30.0):
+    return linearize(section, speed, pinion_radius=R, mounting=mounting, reverse_wind=reverse)
 
 
 def with_springs(plant, springs):
@@ -55,23 +57,23 @@ def lag_ss(a, p):
     return control.append(*[control.ss([[-p]], [[1.0]], [[a]], [[0.0]])] * 2)
 
 
-@pytest.mark.parametrize("section, coupling, reverse", CASES, ids=IDS)
-def test_without_springs_equals_the_feedback_interconnection(section, coupling, reverse):
+@pytest.mark.parametrize("section, mounting, reverse", CASES, ids=IDS)
+def test_without_springs_equals_the_feedback_interconnection(section, mounting, reverse):
     # The paper's lag k (s + z0) / (s + p0), eq. (12), = k + k (z0 - p0) / (s + p0).
     k, z0, p0 = 20936.0141, 1.2639, 0.2687
     network = diagonal_network(((k, k * z0),) * 2, ((1.0, p0),) * 2)
     realised = control.append(*[control.ss([[-p0]], [[1.0]], [[k * (z0 - p0)]], [[k]])] * 2)
-    expected = control.feedback(plant_of(section, coupling, reverse), realised).poles()
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
+    expected = control.feedback(plant_of(section, mounting, reverse), realised).poles()
+    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
                             reverse_wind=reverse)
     assert_same_spectrum(got, expected)
 
 
-@pytest.mark.parametrize("section, coupling, reverse", CASES, ids=IDS)
-def test_pure_springs_are_the_plant_with_augmented_stiffness(section, coupling, reverse):
+@pytest.mark.parametrize("section, mounting, reverse", CASES, ids=IDS)
+def test_pure_springs_are_the_plant_with_augmented_stiffness(section, mounting, reverse):
     network = static_network((0.0, 0.0), springs=SPRINGS)
-    plant = plant_of(section, coupling, reverse)
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
+    plant = plant_of(section, mounting, reverse)
+    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
                             reverse_wind=reverse)
     # As many eigenvalues as plant states: the springs add none (no integrator state).
     assert got.size == plant.nstates
@@ -80,26 +82,26 @@ def test_pure_springs_are_the_plant_with_augmented_stiffness(section, coupling, 
     assert np.abs(np.sort_complex(got) - np.sort_complex(plant.poles())).max() > 1e-6
 
 
-@pytest.mark.parametrize("section, coupling, reverse", CASES, ids=IDS)
-def test_spring_and_damper(section, coupling, reverse):
+@pytest.mark.parametrize("section, mounting, reverse", CASES, ids=IDS)
+def test_spring_and_damper(section, mounting, reverse):
     """Y = K/s + c = (c s + K) / s: springs in the stiffness, u = -c y on the rest."""
     c = 1.5e4  # N s/m
     network = static_network((c, c), springs=SPRINGS)
-    springy = with_springs(plant_of(section, coupling, reverse), SPRINGS)
+    springy = with_springs(plant_of(section, mounting, reverse), SPRINGS)
     expected = control.feedback(springy, c * np.eye(2)).poles()
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
+    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
                             reverse_wind=reverse)
     assert_same_spectrum(got, expected)
 
 
-@pytest.mark.parametrize("section, coupling, reverse", CASES, ids=IDS)
-def test_spring_and_lag(section, coupling, reverse):
+@pytest.mark.parametrize("section, mounting, reverse", CASES, ids=IDS)
+def test_spring_and_lag(section, mounting, reverse):
     """Y = K/s + a/(s + p): one network state per channel."""
     a, p = 8.0e3, 0.4
     network = diagonal_network(((a,),) * 2, ((1.0, p),) * 2, springs=SPRINGS)
-    springy = with_springs(plant_of(section, coupling, reverse), SPRINGS)
+    springy = with_springs(plant_of(section, mounting, reverse), SPRINGS)
     expected = control.feedback(springy, lag_ss(a, p)).poles()
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, coupling=coupling,
+    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
                             reverse_wind=reverse)
     assert got.size == springy.nstates + 2
     assert_same_spectrum(got, expected)
@@ -113,12 +115,12 @@ def test_an_integrator_realisation_adds_only_a_zero_eigenvalue_per_spring():
     channels = [((a + k, k * p), (1.0, p, 0.0)) for k in SPRINGS]
     network = diagonal_network(((a,),) * 2, ((1.0, p),) * 2, springs=SPRINGS)
     realised = control.append(*[control.tf2ss(list(n), list(d)) for n, d in channels])
-    plant = plant_of(SECTION, "grounded", False)
+    plant = plant_of(SECTION, GROUND, False)
     with_integrators = control.feedback(plant, realised).poles()
     smallest = np.argsort(np.abs(with_integrators))[:2]
     # Bauer-Fike for the two zero eigenvalues after balancing: eps ||A|| kappa < 3e-14
     assert np.abs(with_integrators[smallest]).max() < 1e-9
-    got = closed_loop_poles(SECTION, network, 30.0, pinion_radius=R, coupling="grounded")
+    got = closed_loop_poles(SECTION, network, 30.0, pinion_radius=R, mounting=GROUND)
     assert_same_spectrum(got, np.delete(with_integrators, smallest))
     assert np.abs(got).min() > 1e-3  # no spurious zero (a rounded zero would be ~1e-14)
 
@@ -126,7 +128,7 @@ def test_an_integrator_realisation_adds_only_a_zero_eigenvalue_per_spring():
 def test_symmetric_network_on_a_symmetric_deck_is_direction_insensitive():
     section, network = BridgeSection(), static_network((2e4, 2e4), springs=(3e3, 3e3))
     forward, backward = (closed_loop_poles(section, network, 40.0, pinion_radius=R,
-                                           coupling="grounded", reverse_wind=rev)
+                                           mounting=GROUND, reverse_wind=rev)
                          for rev in (False, True))
     assert_same_spectrum(backward, forward)
 
@@ -142,15 +144,13 @@ NETWORK = static_network((1.0e4, 1.0e4))
      r"network: expected one channel per port \(2: le, te\), found 1"),
     ({"wind_speed": 0.0}, r"wind_speed must be finite and > 0 m/s, got 0\.0"),
     ({"pinion_radius": -1.0}, r"pinion_radius must be finite and > 0 m, got -1\.0"),
-    ({"coupling": "ground"}, r"coupling must be one of \('paper', 'grounded', 'deck'\)"),
+    ({"mounting": "ground"}, r"mounting: expected a models\.Mounting, found str 'ground'"),
     ({"reverse_wind": 1}, r"reverse_wind must be a bool, got 1"),
     ({"section": BridgeSection().without_flaps()}, r"section: expected at least one flap"),
-    ({"section": ANCHORED, "coupling": "paper"},
-     r"anchor: compliant anchors are defined only with coupling 'grounded'"),
 ])
 def test_bad_arguments(kwargs, match):
     arguments = {"section": SECTION, "network": NETWORK, "wind_speed": 30.0,
-                 "pinion_radius": R, "coupling": "grounded", **kwargs}
+                 "pinion_radius": R, "mounting": GROUND, **kwargs}
     section, network, speed = (arguments.pop(k) for k in ("section", "network", "wind_speed"))
     with pytest.raises(InvalidParameterError, match=match):
         closed_loop_poles(section, network, speed, **arguments)

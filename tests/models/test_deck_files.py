@@ -8,7 +8,7 @@ import pytest
 
 import models
 from models import (BridgeSection, InvalidParameterError, deck_path, default_anchor, load_deck,
-                    load_section, shipped_decks)
+                    load_deck_anchor, load_section, shipped_decks)
 
 #: The decks the README's "Deck files" section names as shipped.
 README_DECKS = ("akashi", "akashi_anchored", "greatbelt", "greatbelt_tabulated")
@@ -24,10 +24,12 @@ def test_the_shipped_decks_are_the_readmes_and_lie_in_the_package():
 
 
 def test_each_shipped_deck_is_the_deck_its_comments_say():
-    """akashi is the paper's defaults, akashi_anchored the same on the default anchor,
+    """akashi is the paper's defaults, akashi_anchored the same with the default anchor as its
+    hardware,
     greatbelt_tabulated the greatbelt deck with its table (found beside its file)."""
     assert load_deck("akashi") == BridgeSection()
-    assert load_deck("akashi_anchored") == BridgeSection(anchor=default_anchor(BridgeSection()))
+    assert load_deck("akashi_anchored") == BridgeSection()
+    assert load_deck_anchor("akashi_anchored") == default_anchor(BridgeSection())
     tabulated, plain = load_deck("greatbelt_tabulated"), load_deck("greatbelt")
     assert plain != BridgeSection() and plain.aerodynamics is None
     assert tabulated.aerodynamics is not None

@@ -10,6 +10,10 @@ from numpy.testing import assert_allclose
 from models.exceptions import InvalidParameterError
 from models.parameters import BridgeSection
 from models.plant import frequency_response_exact, linearize
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
+HINGE = Mounting("hinge")
 
 OMEGA = np.array([0.05, 0.3, 0.9, 2.0, 7.0, 30.0, 120.0])
 
@@ -32,14 +36,14 @@ def test_names_and_sizes():
     assert one.ninputs == 1 and one.nstates == 10 and one.input_labels == ["force_te"]
 
 
-@pytest.mark.parametrize("coupling", ["paper", "grounded", "deck"])
+@pytest.mark.parametrize("mounting", [PAPER_MOUNTING, GROUND, HINGE], ids=lambda m: m.name)
 @pytest.mark.parametrize("speed", [8.0, 45.0, 69.0])
-def test_state_space_equals_frequency_domain_construction(coupling, speed):
+def test_state_space_equals_frequency_domain_construction(mounting, speed):
     """linearize (first-order form) and the dynamic-stiffness form agree with the quartic C."""
     section = BridgeSection().with_flaps(leading_edge_chord=1.1, trailing_edge_chord=1.9)
-    plant = linearize(section, speed, pinion_radius=0.6, coupling=coupling)
+    plant = linearize(section, speed, pinion_radius=0.6, mounting=mounting)
     direct = frequency_response_exact(section, speed, OMEGA, pinion_radius=0.6,
-                                      coupling=coupling, approximation="quartic")
+                                      mounting=mounting, approximation="quartic")
     # both are backward-stable solves: Skeel's componentwise bound n eps |C||M^-1||M||M^-1 B|
     # (blind to the units' scaling, unlike cond(j w I - A) ~ 2e9) is below 1/400 of this
     # tolerance for both forms, every coupling and speed here
@@ -66,18 +70,18 @@ def test_grounded_coupling_without_air_is_positive_real():
     section = BridgeSection().with_deck(air_density=1e-12, pitch_damping_ratio=0.01,
                                         heave_damping_ratio=0.01)
     omega = np.logspace(-2, 2.5, 300)
-    P = frequency_response_exact(section, 30.0, omega, coupling="grounded")
+    P = frequency_response_exact(section, 30.0, omega, mounting=GROUND)
     hermitian_part = P + np.conj(np.transpose(P, (0, 2, 1)))
     # exactly >= 0; the structural damping keeps it above 1e-9 max|P| here, and the computed
     # value errs by Weyl's few eps ||H|| plus P's rounding (Skeel's bound, < 1e-10 max|P|)
     assert np.min(np.linalg.eigvalsh(hermitian_part)) > -1e-12 * np.abs(P).max()
 
 
-@pytest.mark.parametrize("coupling", ["paper", "grounded", "deck"])
-def test_a_plain_damper_adds_damping(coupling):
+@pytest.mark.parametrize("mounting", [PAPER_MOUNTING, GROUND, HINGE], ids=lambda m: m.name)
+def test_a_plain_damper_adds_damping(mounting):
     """The convention u = -Y y: a damper Y = c moves the weakly damped poles left at low wind."""
     section = BridgeSection()
-    plant = linearize(section, 10.0, coupling=coupling)
+    plant = linearize(section, 10.0, mounting=mounting)
     damper = 2.0e4  # N s/m, the order of the paper's k
     closed = control.feedback(plant, damper * np.eye(2), sign=-1)
     assert np.max(closed.poles().real) < 0.0
@@ -123,8 +127,8 @@ def test_asymmetric_deck_reversed_wind_differs_and_keeps_physical_states():
     ({"wind_speed": "40"}, r"wind_speed must be a real number in m/s, got str"),
     ({"wind_speed": 40.0, "pinion_radius": 0.0}, r"pinion_radius must be finite and > 0 m"),
     ({"wind_speed": 40.0, "pinion_radius": math.inf}, r"pinion_radius must be finite"),
-    ({"wind_speed": 40.0, "coupling": "Paper"},
-     r"coupling must be one of \('paper', 'grounded', 'deck'\), got 'Paper'"),
+    ({"wind_speed": 40.0, "mounting": "paper"},
+     r"^mounting: expected a models\.Mounting, found str 'paper'$"),
     ({"wind_speed": 40.0, "reverse_wind": "yes"}, r"reverse_wind must be a bool"),
 ])
 def test_bad_arguments(kwargs, match):

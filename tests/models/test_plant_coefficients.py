@@ -3,16 +3,17 @@
 The coefficients are a second assembly of the plant, in powers of U; here they are checked
 against today's one-speed assembly (`linearize`, `state_matrix`, itself checked against the
 dynamic-stiffness construction in tests/models/test_plant.py) at several speeds, on every
-kind of deck: thin aerofoil, with a derivative table (Roger lags), with compliant anchors,
-each coupling, either wind direction.
+kind of deck: thin aerofoil, with a derivative table (Roger lags), each mounting (compliant
+anchors and proof masses included), either wind direction.
 """
 
 
 import numpy as np
 import pytest
 
-from models import (BridgeSection, InvalidParameterError, WIND_DEGREE, linearize, load_deck,
-                    plant_coefficients, state_matrix, state_matrix_coefficients)
+from models import (PAPER_MOUNTING, BridgeSection, InvalidParameterError, Mounting, WIND_DEGREE,
+                    linearize, load_deck, load_deck_anchor, plant_coefficients, state_matrix,
+                    state_matrix_coefficients)
 from models.plant import aeroelastic_model
 
 SPEEDS = (0.7, 13.3, 51.2, 120.0)
@@ -22,13 +23,14 @@ EPS = np.finfo(float).eps
 def _cases():
     akashi = BridgeSection().with_flaps(leading_edge_chord=1.1, trailing_edge_chord=1.9)
     tabulated = load_deck("greatbelt_tabulated")
-    anchored = load_deck("akashi_anchored")
-    for coupling in ("paper", "grounded", "deck"):
+    anchored, hardware = load_deck("akashi_anchored"), load_deck_anchor("akashi_anchored")
+    for mounting in (PAPER_MOUNTING, Mounting("ground"), Mounting("hinge")):
         for reverse in (False, True):
-            yield akashi, coupling, reverse
-            yield tabulated, coupling, reverse
-    yield anchored, "grounded", False
-    yield anchored, "grounded", True
+            yield akashi, mounting, reverse
+            yield tabulated, mounting, reverse
+    for far_side in ("anchor", "proof"):
+        for reverse in (False, True):
+            yield anchored, Mounting(far_side, anchor=hardware), reverse
 
 
 def _assert_sum_equals(coefficients, matrix, speed, model):
@@ -49,27 +51,27 @@ def _assert_sum_equals(coefficients, matrix, speed, model):
         <= bound
 
 
-@pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1]}-{c[2]}")
+@pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1].name}-{c[2]}")
 def test_coefficients_give_the_plant_of_linearize(case):
-    section, coupling, reverse = case
-    poly = plant_coefficients(section, pinion_radius=0.6, coupling=coupling,
+    section, mounting, reverse = case
+    poly = plant_coefficients(section, pinion_radius=0.6, mounting=mounting,
                               reverse_wind=reverse)
     assert len(poly.A) == WIND_DEGREE + 1
     for speed in SPEEDS:
-        plant = linearize(section, speed, pinion_radius=0.6, coupling=coupling,
+        plant = linearize(section, speed, pinion_radius=0.6, mounting=mounting,
                           reverse_wind=reverse)
         _assert_sum_equals(poly.A, np.asarray(plant.A), speed,
-                           aeroelastic_model(section, pinion_radius=0.6, coupling=coupling))
+                           aeroelastic_model(section, pinion_radius=0.6, mounting=mounting))
         # B and C are the same arrays at every speed, from the same assembly
         np.testing.assert_array_equal(poly.B, np.asarray(plant.B))
         np.testing.assert_array_equal(poly.C, np.asarray(plant.C))
 
 
-@pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1]}-{c[2]}")
+@pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1].name}-{c[2]}")
 def test_displacement_is_the_integral_of_the_output(case):
     """C_d A(U) = C and C_d B = 0: y is the rate of C_d x, at every U."""
-    section, coupling, reverse = case
-    poly = plant_coefficients(section, pinion_radius=0.6, coupling=coupling,
+    section, mounting, reverse = case
+    poly = plant_coefficients(section, pinion_radius=0.6, mounting=mounting,
                               reverse_wind=reverse)
     # C_d selects position states, C_d A(U) picks the velocity rows' identity block exactly
     # (products with 0 and 1 only), so equality holds to the last bit
@@ -85,12 +87,13 @@ def test_open_loop_coefficients_give_state_matrix(section):
     coefficients = state_matrix_coefficients(section)
     for speed in SPEEDS:
         _assert_sum_equals(coefficients, state_matrix(section, speed), speed,
-                           aeroelastic_model(section.without_anchor()))
+                           aeroelastic_model(section))
 
 
 @pytest.mark.parametrize("call, match", [
     (lambda: plant_coefficients("deck"), "section must be a BridgeSection"),
-    (lambda: plant_coefficients(BridgeSection(), coupling="glued"), "coupling must be one of"),
+    (lambda: plant_coefficients(BridgeSection(), mounting="glued"),
+     "mounting: expected a models.Mounting, found str 'glued'"),
     (lambda: plant_coefficients(BridgeSection(), reverse_wind=1), "reverse_wind must be a bool"),
     (lambda: plant_coefficients(BridgeSection().without_flaps()), "no controller port"),
     (lambda: state_matrix_coefficients(None), "section must be a BridgeSection"),

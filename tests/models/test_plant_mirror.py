@@ -11,6 +11,10 @@ import numpy as np
 import pytest
 
 from models import BridgeSection, linearize
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
+HINGE = Mounting("hinge")
 
 
 def _response(plant, omega):
@@ -20,17 +24,17 @@ def _response(plant, omega):
     return np.stack([C @ np.linalg.solve(1j * w * eye - A, B) + D for w in omega])
 
 
-@pytest.mark.parametrize("coupling", ["paper", "grounded", "deck"])
+@pytest.mark.parametrize("mounting", [PAPER_MOUNTING, GROUND, HINGE], ids=lambda m: m.name)
 @pytest.mark.parametrize("speed", [20.0, 45.0])
-def test_reversed_wind_is_the_hand_mirrored_deck_with_ports_swapped(coupling, speed):
+def test_reversed_wind_is_the_hand_mirrored_deck_with_ports_swapped(mounting, speed):
     deck = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
     mirrored = BridgeSection().with_flaps(leading_edge_chord=1.9, trailing_edge_chord=1.2)
     omega = np.logspace(-2, 2, 40)
-    reversed_wind = _response(linearize(deck, speed, coupling=coupling, reverse_wind=True), omega)
-    by_hand = _response(linearize(mirrored, speed, coupling=coupling), omega)[:, ::-1, ::-1]
+    reversed_wind = _response(linearize(deck, speed, mounting=mounting, reverse_wind=True), omega)
+    by_hand = _response(linearize(mirrored, speed, mounting=mounting), omega)[:, ::-1, ::-1]
     # both are the same 13-state model in another state basis: equal to rounding
     scale = np.abs(by_hand).max()
     assert np.abs(reversed_wind - by_hand).max() <= 1e-10 * scale
     # and the asymmetry is real: the forward plant of the deck itself differs
-    forward = _response(linearize(deck, speed, coupling=coupling), omega)
+    forward = _response(linearize(deck, speed, mounting=mounting), omega)
     assert np.abs(forward - by_hand).max() > 1e-3 * scale

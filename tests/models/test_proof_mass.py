@@ -1,16 +1,15 @@
-"""Proof masses (AnchorParameters.carried_by "deck") and the TMD baseline (models.tmd).
+"""Proof masses (Mounting("proof")) and the TMD baseline (models.tmd).
 
 Each rack network's far side is a mass m_a hung from the deck at the network's pivot (the hinge
 line) by k_a = m_a omega_a^2 and c_a = 2 zeta_a m_a omega_a; with no network the same masses are
 tuned mass dampers. Checks derived here: the energy balance of the Lagrangian in models.plant's
 docstring; the soft-suspension limit (a heavy, softly held mass is an inertial reference:
-coupling "grounded") and the rigid one (the mass locked to the pivot: coupling "deck" on a deck
+mounting "ground") and the rigid one (the mass locked to the pivot: mounting "hinge" on a deck
 carrying the masses) with their convergence rates; the TMD as the proof-mass loop with Y = 0,
 locked flaps as the limit of stiff hinges; Den Hartog's fixed points; the open-loop buffeting
 of the TMD; typed errors.
 """
 
-import dataclasses
 import functools
 import math
 
@@ -21,28 +20,30 @@ from scipy.optimize import linear_sum_assignment
 from networks import static_network
 from spectra import assert_same_spectrum
 
-from models import (ANCHOR_CARRIERS, TMD_FLAPS, AnchorParameters, BridgeSection,
-                    CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError,
+from models import (TMD_FLAPS, AnchorParameters, BridgeSection,
+                    CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError, Mounting,
                     aero_coefficients, closed_loop_poles,
-                    closed_loop_stiffness, divergence_speed, flutter_point, flutter_point_exact,
-                    frequency_response_exact, linearize, load_section, mass_matrix,
-                    state_matrix, stiffness_matrix, theodorsen, tmd_critical_speed,
+                    closed_loop_stiffness, divergence_speed, flutter_point,
+                    frequency_response_exact, linearize, mass_matrix,
+                    stiffness_matrix, theodorsen, tmd_critical_speed,
                     tmd_divergence_speed, tmd_flutter_point_exact, tmd_model, tmd_state_matrix)
 from models.buffeting import (buffeting_rms_exact, buffeting_rms_rational,
                               buffeting_state_space)
-from models.plant import aeroelastic_model, dynamic_stiffness
+from models.plant import (_state_space_matrices, aeroelastic_model, dynamic_stiffness,
+                          open_loop_model)
 from models.structure import damping_matrix
 
 BASE = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
-PROOF = AnchorParameters(mass=2500.0, frequency=0.6, damping_ratio=0.05, carried_by="deck")
-PROOF_MASSED = dataclasses.replace(BASE, anchor=PROOF)
+PROOF = AnchorParameters(mass=2500.0, frequency=0.6, damping_ratio=0.05)
+PROOF_MASSED = Mounting("proof", anchor=PROOF)
+GROUND, HINGE = Mounting("ground"), Mounting("hinge")
 R = 0.6  # pinion radius [m]
 SPEED = 30.0  # m/s
 
 
-def with_proof_mass(section, mass, frequency, damping_ratio):
-    anchor = AnchorParameters(mass, frequency, damping_ratio, carried_by="deck")
-    return dataclasses.replace(section, anchor=anchor)
+def proof_mass(mass, frequency, damping_ratio):
+    """The mounting on proof masses of mass [kg/m], frequency [rad/s] and damping ratio."""
+    return Mounting("proof", anchor=AnchorParameters(mass, frequency, damping_ratio))
 
 
 def network(c, K=0.0):
@@ -58,56 +59,13 @@ def pivots(section):
 
 # --- parameters ----------------------------------------------------------------------------
 
-def test_carried_by_defaults_to_ground_and_round_trips():
-    assert ANCHOR_CARRIERS == ("ground", "deck")
-    assert AnchorParameters(1.0, 1.0, 0.0).carried_by == "ground"
-    data = PROOF_MASSED.to_json_dict()
-    # exact: the fields as given, and JSON keeps doubles and strings exactly
-    assert data["anchor"] == {"mass": 2500.0, "frequency": 0.6, "damping_ratio": 0.05,
-                              "carried_by": "deck"}
-    assert BridgeSection.from_json_dict(data) == PROOF_MASSED
-    ground = dataclasses.replace(BASE, anchor=dataclasses.replace(PROOF, carried_by="ground"))
-    assert "carried_by" not in ground.to_json_dict()["anchor"]  # as before proof masses
-
-
-def test_deck_file_with_a_proof_mass(tmp_path):
-    path = tmp_path / "proof.toml"
-    path.write_text("[deck]\nmass = 40000.0\n[anchor]\ncarried_by = \"deck\"\n")
-    # omitted keys take default_anchor's: 10% of m_d, omega_h, 0.02
-    assert load_section(path).anchor == AnchorParameters(4000.0, 0.427, 0.02, "deck")
-
-
-@pytest.mark.parametrize("value, shown", [("bridge", "str 'bridge'"), ("Deck", "str 'Deck'"),
-                                          (None, "NoneType None"), (1, "int 1")])
-def test_bad_carried_by_is_named(value, shown):
-    with pytest.raises(InvalidParameterError,
-                       match=rf"^anchor\.carried_by must be one of \('ground', 'deck'\), "
-                             rf"got {shown}$"):
-        AnchorParameters(1.0, 1.0, 0.0, carried_by=value)
-
-
-def test_bad_carried_by_in_a_deck_file(tmp_path):
-    path = tmp_path / "bad.toml"
-    path.write_text("[anchor]\ncarried_by = \"pylon\"\n")
-    with pytest.raises(InvalidParameterError, match=r"anchor\.carried_by must be one of .*"
-                                                    r"got str 'pylon'"):
-        load_section(path)
-
-
-@pytest.mark.parametrize("coupling", ["paper", "deck"])
-def test_proof_masses_need_the_grounded_coupling(coupling):
-    with pytest.raises(InvalidParameterError, match=rf"^anchor: .*only with coupling "
-                                                    rf"'grounded'.*{coupling!r}"):
-        linearize(PROOF_MASSED, SPEED, coupling=coupling)
-
-
 # --- the proof-mass plant ------------------------------------------------------------------
 
 def test_the_suspension_couples_the_mass_to_its_pivot():
     """K gains k_a s s^T with s = e_xa - e_h - c_p b e_alpha per port (models.plant): the
     stiffness is written here from the structure's and the suspension's energies; the ports
     are those of the ground anchor (y - x_a')."""
-    m = aeroelastic_model(PROOF_MASSED, pinion_radius=R, coupling="grounded")
+    m = aeroelastic_model(BASE, pinion_radius=R, mounting=PROOF_MASSED)
     assert m.coordinates == ("h", "alpha", "beta", "gamma", "anchor_le", "anchor_te")
     expected = np.zeros((6, 6))
     expected[:4, :4] = stiffness_matrix(BASE)
@@ -119,16 +77,15 @@ def test_the_suspension_couples_the_mass_to_its_pivot():
     # below 1e-15 of max |K| = 4.5e6 (measured 7.5e-20 of it)
     np.testing.assert_allclose(m.stiffness, expected, rtol=0,
                                atol=1e-15 * np.abs(expected).max())
-    grounded = aeroelastic_model(dataclasses.replace(PROOF_MASSED, anchor=dataclasses.replace(
-        PROOF, carried_by="ground")), pinion_radius=R, coupling="grounded")
+    grounded = aeroelastic_model(BASE, pinion_radius=R, mounting=Mounting("anchor", anchor=PROOF))
     # exact: the ports do not depend on what carries the mass
     np.testing.assert_array_equal(m.port_velocity, grounded.port_velocity)
     np.testing.assert_array_equal(m.port_force, m.port_velocity.T)
 
 
-ENERGY_SECTION = with_proof_mass(
-    BASE.with_deck(heave_damping_ratio=0.01, pitch_damping_ratio=0.02), 2500.0, 0.6,
-    0.05).with_flaps(damping_ratio=0.03)
+ENERGY_SECTION = BASE.with_deck(heave_damping_ratio=0.01,
+                                pitch_damping_ratio=0.02).with_flaps(damping_ratio=0.03)
+ENERGY_MOUNTING = proof_mass(2500.0, 0.6, 0.05)
 
 
 @functools.lru_cache(maxsize=4)
@@ -153,7 +110,7 @@ def energy_and_power(section, c, x):
     rate = np.array([dx_le - dh - z["le"] * dalpha, dx_te - dh - z["te"] * dalpha])
     relative = np.array([dh + z["le"] * dalpha - R * dbeta - dx_le,
                          dh + z["te"] * dalpha - R * dgamma - dx_te])
-    anchor = section.anchor
+    anchor = ENERGY_MOUNTING.anchor
     energy = 0.5 * (v[:4] @ (structure_mass + air) @ v[:4]
                     + anchor.mass * (dx_le**2 + dx_te**2)
                     + q[:4] @ structure_stiffness @ q[:4]
@@ -166,7 +123,7 @@ def energy_and_power(section, c, x):
 def mechanical_state_matrix(section, c):
     """A of x' = A x at U = 0 from the model's M (with the air's added mass), C, K, G and
     B_u, the network a damper c: M q'' + C q' + K q = B_u u, u = -c G q'."""
-    m = aeroelastic_model(section, pinion_radius=R, coupling="grounded")
+    m = aeroelastic_model(section, pinion_radius=R, mounting=ENERGY_MOUNTING)
     n = len(m.coordinates)
     mass = m.mass + m.aero.mass
     damping = m.damping + c * m.port_force @ m.port_velocity
@@ -249,18 +206,18 @@ SPRING_DAMPER = network(2.0e4, 1.0e4)
 def test_a_heavy_mass_on_a_soft_suspension_is_inertial_ground():
     """m_a = m0 / eps, k_a = k0 eps, c_a = c0 eps (omega_a and zeta_a proportional to eps): the
     mass's dynamic compliance 1 / (m_a s^2) and the suspension's forces are O(eps) at the
-    section's modes, so its closed-loop eigenvalues tend to the "grounded" coupling's at rate
+    section's modes, so its closed-loop eigenvalues tend to the mounting "ground"'s at rate
     eps, and the mass's own four (held by the network's spring: |s| ~ sqrt(K eps / m0)) to 0."""
     grounded = closed_loop_poles(BASE, SPRING_DAMPER, SPEED, pinion_radius=R,
-                                 coupling="grounded")
+                                 mounting=GROUND)
     m0, k0, c0 = 2500.0, 2500.0 * 0.6**2, 2.0 * 0.05 * 2500.0 * 0.6
 
     def spectrum(eps):
         mass, stiffness, damping = m0 / eps, k0 * eps, c0 * eps
-        section = with_proof_mass(BASE, mass, math.sqrt(stiffness / mass),
-                                  damping / (2.0 * math.sqrt(stiffness * mass)))
-        return closed_loop_poles(section, SPRING_DAMPER, SPEED, pinion_radius=R,
-                                 coupling="grounded")
+        mounting = proof_mass(mass, math.sqrt(stiffness / mass),
+                              damping / (2.0 * math.sqrt(stiffness * mass)))
+        return closed_loop_poles(BASE, SPRING_DAMPER, SPEED, pinion_radius=R,
+                                 mounting=mounting)
 
     errors = []
     for eps in (1e-6, 1e-7):
@@ -307,17 +264,17 @@ def test_the_hinge_mounted_reference_has_the_masses_at_the_hinges():
 
 def test_a_rigid_suspension_is_the_hinge_mounting():
     """omega_a -> inf at fixed m_a: the suspension's stretch e_p = O(1 / omega_a^2) of the
-    pivot's motion, so the eigenvalues tend to those of coupling "deck" on the deck carrying
+    pivot's motion, so the eigenvalues tend to those of the mounting "hinge" on the deck carrying
     the masses at the hinge lines at rate omega_a^-2 (the damper's c_a ~ omega_a gives the
     next term, O(zeta_a omega / omega_a) relative), and the mass's own modes go to
     |s| ~ omega_a."""
     m_a, zeta = 2500.0, 0.05
     hinge = closed_loop_poles(hinge_mounted(BASE, m_a), SPRING_DAMPER, SPEED, pinion_radius=R,
-                              coupling="deck")
+                              mounting=HINGE)
     errors = []
     for omega in (1e3, 1e4):
-        poles = closed_loop_poles(with_proof_mass(BASE, m_a, omega, zeta), SPRING_DAMPER, SPEED,
-                                  pinion_radius=R, coupling="grounded")
+        poles = closed_loop_poles(BASE, SPRING_DAMPER, SPEED, pinion_radius=R,
+                                  mounting=proof_mass(m_a, omega, zeta))
         assert np.sort(np.abs(poles))[-4] > 0.5 * omega  # the mass's own four modes
         errors.append(_mismatch(_without_extremes(poles, 4, largest=True), hinge))
     # rate 2 (measured 9.4e-4 and 9.4e-6, ratio 100.3): the next term is O(zeta_a omega /
@@ -330,11 +287,11 @@ def test_a_rigid_suspension_is_the_hinge_mounting():
 
 @pytest.mark.parametrize("speed", [20.0, 45.0])
 def test_reversed_wind_is_the_mirrored_deck_with_its_proof_masses(speed):
-    mirrored = dataclasses.replace(BASE.mirrored(), anchor=PROOF)
+    mirrored = BASE.mirrored()
     omega = np.array([0.1, 0.6, 2.0, 30.0])
-    plant = linearize(PROOF_MASSED, speed, pinion_radius=R, coupling="grounded",
+    plant = linearize(BASE, speed, pinion_radius=R, mounting=PROOF_MASSED,
                       reverse_wind=True)
-    by_hand = linearize(mirrored, speed, pinion_radius=R, coupling="grounded")
+    by_hand = linearize(mirrored, speed, pinion_radius=R, mounting=PROOF_MASSED)
 
     def response(p):
         A, B, C = (np.asarray(x) for x in (p.A, p.B, p.C))
@@ -349,24 +306,25 @@ def test_reversed_wind_is_the_mirrored_deck_with_its_proof_masses(speed):
 # --- the TMD baseline ----------------------------------------------------------------------
 
 def test_the_tmd_is_the_proof_mass_loop_with_no_network():
-    """Y = 0: the proof-mass plant's A, the open loop's state_matrix and the free-flap TMD's
-    are one matrix; the closed loop with Y = 0 has its eigenvalues; and the exact-C dynamic
+    """Y = 0: the proof-mass plant's A, the open loop's (open_loop_model on the proof masses)
+    and the free-flap TMD's are one matrix; the closed loop with Y = 0 has its eigenvalues; and the exact-C dynamic
     stiffness of the loop with Y = 0 is the TMD model's."""
-    A = tmd_state_matrix(PROOF_MASSED, SPEED, flaps="free")
-    plant = linearize(PROOF_MASSED, SPEED, pinion_radius=R, coupling="grounded")
+    A = tmd_state_matrix(BASE, SPEED, mounting=PROOF_MASSED, flaps="free")
+    plant = linearize(BASE, SPEED, pinion_radius=R, mounting=PROOF_MASSED)
     # exact: the same matrices through the same assembly
     np.testing.assert_array_equal(A, plant.A)
-    np.testing.assert_array_equal(A, state_matrix(PROOF_MASSED, SPEED))
+    np.testing.assert_array_equal(A, _state_space_matrices(
+        open_loop_model(BASE, mounting=PROOF_MASSED), SPEED)[0])
     zero = network(0.0)
-    poles = closed_loop_poles(PROOF_MASSED, zero, SPEED, pinion_radius=R, coupling="grounded")
+    poles = closed_loop_poles(BASE, zero, SPEED, pinion_radius=R, mounting=PROOF_MASSED)
     # Bauer-Fike after balancing, eps ||A|| kappa ~ 1e-14 of the largest |eigenvalue|, for
     # two eigenvalue computations of matrices that agree to a few eps
     assert_same_spectrum(poles, np.linalg.eigvals(A), rtol=1e-10)
-    model = tmd_model(PROOF_MASSED, flaps="free")
+    model = tmd_model(BASE, mounting=PROOF_MASSED, flaps="free")
     assert model.ports == () and model.coordinates == tuple(plant.state_labels[:6])
     for omega in (0.3, 0.6, 2.0):
-        loop = closed_loop_stiffness(PROOF_MASSED, zero, SPEED, [omega], pinion_radius=R,
-                                     coupling="grounded")[0]
+        loop = closed_loop_stiffness(BASE, zero, SPEED, [omega], pinion_radius=R,
+                                     mounting=PROOF_MASSED)[0]
         c_value = theodorsen(np.array([omega * model.half_chord / SPEED]))[0]
         # exact: Y = 0 adds j omega B_u 0 G = 0 to the same Z
         np.testing.assert_array_equal(loop, dynamic_stiffness(model, SPEED, omega, c_value))
@@ -377,10 +335,7 @@ def test_a_tmd_changes_the_flutter_speed():
     section) is not the bare section's. Measured: 52.8 -> 57.9 m/s with these masses (7% of
     the deck's mass each, omega_a 0.6 rad/s near the flutter frequency 0.7 rad/s)."""
     bare = flutter_point(BASE)
-    tmd = tmd_critical_speed(PROOF_MASSED, flaps="free")
-    # the same crossing by two searches (flutter_point's tracked branch and the spectral
-    # abscissa), each bisected to SPEED_RTOL = 1e-9
-    assert tmd.speed == pytest.approx(flutter_point(PROOF_MASSED).speed, rel=1e-8)
+    tmd = tmd_critical_speed(BASE, mounting=PROOF_MASSED, flaps="free")
     assert tmd.frequency > 0.1  # flutter, not divergence
     assert abs(tmd.speed - bare.speed) > 0.01 * bare.speed  # physics, far above 1e-8
 
@@ -389,13 +344,15 @@ def test_locked_flaps_are_the_limit_of_stiff_hinges():
     """beta = gamma = 0 is the limit of flap springs omega_beta -> inf: the free-flap TMD's
     eigenvalues without the flaps' own modes (|s| ~ omega_beta) tend to the locked TMD's at
     rate omega_beta^-2 (the flaps' inertial and aerodynamic coupling over their stiffness)."""
-    locked = np.linalg.eigvals(tmd_state_matrix(PROOF_MASSED, SPEED, flaps="locked"))
-    assert tmd_model(PROOF_MASSED, flaps="locked").coordinates == (
+    locked = np.linalg.eigvals(tmd_state_matrix(BASE, SPEED, mounting=PROOF_MASSED,
+                                                flaps="locked"))
+    assert tmd_model(BASE, mounting=PROOF_MASSED, flaps="locked").coordinates == (
         "h", "alpha", "anchor_le", "anchor_te")
     errors = []
     for omega in (1e3, 1e4):
-        stiff = PROOF_MASSED.with_flaps(frequency=omega)
-        free = np.linalg.eigvals(tmd_state_matrix(stiff, SPEED, flaps="free"))
+        stiff = BASE.with_flaps(frequency=omega)
+        free = np.linalg.eigvals(tmd_state_matrix(stiff, SPEED, mounting=PROOF_MASSED,
+                                                  flaps="free"))
         errors.append(_mismatch(_without_extremes(free, 4, largest=True), locked))
     # rate 2: measured 2.7e-7 and 2.7e-9, ratios 100.04, 100.01, 99.91 per decade from
     # 3e2 to 3e4 rad/s, so neither the next term nor the eigenvalues' rounding (geev balances
@@ -405,19 +362,15 @@ def test_locked_flaps_are_the_limit_of_stiff_hinges():
 
 
 def test_tmd_exact_flutter_continues_the_quartic_crossing():
-    """tmd_flutter_point_exact: with free flaps flutter_point_exact of the proof-mass section
-    (the open loop keeps its TMDs); with either, a neutral point of the TMD's exact-C dynamic
+    """tmd_flutter_point_exact: with either flaps, a neutral point of the TMD's exact-C dynamic
     stiffness near the quartic crossing (measured 57.944 vs 57.948 m/s free, 58.358 vs
     58.363 m/s locked)."""
-    free = tmd_flutter_point_exact(PROOF_MASSED, flaps="free")
-    # two hybr iterations to xtol 1e-12 from starts 1e-9 apart (two bisections of one crossing)
-    assert free.speed == pytest.approx(flutter_point_exact(PROOF_MASSED).speed, rel=1e-9)
     for flaps in TMD_FLAPS:
-        quartic = tmd_critical_speed(PROOF_MASSED, flaps=flaps)
-        exact = tmd_flutter_point_exact(PROOF_MASSED, flaps=flaps)
+        quartic = tmd_critical_speed(BASE, mounting=PROOF_MASSED, flaps=flaps)
+        exact = tmd_flutter_point_exact(BASE, mounting=PROOF_MASSED, flaps=flaps)
         # a model difference: the quartic is within 0.5% of C(k), and so is the crossing
         assert exact.speed == pytest.approx(quartic.speed, rel=0.005)
-        model = tmd_model(PROOF_MASSED, flaps=flaps)
+        model = tmd_model(BASE, mounting=PROOF_MASSED, flaps=flaps)
         c_value = theodorsen(np.array([exact.frequency * model.half_chord / exact.speed]))[0]
         Z = dynamic_stiffness(model, exact.speed, exact.frequency, c_value)
         scale = 1.0 / np.sqrt(np.diag(model.stiffness))
@@ -431,12 +384,12 @@ def test_tmd_exact_flutter_continues_the_quartic_crossing():
 def test_proof_mass_state_space_equals_frequency_domain_construction(speed):
     """As tests/models/test_anchor.py for the proof-mass plant: quartic C in both forms."""
     omega = np.array([0.05, 0.3, 0.6, 0.9, 2.0, 7.0, 30.0, 120.0])
-    plant = linearize(PROOF_MASSED, speed, pinion_radius=R, coupling="grounded")
+    plant = linearize(BASE, speed, pinion_radius=R, mounting=PROOF_MASSED)
     A, B, C = (np.asarray(x) for x in (plant.A, plant.B, plant.C))
     state_space = np.array([C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B)
                             for w in omega])
-    direct = frequency_response_exact(PROOF_MASSED, speed, omega, pinion_radius=R,
-                                      coupling="grounded", approximation="quartic")
+    direct = frequency_response_exact(BASE, speed, omega, pinion_radius=R,
+                                      mounting=PROOF_MASSED, approximation="quartic")
     # both backward-stable solves, as in test_anchor: Skeel's componentwise bound is below
     # 1/300 of this tolerance
     np.testing.assert_allclose(state_space, direct, rtol=1e-9,
@@ -448,12 +401,12 @@ def test_tmd_divergence_is_the_section_s_or_the_locked_plate_s():
     bare section's, with locked flaps the flat plate's sqrt(K_alpha / (pi rho b^2 C(0)))
     (moment about mid-chord pi rho U^2 b^2 C(0) alpha, K_alpha = I_alpha omega_alpha^2)."""
     # both solve eigenproblems whose matrices agree to a few eps (eps cond(K) ~ 1e-12)
-    assert tmd_divergence_speed(PROOF_MASSED, flaps="free") == pytest.approx(
+    assert tmd_divergence_speed(BASE, mounting=PROOF_MASSED, flaps="free") == pytest.approx(
         divergence_speed(BASE), rel=1e-9)
     deck = BASE.deck
     plate = math.sqrt(BASE.inertia_alpha * deck.pitch_frequency**2
                       / (math.pi * deck.air_density * deck.half_chord**2))
-    assert tmd_divergence_speed(PROOF_MASSED, flaps="locked", approximation="exact") == \
+    assert tmd_divergence_speed(BASE, mounting=PROOF_MASSED, flaps="locked", approximation="exact") == \
         pytest.approx(plate, rel=1e-9)
 
 
@@ -463,18 +416,17 @@ def test_static_rack_spring_on_a_proof_mass_is_a_hinge_spring_in_series(K):
     z_p)^2 / 2 (y the rack's displacement): the two springs in series between rack and pivot,
     y - z_p = -r beta, i.e. the "deck" coupling's hinge spring with K k_a / (K + k_a)."""
     k_a = PROOF.stiffness
-    proof = divergence_speed(PROOF_MASSED, approximation="exact", rack_stiffness=K,
-                             pinion_radius=R, coupling="grounded")
+    proof = divergence_speed(BASE, approximation="exact", rack_stiffness=K,
+                             pinion_radius=R, mounting=PROOF_MASSED)
     hinge = divergence_speed(BASE, approximation="exact", rack_stiffness=K * k_a / (K + k_a),
-                             pinion_radius=R, coupling="deck")
+                             pinion_radius=R, mounting=HINGE)
     # two static eigenproblems whose entries agree to a few eps, each speed to
     # eps (cond(K) + kappa ||K^-1 Ks|| / mu) / 2 (test_anchor: < 4e-12); 1e-9 is 250 times that
     assert proof == pytest.approx(hinge, rel=1e-9)
     # and the carrier matters: the same spring on a ground anchor gives another speed (0.4%
     # at K = 100 to 3.6% at 1e6, measured), far beyond the agreement above
-    ground = dataclasses.replace(BASE, anchor=dataclasses.replace(PROOF, carried_by="ground"))
-    other = divergence_speed(ground, approximation="exact", rack_stiffness=K, pinion_radius=R,
-                             coupling="grounded")
+    other = divergence_speed(BASE, approximation="exact", rack_stiffness=K, pinion_radius=R,
+                             mounting=Mounting("anchor", anchor=PROOF))
     assert abs(other - proof) > 1e-6 * proof
 
 
@@ -496,7 +448,7 @@ def test_den_hartog_fixed_points_of_the_heave_tmd():
     m_a = mu * primary / 2.0
 
     def fixed_point_heights(f, zeta):
-        model = tmd_model(with_proof_mass(section, m_a, f * omega_p, zeta), flaps="locked")
+        model = tmd_model(section, mounting=proof_mass(m_a, f * omega_p, zeta), flaps="locked")
         # the plate's added mass in heave, pi rho b^2 (Theodorsen); rounding only
         assert model.aero.mass[0, 0] == pytest.approx(math.pi * rho * b**2, rel=1e-14)
         g2 = np.roots([1.0, -2.0 * (1.0 + f**2 + mu * f**2) / (2.0 + mu),
@@ -518,47 +470,50 @@ def test_den_hartog_fixed_points_of_the_heave_tmd():
     assert abs(mistuned[0][0] - mistuned[0][1]) > 0.1 * mistuned[0].max()
 
 
-@pytest.mark.parametrize("section, flaps, match", [
-    (BASE, "free", r"^section\.anchor must be proof masses .*got None$"),
-    (dataclasses.replace(BASE, anchor=dataclasses.replace(PROOF, carried_by="ground")),
-     "free", r"^section\.anchor must be proof masses .*carried_by='ground'"),
-    (PROOF_MASSED, "clamped", r"^flaps must be one of \('free', 'locked'\), got 'clamped'$"),
-    (PROOF_MASSED, None, r"^flaps must be one of \('free', 'locked'\), got None$"),
-    (PROOF_MASSED.without_flaps(), "locked", r"^section has no flap"),
-    ("deck", "free", r"^section must be a BridgeSection, got str$"),
+@pytest.mark.parametrize("section, mounting, flaps, match", [
+    (BASE, GROUND, "free", r"^mounting: expected a models\.Mounting of far side 'proof' .*"
+                           r"found Mounting\(far_side='ground'"),
+    (BASE, Mounting("anchor", anchor=PROOF), "free",
+     r"^mounting: expected a models\.Mounting of far side 'proof' .*far_side='anchor'"),
+    (BASE, PROOF, "free", r"^mounting: expected a models\.Mounting of far side 'proof' .*"
+                          r"found AnchorParameters"),
+    (BASE, PROOF_MASSED, "clamped", r"^flaps must be one of \('free', 'locked'\), got 'clamped'$"),
+    (BASE, PROOF_MASSED, None, r"^flaps must be one of \('free', 'locked'\), got None$"),
+    (BASE.without_flaps(), PROOF_MASSED, "locked", r"^section has no flap"),
+    ("deck", PROOF_MASSED, "free", r"^section must be a BridgeSection, got str$"),
 ])
-def test_bad_tmd_arguments_are_named(section, flaps, match):
+def test_bad_tmd_arguments_are_named(section, mounting, flaps, match):
     assert TMD_FLAPS == ("free", "locked")
     with pytest.raises(InvalidParameterError, match=match):
-        tmd_model(section, flaps=flaps)
+        tmd_model(section, mounting=mounting, flaps=flaps)
     with pytest.raises(InvalidParameterError, match=match):
-        tmd_state_matrix(section, SPEED, flaps=flaps)
+        tmd_state_matrix(section, SPEED, mounting=mounting, flaps=flaps)
 
 
 def test_bad_tmd_wind_speed_is_named():
     with pytest.raises(InvalidParameterError, match=r"^wind_speed must be finite and > 0"):
-        tmd_state_matrix(PROOF_MASSED, -1.0, flaps="free")
+        tmd_state_matrix(BASE, -1.0, mounting=PROOF_MASSED, flaps="free")
 
 
 def test_open_loop_buffeting_keeps_the_tmds():
-    """With no network the buffeting models keep the proof masses (as state_matrix does), and
+    """With no network the buffeting models keep the proof masses (as open_loop_model does), and
     the TMDs change the response (the paper's deck at 45 m/s, rational model: pitch RMS
     0.0433 -> 0.0248 rad, heave 1.31 -> 1.19 m). The paper's deck shares its gust-load fit
     with tests/models/test_buffeting.py."""
-    section = dataclasses.replace(BridgeSection(), anchor=PROOF)
-    tmd = buffeting_rms_rational(section, 45.0)
+    section = BridgeSection()
+    tmd = buffeting_rms_rational(section, 45.0, mounting=PROOF_MASSED)
     bare = buffeting_rms_rational(BridgeSection(), 45.0)
     assert tmd.pitch < 0.8 * bare.pitch  # physics: 43% less, far beyond any rounding
-    A, _, outputs, _ = buffeting_state_space(section, 45.0)
+    A, _, outputs, _ = buffeting_state_space(section, 45.0, mounting=PROOF_MASSED)
     assert outputs["coordinates"].shape[0] == 6  # h, alpha, beta, gamma and the two masses
 
 
 @pytest.mark.slow
 def test_open_loop_buffeting_of_the_tmd_exact_and_rational_agree():
     """As on the bare deck (tests/models/test_buffeting.py), with the TMDs on it."""
-    section = dataclasses.replace(BridgeSection(), anchor=PROOF)
-    exact = buffeting_rms_exact(section, 45.0)
-    rational = buffeting_rms_rational(section, 45.0)
+    section = BridgeSection()
+    exact = buffeting_rms_exact(section, 45.0, mounting=PROOF_MASSED)
+    rational = buffeting_rms_rational(section, 45.0, mounting=PROOF_MASSED)
     # a model difference (the quartic's rational forms against the exact C and gust
     # admittance), not rounding: 0.25% and 0.07% here
     np.testing.assert_allclose([rational.heave, rational.pitch], [exact.heave, exact.pitch],
@@ -567,7 +522,7 @@ def test_open_loop_buffeting_of_the_tmd_exact_and_rational_agree():
 
 def test_tmd_exact_flutter_from_a_divergence_is_a_typed_error():
     with pytest.raises(CriticalSpeedNotFoundError, match=r"static divergence, not flutter"):
-        tmd_flutter_point_exact(PROOF_MASSED, flaps="locked",
+        tmd_flutter_point_exact(BASE, mounting=PROOF_MASSED, flaps="locked",
                                 initial=FlutterPoint(speed=60.0, frequency=0.0))
 
 
@@ -578,10 +533,10 @@ def test_tmd_state_matrix_coefficients_are_the_state_matrix_in_u(flaps):
     relative; 1e-10 leaves a wide margin on any IEEE-754 machine."""
     from models import tmd_state_matrix_coefficients
 
-    A0, A1, A2 = tmd_state_matrix_coefficients(PROOF_MASSED, flaps=flaps)
+    A0, A1, A2 = tmd_state_matrix_coefficients(BASE, mounting=PROOF_MASSED, flaps=flaps)
     for speed in (4.0, SPEED, 61.5):
-        expected = tmd_state_matrix(PROOF_MASSED, speed, flaps=flaps)
+        expected = tmd_state_matrix(BASE, speed, mounting=PROOF_MASSED, flaps=flaps)
         np.testing.assert_allclose(A0 + speed * A1 + speed**2 * A2, expected, rtol=1e-10,
                                    atol=1e-10 * np.abs(expected).max())
     with pytest.raises(InvalidParameterError, match="flaps must be one of"):
-        tmd_state_matrix_coefficients(PROOF_MASSED, flaps="welded")
+        tmd_state_matrix_coefficients(BASE, mounting=PROOF_MASSED, flaps="welded")

@@ -20,6 +20,9 @@ from models.parameters import AerodynamicParameters
 from models.plant import aeroelastic_model, dynamic_stiffness
 from models.tabulated_aero import HYBRID_ASSUMPTION, SCALE_FLOOR
 from models.theodorsen import theodorsen
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
 
 #: 50 rows over V_r 2..40: the rational fit follows the table's PCHIP interpolant to within
 #: 2e-3 of each derivative's scale (asserted below).
@@ -96,20 +99,20 @@ def test_hybrid_equals_thin_aerofoil_at_the_table_rows():
                                    rtol=1e-11, atol=1e-11 * np.abs(expected).max())
 
 
-@pytest.mark.parametrize("coupling, reverse", [("paper", False), ("grounded", False),
-                                               ("grounded", True)])
-def test_state_space_is_the_rational_frequency_response(coupling, reverse):
+@pytest.mark.parametrize("mounting, reverse", [(PAPER_MOUNTING, False), (GROUND, False),
+                                               (GROUND, True)])
+def test_state_space_is_the_rational_frequency_response(mounting, reverse):
     """linearize's plant (quartic plate + Roger lags) equals the "quartic" frequency-domain
     formula, which evaluates TabulatedDeckLoads.rational_matrix: two constructions."""
     section = _with_table(BridgeSection())
     omega = np.array([0.2, 0.7, 1.5, 4.0, 30.0])
-    plant = linearize(section, 45.0, coupling=coupling, reverse_wind=reverse)
+    plant = linearize(section, 45.0, mounting=mounting, reverse_wind=reverse)
     response = np.array([plant(1j * w) for w in omega])
     if reverse:  # the reversed plant of the deck is the plant of the mirrored deck
-        mirrored = linearize(section.mirrored(), 45.0, coupling=coupling)
+        mirrored = linearize(section.mirrored(), 45.0, mounting=mounting)
         expected = np.array([mirrored(1j * w)[::-1, ::-1] for w in omega])
     else:
-        expected = frequency_response_exact(section, 45.0, omega, coupling=coupling,
+        expected = frequency_response_exact(section, 45.0, omega, mounting=mounting,
                                             approximation="quartic")
     # backward-stable solves of size <= 22 in each: Skeel's componentwise bound
     # n eps |C||M^-1||M||M^-1 B| (blind to the states' scaling over ~6 decades) is below
