@@ -80,10 +80,11 @@ rate dE/dt = -2 R + u^T y_rel, the second term the networks' power into the sect
 (-c |y_rel|^2 for dampers c).
 
 Limits of a proof mass. Soft suspension and a heavy mass (k_a, c_a -> 0, m_a -> inf): x_a''
--> 0, the mass is an inertial reference, and the loop tends to the mounting "ground" (with the mass's own modes tending to s = 0). Rigid suspension (omega_a -> inf at fixed
-m_a): e_p -> 0, so y_rel -> -r beta' and the network's forces on rack and mass cancel on the
-deck: the mounting "hinge" (a hinge impedance), with the masses m_a added to the deck at the hinge
-lines (and the mass's own modes going to |s| ~ omega_a). Without networks a proof mass is a
+-> 0, the mass is an inertial reference, and the loop tends to the mounting "ground" (with the
+mass's own modes tending to s = 0). Rigid suspension (omega_a -> inf at fixed m_a): e_p -> 0,
+so y_rel -> -r beta' and the network's forces on rack and mass cancel on the deck: the
+mounting "hinge" (a hinge impedance), with the masses m_a added to the deck at the hinge lines
+(and the mass's own modes going to |s| ~ omega_a). Without networks a proof mass is a
 tuned mass damper at the hinge line (`models.tmd`), and a ground anchor is connected to
 nothing on the section (`open_loop_model` drops it).
 """

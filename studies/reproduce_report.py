@@ -338,9 +338,9 @@ def _spring_section(studies, speeds) -> list[str]:
              "\"ground\": with it), a compliant anchor (\"anchor\": the "
              "deck file's [anchor] if it has one, else mass 10% of the deck's, frequency the "
              "deck's heave frequency, damping 2%: models.default_anchor) and the deck itself "
-             "(\"hinge\": the network works across the flap hinge). Where no design meets every U_i the design is made "
-             "at the highest top speed the critical-speed search reaches ('top U_i': the U_i "
-             "below it plus it), and the static evidence and what limits it are quoted.", "",
+             "(\"hinge\": the network works across the flap hinge). Where no design meets "
+             "every U_i the design is made at the highest top speed the critical-speed search "
+             "reaches ('top U_i': the U_i below it plus it), and the static evidence and what limits it are quoted.", "",
              "| design | model | top U_i [m/s] | index | critical [m/s] | divergence / flutter "
              "[m/s] | exact C: stable, critical [m/s] | K [N/m per m] | pitch / heave share | "
              "network |", "|---|---|---|---|---|---|---|---|---|---|"]

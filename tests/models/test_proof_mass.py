@@ -307,8 +307,8 @@ def test_reversed_wind_is_the_mirrored_deck_with_its_proof_masses(speed):
 
 def test_the_tmd_is_the_proof_mass_loop_with_no_network():
     """Y = 0: the proof-mass plant's A, the open loop's (open_loop_model on the proof masses)
-    and the free-flap TMD's are one matrix; the closed loop with Y = 0 has its eigenvalues; and the exact-C dynamic
-    stiffness of the loop with Y = 0 is the TMD model's."""
+    and the free-flap TMD's are one matrix; the closed loop with Y = 0 has its eigenvalues;
+    and the exact-C dynamic stiffness of the loop with Y = 0 is the TMD model's."""
     A = tmd_state_matrix(BASE, SPEED, mounting=PROOF_MASSED, flaps="free")
     plant = linearize(BASE, SPEED, pinion_radius=R, mounting=PROOF_MASSED)
     # exact: the same matrices through the same assembly
@@ -406,7 +406,8 @@ def test_tmd_divergence_is_the_section_s_or_the_locked_plate_s():
     deck = BASE.deck
     plate = math.sqrt(BASE.inertia_alpha * deck.pitch_frequency**2
                       / (math.pi * deck.air_density * deck.half_chord**2))
-    assert tmd_divergence_speed(BASE, mounting=PROOF_MASSED, flaps="locked", approximation="exact") == \
+    assert tmd_divergence_speed(BASE, mounting=PROOF_MASSED, flaps="locked",
+                                approximation="exact") == \
         pytest.approx(plate, rel=1e-9)
 
 

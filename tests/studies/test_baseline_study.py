@@ -10,6 +10,7 @@ from studies import baseline
 from studies.designs import PAPER_DESIGN, first_order_network
 from studies.records import BaselineResult
 from synth.certify.norms import HINF_RTOL
+from models import PAPER_MOUNTING
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +62,7 @@ def test_closed_loop_critical_speed_is_about_70(result):
     # the bisection stops at SPEED_RTOL (1e-9, 7e-8 m/s) and the crossing eigenvalue's
     # rounding moves it by ~1e-8 relative (tests/models/test_analysis.py): far inside 1e-3
     assert critical["speed"] == pytest.approx(divergence_speed(BridgeSection()), abs=1e-3)
-    assert result["conventions"] == {"inertia": "paper", "coupling": "paper", "anchor": "inertial"}
+    assert result["conventions"] == {"inertia": "paper", "mounting": "paper"}
 
 
 def test_network_is_fig_7():
@@ -100,9 +101,9 @@ def test_a_loop_unstable_at_the_lowest_speed_is_not_reported_stable():
     from synth.compensator import PassiveCompensator
 
     active = PassiveCompensator.symmetric((-2.0e4,), (1.0,), 2)  # a "negative damper"
-    point = closed_loop_critical_speed(BridgeSection(), active, 0.4868, "paper")
+    point = closed_loop_critical_speed(BridgeSection(), active, 0.4868, PAPER_MOUNTING)
     assert point.speed == 4.0 and math.isnan(point.frequency)
-    evaluation = evaluate(BridgeSection(), active, 0.4868, "paper", speeds=(4.0, 9.0))
+    evaluation = evaluate(BridgeSection(), active, 0.4868, PAPER_MOUNTING, speeds=(4.0, 9.0))
     assert evaluation.stable is False and math.isinf(evaluation.index)
     assert evaluation.exact_theodorsen.stable is False
     assert math.isinf(evaluation.exact_theodorsen.index)
@@ -121,10 +122,10 @@ def test_frequency_domain_peak_equals_the_state_space_norm_with_the_quartic():
 
     section, comp = BridgeSection(), lag_compensator()
     speeds = (9.0, 44.0, 64.0)
-    norms, peaks = sensitivity_norms(plant_family(section, speeds, 0.4868, "paper"), comp)
+    norms, peaks = sensitivity_norms(plant_family(section, speeds, 0.4868, PAPER_MOUNTING), comp)
     for speed, norm, peak in zip(speeds, norms, peaks):
         value, frequency = closed_loop_sensitivity_peak(
-            section, network_admittance(comp), speed, pinion_radius=0.4868, coupling="paper",
+            section, network_admittance(comp), speed, pinion_radius=0.4868, mounting=PAPER_MOUNTING,
             approximation="quartic")
         # the polished grid peak (xatol 1e-10 w: ~1e-20 in value) of P by the
         # frequency-domain construction (Skeel's bound < 1e-11, tests/models/test_plant.py)
@@ -144,12 +145,12 @@ def test_exact_closed_loop_flutter_with_a_vanishing_network_is_open_loop_flutter
 
     section = BridgeSection()
     tiny = PassiveCompensator.symmetric((1e-9,), (1.0,), 2)
-    quartic = closed_loop_critical_speed(section, tiny, 0.4868, "paper")
+    quartic = closed_loop_critical_speed(section, tiny, 0.4868, PAPER_MOUNTING)
     # 1e-9 N s/m moves the loop by ~1e-14 relative; both bisect to SPEED_RTOL (1e-9) and
     # the eigenvalue's rounding adds ~1e-9 (tests/models/test_analysis.py)
     assert quartic.speed == pytest.approx(flutter_point(section).speed, rel=1e-7)
     exact = closed_loop_critical_speed_exact(
-        section, network_admittance(tiny), pinion_radius=0.4868, coupling="paper",
+        section, network_admittance(tiny), pinion_radius=0.4868, mounting=PAPER_MOUNTING,
         start_speed=quartic.speed, start_frequency=quartic.frequency)
     reference = flutter_point_exact(section)
     # both iterations stop at relative steps of 1e-12; the damper changes the scaled

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 from scipy.linalg import block_diag
 
-from models import (BridgeSection, CriticalSpeedNotFoundError, UnstableAtLowerSpeedError,
-                    divergence_speed, first_unstable_speed, flutter_point, linearize,
-                    state_matrix_coefficients)
+from models import (PAPER_MOUNTING, BridgeSection, CriticalSpeedNotFoundError, Mounting,
+                    UnstableAtLowerSpeedError, divergence_speed, first_unstable_speed,
+                    flutter_point, linearize, state_matrix_coefficients)
 from studies.designs import (PAPER_DESIGN, SEARCH_LOWER, Conventions, base_section,
                              closed_loop_critical_speed, closed_loop_flutter_speed,
-                             design_section, first_instability,
+                             design_mounting, design_section, first_instability,
                              lag_compensator, loop_coefficients, open_loop_flutter, sweep_end)
 from studies.records import CriticalPoint, DesignEntry
 from studies.records.evaluation import critical_kind
@@ -93,7 +93,7 @@ class Loop:
     comp: PassiveCompensator
     radius: float
     section: BridgeSection
-    coupling: str
+    mounting: Mounting
     critical: CriticalPoint
     reverse: float | None | str = "not reported"
 
@@ -116,8 +116,9 @@ def _loops(result):
         radius = getattr(entry, "pinion_radius", result.baseline.pinion_radius)
         chord = getattr(entry, "flap_chord", result.baseline.flap_chord)
         evaluation = entry.evaluation
-        yield Loop(label, compensator, radius, design_section(base, chord, conventions),
-                   conventions.coupling, evaluation.critical, evaluation.reverse.critical_speed)
+        section = design_section(base, chord, conventions)
+        yield Loop(label, compensator, radius, section, design_mounting(conventions, section),
+                   evaluation.critical, evaluation.reverse.critical_speed)
     frontier = result.frontier
     rows = [(frontier.conventions, "no springs", frontier.no_springs)]
     rows += [(frontier.conventions, f"share {row.share:g}", row) for row in frontier.by_share]
@@ -128,12 +129,12 @@ def _loops(result):
         section = design_section(base, frontier.flap_chord, conventions)
         if row.compensator is not None:
             yield Loop(f"frontier {label}", row.compensator, frontier.pinion_radius, section,
-                       conventions.coupling, row.critical)
+                       design_mounting(conventions, section), row.critical)
         springs = PassiveCompensator(
             num=tuple((k,) for k in row.support_only_spring_stiffness),
             den=tuple((1.0, 0.0) for _ in row.support_only_spring_stiffness))
         yield Loop(f"frontier {label} springs alone", springs, frontier.pinion_radius, section,
-                   conventions.coupling, row.support_only)
+                   design_mounting(conventions, section), row.support_only)
 
 
 @pytest.fixture(scope="module")
@@ -150,15 +151,15 @@ def test_every_reported_critical_speed_agrees_with_a_fine_scan(loops):
     reverse wind, is the first instability a 0.02 m/s scan of the same loop finds
     (bisected): none is missed between the scan's points, and none is invented."""
     for loop in loops:
-        end = sweep_end(loop.section, loop.comp.springs, loop.radius, loop.coupling)
+        end = sweep_end(loop.section, loop.comp.springs, loop.radius, loop.mounting)
         assert loop.critical.searched_up_to == end, loop.label
         directions = [False] + ([True] if loop.reverse != "not reported" else [])
         for reverse in directions:
             coefficients = loop_coefficients(loop.section, loop.comp, loop.radius,
-                                              loop.coupling, reverse_wind=reverse)
+                                              loop.mounting, reverse_wind=reverse)
             scanned = _scan(coefficients, SEARCH_LOWER, end)
             point = closed_loop_critical_speed(loop.section, loop.comp, loop.radius,
-                                               loop.coupling, reverse_wind=reverse)
+                                               loop.mounting, reverse_wind=reverse)
             _assert_agrees(point, scanned)
             reported = loop.reverse if reverse else loop.critical.speed
             assert reported == (None if point is None else point.speed), loop.label
@@ -177,7 +178,7 @@ def test_the_crossing_is_a_crossing_of_the_plant_of_linearize(loops):
 
         def abscissa(u):
             plant = linearize(loop.section, u, pinion_radius=loop.radius,
-                              coupling=loop.coupling)
+                              mounting=loop.mounting)
             return loop_eigenvalues(plant, loop.comp).real.max()
         assert abscissa(speed * (1 - 1e-6)) < 0.0 < abscissa(speed * (1 + 1e-6)), loop.label
 
@@ -186,10 +187,10 @@ def test_flutter_speeds_agree_with_a_scan_of_the_complex_poles(loops):
     """closed_loop_flutter_speed (the first oscillatory instability, a divergence passed
     over; reported for designs with springs) against the scan of the complex poles alone."""
     for loop in (loop for loop in loops if any(loop.comp.springs)):
-        end = sweep_end(loop.section, loop.comp.springs, loop.radius, loop.coupling)
-        scanned = _scan(loop_coefficients(loop.section, loop.comp, loop.radius, loop.coupling),
+        end = sweep_end(loop.section, loop.comp.springs, loop.radius, loop.mounting)
+        scanned = _scan(loop_coefficients(loop.section, loop.comp, loop.radius, loop.mounting),
                         SEARCH_LOWER, end, oscillatory=True)
-        speed = closed_loop_flutter_speed(loop.section, loop.comp, loop.radius, loop.coupling)
+        speed = closed_loop_flutter_speed(loop.section, loop.comp, loop.radius, loop.mounting)
         if scanned is None:
             assert speed is None, loop.label
         else:
@@ -226,12 +227,12 @@ def test_a_narrow_instability_window_that_a_half_metre_sweep_misses_is_found():
     models.first_unstable_speed) steps over the window and reports divergence; the crossing
     test finds the window's start."""
     section = design_section(BridgeSection(), PAPER_DESIGN["flap_chord"],
-                             Conventions(inertia="paper", coupling="paper"))
+                             Conventions(inertia="paper", mounting="paper"))
     loop = loop_coefficients(section, lag_compensator(), PAPER_DESIGN["pinion_radius"],
-                             "paper")
+                             PAPER_MOUNTING)
     window = _window_mode(50.1, 50.3)
     coefficients = [block_diag(A, W) for A, W in zip(loop, window)]
-    end = sweep_end(section, (0.0, 0.0), PAPER_DESIGN["pinion_radius"], "paper")
+    end = sweep_end(section, (0.0, 0.0), PAPER_DESIGN["pinion_radius"], PAPER_MOUNTING)
 
     def spectrum(u):
         return np.linalg.eigvals(_matrix(coefficients, u))

@@ -3,14 +3,13 @@ another mode dips first, at a divergence and with a flap mode left out; the flap
 on the shipped deck; and a brute-force check on real loops (every non-flap mode's damping ratio
 on a fine speed grid)."""
 
-import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from models import (AnchorParameters, FlutterPoint, linearize, open_loop_model, tmd_model,
-                    tmd_state_matrix_coefficients)
+from models import (AnchorParameters, FlutterPoint, Mounting, linearize, open_loop_model,
+                    tmd_model, tmd_state_matrix_coefficients)
 from studies.damping_margin import (FLAP_SHARE, FlapModes, damping_ratio, loop_flap_modes,
                                     margin_critical_speed)
 from studies.designs import (SEARCH_LOWER, base_section, design_section, first_instability,
@@ -18,6 +17,8 @@ from studies.designs import (SEARCH_LOWER, base_section, design_section, first_i
 from studies.mounting import PHYSICAL
 from studies.tmd_tuning import tmd_point
 from synth import PassiveCompensator
+
+HINGE = Mounting("hinge")
 
 ZETA_M = 0.005
 MASS, OMEGA = 2.0, 0.7          # each synthetic oscillator's mass [kg] and frequency [rad/s]
@@ -124,22 +125,20 @@ def section():
     return design_section(base_section(None), 1.5579, PHYSICAL)
 
 
-def _tuned(section, carried_by="deck", ratio=0.01):
-    return dataclasses.replace(section, anchor=AnchorParameters(
-        mass=ratio * section.deck.mass, frequency=0.6405, damping_ratio=0.1,
-        carried_by=carried_by))
+def _tuned(section, far_side="proof", ratio=0.01):
+    return Mounting(far_side, anchor=AnchorParameters(
+        mass=ratio * section.deck.mass, frequency=0.6405, damping_ratio=0.1))
 
 
 def test_loop_flap_modes_follow_the_plant_layout(section):
-    for tuned, coupling in ((section, "deck"), (_tuned(section, "ground"), "grounded"),
-                            (_tuned(section), "grounded")):
-        modes = loop_flap_modes(tuned)
-        labels = linearize(tuned, 30.0, pinion_radius=1.0, coupling=coupling).state_labels
+    for mounting in (HINGE, _tuned(section, "anchor"), _tuned(section)):
+        modes = loop_flap_modes(section, mounting)
+        labels = linearize(section, 30.0, pinion_radius=1.0, mounting=mounting).state_labels
         assert list(modes.coordinates) == labels[:len(modes.coordinates)]
         assert labels[len(modes.coordinates)] == f"{modes.coordinates[0]}_dot"
     # the same assembly: equal to the last bit
-    np.testing.assert_array_equal(loop_flap_modes(_tuned(section)).mass,
-                                  open_loop_model(_tuned(section)).mass)
+    np.testing.assert_array_equal(loop_flap_modes(section, _tuned(section)).mass,
+                                  open_loop_model(section, mounting=_tuned(section)).mass)
 
 
 @pytest.mark.parametrize("flaps", ["free", "locked"])
@@ -148,9 +147,9 @@ def test_the_flap_modes_are_the_hinge_modes(section, flaps):
     above every deck and mass mode (< 1.5 rad/s), with energy shares on the right side of
     FLAP_SHARE by a wide gap; locked flaps have none."""
     tuned = _tuned(section)
-    model = tmd_model(tuned, flaps=flaps)
+    model = tmd_model(section, mounting=tuned, flaps=flaps)
     modes = FlapModes(tuple(model.coordinates), model.mass)
-    coefficients = tmd_state_matrix_coefficients(tuned, flaps=flaps)
+    coefficients = tmd_state_matrix_coefficients(section, mounting=tuned, flaps=flaps)
     for speed in (5.0, 20.0, 40.0, 55.0):
         A = sum(speed**k * Ak for k, Ak in enumerate(coefficients))
         values, vectors = np.linalg.eig(A)
@@ -189,15 +188,15 @@ def _loops(section):
     1 %, that proof mass with a damper of 0.2 c_a on each rack, and a damper of 5e3 N s/m
     across each hinge."""
     tuned = _tuned(section)
-    model = tmd_model(tuned, flaps="free")
-    tmd = tmd_state_matrix_coefficients(tuned, flaps="free")
+    model = tmd_model(section, mounting=tuned, flaps="free")
+    tmd = tmd_state_matrix_coefficients(section, mounting=tuned, flaps="free")
     yield "tmd", tmd, FlapModes(tuple(model.coordinates), model.mass), 80.0
     damper = PassiveCompensator.symmetric((0.2 * tuned.anchor.damping,), (1.0,), 2)
-    yield ("proof", loop_coefficients(tuned, damper, 1.0, "grounded"), loop_flap_modes(tuned),
-           sweep_end(tuned, damper.springs, 1.0, "grounded"))
+    yield ("proof", loop_coefficients(section, damper, 1.0, tuned),
+           loop_flap_modes(section, tuned), sweep_end(section, damper.springs, 1.0, tuned))
     hinge = PassiveCompensator.symmetric((5e3,), (1.0,), 2)
-    yield ("hinge", loop_coefficients(section, hinge, 1.0, "deck"), loop_flap_modes(section),
-           sweep_end(section, hinge.springs, 1.0, "deck"))
+    yield ("hinge", loop_coefficients(section, hinge, 1.0, HINGE),
+           loop_flap_modes(section, HINGE), sweep_end(section, hinge.springs, 1.0, HINGE))
 
 
 @pytest.mark.parametrize("name", ["tmd", "proof", "hinge"])

@@ -9,6 +9,7 @@ from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_secti
                              design_section, design_speeds, is_paper_deck, lag_compensator,
                              quick_speeds)
 from synth.certify.norms import HINF_RTOL
+from models import PAPER_MOUNTING
 
 def test_the_paper_deck_gets_the_papers_speeds():
     # Section 4: U_i = 4, 9, ..., 69 m/s (bare-deck divergence 69.47 m/s)
@@ -47,14 +48,14 @@ def test_continuous_index_is_the_maximum_between_the_design_speeds():
     from synth.certify.norms import sensitivity_norms
     section = design_section(base_section(None), PAPER_DESIGN["flap_chord"], Conventions())
     comp, r = lag_compensator(), PAPER_DESIGN["pinion_radius"]
-    found = continuous_index(section, comp, r, "paper", PAPER_SPEEDS)
-    grid = max(sensitivity_norms(plant_family(section, PAPER_SPEEDS, r, "paper"), comp)[0])
+    found = continuous_index(section, comp, r, PAPER_MOUNTING, PAPER_SPEEDS)
+    grid = max(sensitivity_norms(plant_family(section, PAPER_SPEEDS, r, PAPER_MOUNTING), comp)[0])
     # the same speeds' norms by two ab13dd paths (synth's family and sensitivity_norms),
     # each to HINF_RTOL
     assert found.index * (1 + HINF_RTOL) >= grid
     assert min(PAPER_SPEEDS) <= found.wind_speed <= max(PAPER_SPEEDS)
     nearby = np.linspace(max(found.wind_speed - 1.0, 4.0), min(found.wind_speed + 1.0, 69.0), 41)
-    finer = max(sensitivity_norms(plant_family(section, nearby, r, "paper"), comp)[0])
+    finer = max(sensitivity_norms(plant_family(section, nearby, r, PAPER_MOUNTING), comp)[0])
     # the maximum here is the sweep's end (69 m/s): one speed's norm by two paths
     # (HINF_RTOL); an interior one polished to CONTINUOUS_XTOL (1e-3 m/s) is missed by
     # ~(1e-3)^2 c / 2 relative, c = |d^2 ln N / dU^2|: 1e-6 allows c up to 2 per (m/s)^2

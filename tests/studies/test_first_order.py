@@ -19,6 +19,7 @@ from studies.records import DesignStudyResult, read_result
 from synth.compensator import PassiveCompensator
 from synth.certify.norms import HINF_RTOL, hinf_norm_hamiltonian
 from synth.certify.positive_real import certify_compensator
+from models import PAPER_MOUNTING
 
 
 def first_order_config():
@@ -53,8 +54,7 @@ def test_result_has_the_documented_keys(quick):
         # inside its bound up to the rounding of the refinement's parametrisation (a few eps
         # of a ~0.5 m radius)
         assert entry["pinion_radius"] <= entry["pinion_radius_bound"] + 1e-12
-        assert entry["conventions"] == {"inertia": "paper", "coupling": "paper",
-                                        "anchor": "inertial"}
+        assert entry["conventions"] == {"inertia": "paper", "mounting": "paper"}
     for name in ("gamma_history.png", "sensitivity.png", "geometry_grid.png", "meta.json",
                  "schema.json"):
         assert (out / name).exists()
@@ -231,6 +231,6 @@ def test_the_paper_index_of_a_study_is_that_of_the_paper_s_evaluation():
     from studies.designs import PAPER_DESIGN, evaluate, lag_compensator
     cfg = quick_config(1)
     section = design_section(base_section(None), PAPER_DESIGN["flap_chord"], Conventions())
-    expected = evaluate(section, lag_compensator(), PAPER_DESIGN["pinion_radius"], "paper",
+    expected = evaluate(section, lag_compensator(), PAPER_DESIGN["pinion_radius"], PAPER_MOUNTING,
                         speeds=cfg.speeds, exact=False).index
     assert passive_design.paper_index(cfg, Conventions()) == expected

@@ -14,6 +14,9 @@ from studies.designs import base_section, design_section, network_admittance
 from studies.exceptions import InvalidResultError
 from studies.records import FrontierResult, read_result
 from synth.certify.positive_real import certify_compensator
+from models import Mounting
+
+GROUND = Mounting("ground")
 
 
 def _strict(text):
@@ -50,8 +53,7 @@ def test_cli_writes_result_figure_and_meta(output, data):
     assert meta["figures"] == ["frontier.png"]
     # exact: the config's values, through JSON
     assert meta["config"]["shares"] == [0.05, 0.1] and meta["config"]["resolution"] == 1.0
-    assert (data["conventions"]["inertia"], data["conventions"]["coupling"]) == (
-        "physical", "grounded")
+    assert data["conventions"] == {"inertia": "physical", "mounting": "ground"}
     assert data["flap_chord"] == 1.5579 and data["pinion_radius"] == 1.0
 
 
@@ -119,7 +121,7 @@ def test_frontier_designs_are_passive_and_stable_by_an_independent_check(result)
 
         def poles(u):
             return closed_loop_poles(section, network, u, pinion_radius=result.pinion_radius,
-                                     coupling="grounded")
+                                     mounting=GROUND)
         assert all(poles(u).real.max() < 0 for u in speeds)
         above = poles(row.critical.speed + 0.01)
         crossing = above[np.argmax(above.real)]

@@ -13,13 +13,14 @@ from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_secti
 from synth.certify.limits import (rhp_poles, rhp_zeros, sensitivity_lower_bound,
                                   sensitivity_upper_estimate)
 from synth.certify.norms import HINF_RTOL, sensitivity_norms
+from models import PAPER_MOUNTING
 
 UPPER_SPEEDS = (44.0, 59.0, 69.0)
 
 
 def test_bracket_and_the_paper_design_per_speed():
     section = design_section(base_section(None), PAPER_DESIGN["flap_chord"], Conventions())
-    plants = plant_family(section, PAPER_SPEEDS, PAPER_DESIGN["pinion_radius"], "paper")
+    plants = plant_family(section, PAPER_SPEEDS, PAPER_DESIGN["pinion_radius"], PAPER_MOUNTING)
     norms, _ = sensitivity_norms(plants, lag_compensator())
     for speed, plant, norm in zip(PAPER_SPEEDS, plants, norms):
         lower = sensitivity_lower_bound(plant)

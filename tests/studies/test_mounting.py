@@ -9,7 +9,7 @@ import jsonschema
 import numpy as np
 import pytest
 
-from models import AnchorParameters, tmd_critical_speed
+from models import AnchorParameters, Mounting, tmd_critical_speed
 from studies import mounting
 from studies.designs import design_section
 from studies.exceptions import InvalidConfigError
@@ -29,16 +29,6 @@ def result(output):
     return read_result(MountingResult, output / RESULT_FILE)
 
 
-def _section(row):
-    section = design_section(mounting.base_section(None), row.flap_chord, mounting.PHYSICAL)
-    if row.anchor is None:
-        return section
-    return dataclasses.replace(section, anchor=AnchorParameters(
-        mass=row.anchor.mass, frequency=row.anchor.frequency,
-        damping_ratio=row.anchor.damping_ratio,
-        carried_by="deck" if row.mounting == "proof" else "ground"))
-
-
 def test_cli_writes_a_result_that_its_schema_validates(output, result):
     schema = json.loads((output / SCHEMA_FILE).read_text())
     assert schema == schema_of(MountingResult)
@@ -49,6 +39,8 @@ def test_cli_writes_a_result_that_its_schema_validates(output, result):
     assert meta["figures"] == ["mounting.png", "tmd_tuning.png"]
     assert (output / "mounting.png").stat().st_size > 10_000
     assert {row.mounting for row in result.mountings} == {"ground", "anchor", "proof", "hinge"}
+    # each row's conventions name its own mounting (they said "grounded" on a mass before)
+    assert all(row.conventions.mounting == row.mounting for row in result.mountings)
     assert {(row.mass_ratio, row.flaps) for row in result.tmd} == {(0.02, "free"),
                                                                     (0.02, "locked")}
     assert result.damping_margin == 0.005
@@ -85,16 +77,16 @@ def test_tmd_row_is_the_proof_loop_with_a_vanishing_damper(result):
     proof-mass loop closed by the TMD start, and against models.tmd_critical_speed's sweep."""
     row = next(r for r in result.tmd if r.flaps == "free")
     section = design_section(mounting.base_section(None), row.flap_chord, mounting.PHYSICAL)
-    tuned = dataclasses.replace(section, anchor=AnchorParameters(
+    tuned = Mounting("proof", anchor=AnchorParameters(
         mass=row.mass_ratio * section.deck.mass, frequency=row.frequency,
-        damping_ratio=row.damping_ratio, carried_by="deck"))
+        damping_ratio=row.damping_ratio))
     c = mounting.TMD_START_DAMPING * tuned.anchor.damping
-    loop = mounting._loop_speeds(tuned, PassiveCompensator.symmetric((c,), (1.0,), 2), 1.0,
-                                 "grounded", result.damping_margin)
+    loop = mounting._loop_speeds(section, PassiveCompensator.symmetric((c,), (1.0,), 2), 1.0,
+                                 tuned, result.damping_margin)
     # a damper of 1e-6 c_a perturbs A by ~1e-6 of the suspension's terms; the crossing moves
     # by that times its sensitivity, well below 1e-3 m/s
     assert loop.critical.speed == pytest.approx(row.critical_speed, abs=1e-3)
-    swept = tmd_critical_speed(tuned, flaps="free", lower=4.0)
+    swept = tmd_critical_speed(section, mounting=tuned, flaps="free", lower=4.0)
     # the sweep bisects its bracket to models.first_unstable_speed's tolerance (< 1e-6 m/s)
     assert swept.speed == pytest.approx(row.critical_speed, abs=1e-4)
 
@@ -211,11 +203,11 @@ def test_mass_motion_is_reported_and_the_tmd_is_the_loop_with_a_vanishing_damper
     assert all(r.motion == () for r in result.mountings if r.mounting != "proof")
     row = next(r for r in result.tmd if r.flaps == "free")
     section = design_section(mounting.base_section(None), row.flap_chord, mounting.PHYSICAL)
-    tuned = dataclasses.replace(section, anchor=AnchorParameters(
+    tuned = Mounting("proof", anchor=AnchorParameters(
         mass=row.mass_ratio * section.deck.mass, frequency=row.frequency,
-        damping_ratio=row.damping_ratio, carried_by="deck"))
+        damping_ratio=row.damping_ratio))
     c = mounting.TMD_START_DAMPING * tuned.anchor.damping
-    loop = mass_motion(tuned, (((c,), (c,)), ((1.0,), (1.0,))), 1.0, "grounded", (40.0,))[0]
+    loop = mass_motion(section, (((c,), (c,)), ((1.0,), (1.0,))), 1.0, tuned, (40.0,))[0]
     tmd = next(m for m in row.motion if m.speed == 40.0)
     # a damper of 1e-6 c_a changes the covariance by ~1e-6 relative (far from the flutter
     # speed, where the Lyapunov solution is well conditioned): 1e-4 is a wide bound

@@ -123,9 +123,9 @@ def test_each_record_carries_its_counts_and_largest_values():
 
 
 @pytest.mark.parametrize("conventions, anchor", [
-    (Conventions(), "ground"), (Conventions("physical", "grounded"), "ground"),
-    (Conventions("physical", "grounded", "compliant"), "anchor"),
-    (Conventions("physical", "deck"), "deck")])
+    (Conventions(), "ground"), (Conventions("physical", "ground"), "ground"),
+    (Conventions("physical", "anchor"), "anchor"), (Conventions("physical", "proof"), "proof mass"),
+    (Conventions("physical", "hinge"), "deck")])
 def test_network_anchor(conventions, anchor):
     assert network_anchor(conventions) == anchor
 
@@ -154,8 +154,8 @@ def quick(main_job_quick_result, tmp_path_factory):
                             max_support_share=0.1, max_spring_stiffness=2.0e3,
                             divergence_speed=70.0, divergence_speed_exact=69.5,
                             flutter_speed=None, top_speed=69.0, evidence=None)
-    compliant = Conventions("physical", "grounded", "compliant")
-    deck = Conventions("physical", "deck")
+    compliant = Conventions("physical", "anchor")
+    deck = Conventions("physical", "hinge")
     variants = (
         DesignVariant(key=VariantKey(kind="independent", conventions=Conventions()),
                       outcome=entry.model_copy(update={
@@ -265,9 +265,8 @@ def test_spring_variants_are_drawn_to_their_anchor(quick, tmp_path, monkeypatch)
     assert anchors == {"r_le_0.5m.png": "ground", "r_le_1m.png": "ground",
                        "independent_leading.png": "ground",
                        "independent_trailing.png": "ground",
-                       "inertia-physical_coupling-grounded_springs_anchor-compliant.png":
-                           "anchor",
-                       "inertia-physical_coupling-deck_springs.png": "deck"}
+                       "inertia-physical_mounting-anchor_springs.png": "anchor",
+                       "inertia-physical_mounting-hinge_springs.png": "deck"}
 
 
 @pytest.mark.parametrize("value", ["-2", "0", "abc", "inf", "nan"])

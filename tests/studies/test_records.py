@@ -31,7 +31,7 @@ from studies.records import (
     Turbulence, VariantFailure, VariantKey, WorstDiskMargin, read_result, schema_of,
     write_result, write_schema)
 from studies.records.network import ELEMENT_UNITS, NetworkPart
-from models import BridgeSection, FlutterPoint
+from models import BridgeSection, FlutterPoint, InvalidParameterError, Mounting, default_anchor
 from pydantic import TypeAdapter
 from synth import PassiveCompensator, certify_compensator, realize_admittance
 from synth.networks.elements import with_units
@@ -50,7 +50,7 @@ BRIDGE = with_units(
     ELEMENT_UNITS)
 SPEEDS = (4.0, 24.0, 69.0)
 PAPER = Conventions()
-PHYSICAL = Conventions(inertia="physical", coupling="grounded")
+PHYSICAL = Conventions(inertia="physical", mounting="ground")
 
 
 def round_trip(record):
@@ -342,14 +342,14 @@ def test_the_headline_is_the_design_of_its_bound(records):
 
 
 def test_variant_keys_name_their_files_as_the_studies_did():
-    # the labels are the text keys the studies used before the typed keys (the report's
-    # rows), the slugs the file stems of their network figures ("=" -> "-", "," -> "_")
+    # the labels are the report's rows (inertia and mounting, the conventions' two fields),
+    # the slugs the file stems of their network figures ("=" -> "-", "," -> "_")
     cases = [(VariantKey(kind="independent", conventions=PAPER), "independent"),
              (VariantKey(kind="conventions", conventions=PHYSICAL),
-              "inertia=physical,coupling=grounded"),
+              "inertia=physical,mounting=ground"),
              (VariantKey(kind="springs", conventions=Conventions(
-                 inertia="physical", coupling="grounded", anchor="compliant")),
-              "inertia=physical,coupling=grounded,springs,anchor=compliant"),
+                 inertia="physical", mounting="anchor")),
+              "inertia=physical,mounting=anchor,springs"),
              (VariantKey(kind="speed_refined", conventions=PAPER), "speed_refined"),
              (VariantKey(kind="speed_refined", conventions=PAPER, pinion_radius_bound=0.5),
               "speed_refined,bound=0.5")]
@@ -362,9 +362,9 @@ def test_a_variant_is_found_by_its_typed_key(records):
     study = records["design study"]
     key = VariantKey(kind="conventions", conventions=PHYSICAL)
     assert isinstance(study.variant(key), VariantFailure)
-    with pytest.raises(KeyError, match="inertia=paper,coupling=grounded"):
+    with pytest.raises(KeyError, match="inertia=paper,mounting=ground"):
         study.variant(VariantKey(kind="conventions", conventions=Conventions(
-            coupling="grounded")))
+            mounting="ground")))
     assert [k.kind for k, _ in study.designs()] == ["independent", "springs", "speed_refined"]
 
 
@@ -421,8 +421,10 @@ def test_write_result_writes_the_schema_beside_it(tmp_path, records):
      r"only a speed_refined variant has one"),
     (lambda d: d["by_radius_bound"][0]["network"].update(status="drawn"),
      r"network\s+Input tag 'drawn' found using 'status' does not match"),
-    (lambda d: d["by_radius_bound"][0]["conventions"].update(coupling="hinge"),
-     r"coupling\s+Input should be 'paper', 'grounded' or 'deck'"),
+    (lambda d: d["by_radius_bound"][0]["conventions"].update(mounting="grounded"),
+     r"mounting\s+Input should be 'paper', 'ground', 'hinge', 'anchor' or 'proof'"),
+    (lambda d: d["by_radius_bound"][0]["conventions"].update(coupling="paper"),
+     r"coupling\s+Unexpected keyword argument"),
     (lambda d: d["by_radius_bound"][0]["compensator"].update(den=[[0.0, 1.0], [1.0, 1.0]]),
      r"compensator\s+Value error, .*leading coefficient"),
 ])
@@ -469,10 +471,23 @@ def test_a_flutter_point_is_all_there_or_not_at_all():
 
 
 def test_conventions_are_checked_where_they_are_built():
-    with pytest.raises(InvalidConfigError, match=r"conventions\.coupling: expected one of "
-                                                 r"\('paper', 'grounded', 'deck'\), found "
-                                                 r"'hinge'"):
-        Conventions("paper", "hinge")
+    with pytest.raises(InvalidConfigError, match=r"conventions\.mounting: expected one of "
+                                                 r"\('paper', 'ground', 'hinge', 'anchor', "
+                                                 r"'proof'\), found 'grounded'"):
+        Conventions("paper", "grounded")
+
+
+def test_the_old_contradictory_conventions_cannot_be_built():
+    """Conventions("physical", "paper", "compliant") (a torque-only network on a compliant
+    anchor) was accepted and failed deep inside models; the mounting is one field now, so
+    the pair cannot be written, and the mounting it meant is refused by models.Mounting."""
+    with pytest.raises(TypeError, match=r"takes from 1 to 3 positional arguments but 4"):
+        Conventions("physical", "paper", "compliant")
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'anchor'"):
+        Conventions(inertia="physical", mounting="paper", anchor="compliant")
+    with pytest.raises(InvalidParameterError, match=r"^mounting\.deck_reaction: expected True "
+                                                    r"with far side 'anchor'"):
+        Mounting("anchor", deck_reaction=False, anchor=default_anchor(BridgeSection()))
 
 
 def test_margins_are_null_exactly_for_an_unstable_design():

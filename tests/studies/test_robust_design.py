@@ -14,7 +14,7 @@ import pytest
 
 from models import closed_loop_poles
 from studies import robustness
-from studies.designs import (base_section, design_section, divergence_or_none,
+from studies.designs import (base_section, design_mounting, design_section, divergence_or_none,
                              network_admittance, plant_family)
 from studies.exceptions import InvalidConfigError
 from studies.exceptions import InvalidResultError
@@ -31,7 +31,8 @@ SMALL = dict(robust_training_samples=6, robust_rounds=2, robust_plants_per_round
 def setup():
     cfg = robustness.Config(seed=4, **SMALL)
     section = design_section(base_section(None), cfg.flap_chord, cfg.conventions)
-    plants = plant_family(section, cfg.speeds, cfg.pinion_radius, cfg.conventions.coupling)
+    plants = plant_family(section, cfg.speeds, cfg.pinion_radius,
+                          design_mounting(cfg.conventions, section))
     headline = synthesize(plants, order=1)
     store = {}
     design = robustness.robust_design(cfg, plants, headline, store=store)
@@ -57,7 +58,8 @@ def _training_sections(cfg):
         section = design_section(sampled, cfg.flap_chord, cfg.conventions)
         diverge = divergence_or_none(
             section, approximation="quartic", rack_stiffness=None,
-            pinion_radius=cfg.pinion_radius, coupling=cfg.conventions.coupling)
+            pinion_radius=cfg.pinion_radius,
+            mounting=design_mounting(cfg.conventions, section))
         yield i, section, [u for u in cfg.speeds if diverge is None or u < diverge]
 
 
@@ -85,16 +87,16 @@ def test_stabilises_every_training_plant_and_its_record_holds(setup):
     nominal = design_section(base_section(None), cfg.flap_chord, cfg.conventions)
     for u in cfg.speeds:
         poles = closed_loop_poles(nominal, network, u, pinion_radius=cfg.pinion_radius,
-                                  coupling=cfg.conventions.coupling)
+                                  mounting=design_mounting(cfg.conventions, nominal))
         assert poles.real.max() < 0.0, u
     for i, section, below in _training_sections(cfg):
         for u in below:
             poles = closed_loop_poles(section, network, u, pinion_radius=cfg.pinion_radius,
-                                      coupling=cfg.conventions.coupling)
+                                      mounting=design_mounting(cfg.conventions, section))
             assert poles.real.max() < 0.0, (i, u)
             pairs.add((i, float(u)))
         for plant in plant_family(section, below, cfg.pinion_radius,
-                                  cfg.conventions.coupling):
+                                  design_mounting(cfg.conventions, section)):
             worst = max(worst, _sensitivity_norm(plant, design.compensator))
             worst_headline = max(worst_headline, _sensitivity_norm(plant, headline.compensator))
     # two norm methods on two realisations: the agreement the designs demand (NORM_RTOL)
@@ -203,7 +205,8 @@ def test_robust_design_lowers_the_95_percent_index_on_fresh_samples():
     index below divergence, at a nominal cost."""
     cfg = dataclasses.replace(robustness.Config(), samples=200)
     section = design_section(base_section(None), cfg.flap_chord, cfg.conventions)
-    plants = plant_family(section, cfg.speeds, cfg.pinion_radius, cfg.conventions.coupling)
+    plants = plant_family(section, cfg.speeds, cfg.pinion_radius,
+                          design_mounting(cfg.conventions, section))
     headline = synthesize(plants, order=1)
     design = robustness.robust_design(cfg, plants, headline)
     assert design.converged and design.nominal_cost > 0

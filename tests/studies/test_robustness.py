@@ -17,6 +17,9 @@ from studies.records import Quantiles, RobustnessResult, read_result
 from models import divergence_speed
 from synth.certify.limits import rhp_poles, rhp_zeros
 from synth.certify.norms import HINF_RTOL, sensitivity_norms
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
 
 
 @pytest.fixture(scope="module")
@@ -115,7 +118,7 @@ def test_bracket_order_and_designs_above_lower(quick):
     _, data = quick
     section = design_section(base_section(None), 1.518, Conventions())
     speeds = [r["wind_speed"] for r in data["lower_bound"]]
-    plants = plant_family(section, speeds, 1.0, "paper")
+    plants = plant_family(section, speeds, 1.0, PAPER_MOUNTING)
     for row, plant in zip(data["lower_bound"], plants):
         if row["upper"] is not None:
             # an achieved norm (hinf_norm's, to HINF_RTOL) is >= the infimum lower bounds
@@ -219,7 +222,7 @@ def test_the_spring_design_moves_the_stable_fraction(quick):
     result = read_result(RobustnessResult, out / "result.json")
     entry = result.spring_design
     assert entry.certificate.passed and entry.springs is not None
-    assert entry.conventions == Conventions("physical", "grounded")
+    assert entry.conventions == Conventions("physical", "ground")
     # springs kept <= their bound exactly, the share computed back from them: a few
     # roundings, which 1e-6 spares (as in tests/studies/test_frontier.py)
     assert entry.springs.support_shares.pitch <= 0.1 * (1 + 1e-6)
@@ -233,8 +236,8 @@ def test_the_spring_design_moves_the_stable_fraction(quick):
         base_section(None), robustness.sample_parameters(data["monte_carlo"]["seed"], 0))
     section = design_section(sampled, entry.flap_chord, entry.conventions)
     limit = divergence_speed(section, rack_stiffness=entry.compensator.springs,
-                             pinion_radius=entry.pinion_radius, coupling="grounded")
+                             pinion_radius=entry.pinion_radius, mounting=GROUND)
     below = [u for u in result.wind_speeds if u < limit]
-    plants = plant_family(section, below, entry.pinion_radius, "grounded")
+    plants = plant_family(section, below, entry.pinion_radius, GROUND)
     norms, _ = sensitivity_norms(plants, entry.compensator, method="exact")
     assert springs.indices[0] == pytest.approx(float(np.max(norms)), rel=1e-9)

@@ -17,8 +17,8 @@ from studies.passive_design import config as design_config
 from studies.passive_design import search as design_search
 from studies.passive_design import springs as design_springs
 from studies.passive_design import study as design_study
-from studies.designs import (PAPER_SPEEDS, Conventions, base_section, design_section,
-                             network_admittance, plant_family)
+from studies.designs import (PAPER_SPEEDS, Conventions, base_section, design_mounting,
+                             design_section, network_admittance, plant_family)
 from studies.exceptions import InfeasibleSpecificationError, InvalidConfigError, StudyError
 from studies.passive_design import (design_speeds_of, largest_divergence, margin_speed_of,
                                     meets_speed_margin, quick_config)
@@ -122,13 +122,12 @@ def test_infeasible_margin_from_the_module_entry_point(tmp_path):
 
 def _recipe_store_name(cfg, conventions, speeds):
     """The store's name by the recipe from before the speed margin existed (POINT_SCHEMA 4),
-    with today's schema version."""
+    with today's schema version and conventions (inertia and mounting)."""
     family = json.dumps({"section": base_section(cfg.deck_file).to_json_dict(),
                          "speeds": list(speeds)}, sort_keys=True)
     digest = hashlib.sha256(family.encode()).hexdigest()[:12]
     return (f"v{passive_design.POINT_SCHEMA}_order{cfg.order}_{conventions.inertia}_"
-            f"{conventions.coupling}_"
-            f"{conventions.anchor}_symmetric_{digest}")
+            f"{conventions.mounting}_symmetric_{digest}")
 
 
 def test_no_margin_leaves_plants_and_store_name_unchanged():
@@ -138,7 +137,7 @@ def test_no_margin_leaves_plants_and_store_name_unchanged():
     params = {"flap_chord": 1.5579, "pinion_radius": 1.0}
     plants = design_search._plants_of(cfg, conventions)(params)
     section = design_section(base_section(None), 1.5579, conventions)
-    reference = plant_family(section, cfg.speeds, 1.0, conventions.coupling)
+    reference = plant_family(section, cfg.speeds, 1.0, design_mounting(conventions, section))
     assert len(plants) == len(reference) == len(cfg.speeds)
     for plant, expected in zip(plants, reference):
         for name in "ABCD":
@@ -211,7 +210,7 @@ def test_the_designs_are_stable_up_to_the_margin_speed(feasible):
         section = design_section(base_section(None), entry.flap_chord, entry.conventions)
         poles = closed_loop_poles(section, network_admittance(entry.compensator), u_m,
                                   pinion_radius=entry.pinion_radius,
-                                  coupling=entry.conventions.coupling)
+                                  mounting=design_mounting(entry.conventions, section))
         assert poles.real.max() < 0
         # the reported index is the one over the U_i
         assert entry.index == entry.evaluation.index
@@ -241,7 +240,7 @@ def test_the_designs_with_springs_see_the_plant_at_the_margin_speed(monkeypatch)
     U_m in its plant set, and its closed loop is stable there by its eigenvalues."""
     cfg = dataclasses.replace(quick_config(1), speed_margin=1e-3, spring_search=False)
     u_m = 1.001 * max(cfg.speeds)
-    conventions = Conventions("physical", "grounded")
+    conventions = Conventions("physical", "ground")
     params = {"flap_chord": 2.0, "pinion_radius": 1.0}
     counts = []
 
@@ -255,5 +254,5 @@ def test_the_designs_with_springs_see_the_plant_at_the_margin_speed(monkeypatch)
     assert counts == [len(cfg.speeds) + 1]
     section = design_section(base_section(None), 2.0, conventions)
     poles = closed_loop_poles(section, network_admittance(design.compensator), u_m,
-                              pinion_radius=1.0, coupling=conventions.coupling)
+                              pinion_radius=1.0, mounting=design_mounting(conventions, section))
     assert poles.real.max() < 0

@@ -19,6 +19,7 @@ from studies.designs import PAPER_SPEEDS, Conventions, base_section, design_sect
 from studies.records import DesignEntry
 from synth import synthesize
 from synth.certify.norms import HINF_RTOL, sensitivity_norms
+from models import PAPER_MOUNTING
 
 PARAMS = {"flap_chord": 1.533, "pinion_radius": 5.0}
 CFG = passive_design.Config(order=1, headline_bound=5.0)
@@ -26,7 +27,7 @@ CFG = passive_design.Config(order=1, headline_bound=5.0)
 
 def _plants(speeds):
     section = design_section(base_section(None), PARAMS["flap_chord"], Conventions())
-    return plant_family(section, speeds, PARAMS["pinion_radius"], "paper")
+    return plant_family(section, speeds, PARAMS["pinion_radius"], PAPER_MOUNTING)
 
 
 @pytest.fixture(scope="module")

@@ -20,6 +20,9 @@ from studies import passive_design
 from studies.designs import Conventions, base_section, design_section, support_shares
 from studies.records import DesignEntry, SupportShares
 from synth.certify.norms import HINF_RTOL
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
 
 PARAMS = {"flap_chord": 1.5579, "pinion_radius": 1.0}
 CFG = passive_design.Config(order=1, spring_search=False, gamma_rtol=1e-3, max_iter=20)
@@ -34,7 +37,7 @@ def variants():
 
 
 def test_physically_consistent_model_has_a_certified_design_within_the_support_share(variants):
-    entry = variants["inertia=physical,coupling=grounded,springs"]
+    entry = variants["inertia=physical,mounting=ground,springs"]
     assert isinstance(entry, DesignEntry)
     springs = entry.springs
     assert entry.certificate.passed and entry.evaluation.stable
@@ -48,8 +51,8 @@ def test_physically_consistent_model_has_a_certified_design_within_the_support_s
     assert max(springs.spring_stiffness) <= springs.max_spring_stiffness
     # the shares are what the springs add: recomputed from the model's matrices
     section = design_section(base_section(None), PARAMS["flap_chord"],
-                             Conventions("physical", "grounded"))
-    assert support_shares(section, springs.spring_stiffness, 1.0, "grounded") == \
+                             Conventions("physical", "ground"))
+    assert support_shares(section, springs.spring_stiffness, 1.0, GROUND) == \
         pytest.approx(springs.support_shares.model_dump(), rel=1e-12)
     # without springs that deck diverges below the top speed; the springs lift it
     assert divergence_speed(section) < 69.0 < springs.divergence_speed
@@ -58,7 +61,7 @@ def test_physically_consistent_model_has_a_certified_design_within_the_support_s
 
 
 def test_paper_model_with_exact_c_has_no_stable_design_and_springs_lower_divergence(variants):
-    entry = variants["inertia=paper,coupling=paper,springs"]
+    entry = variants["inertia=paper,mounting=paper,springs"]
     assert isinstance(entry, DesignEntry)
     assert entry.evaluation.stable                     # quartic C: stable at every U_i
     assert not entry.evaluation.exact_theodorsen.stable
@@ -68,11 +71,11 @@ def test_paper_model_with_exact_c_has_no_stable_design_and_springs_lower_diverge
     free = divergence_speed(section, approximation="exact")
     assert free < 69.0
     assert divergence_speed(section, approximation="exact", rack_stiffness=1e3,
-                            pinion_radius=1.0, coupling="paper") < free
+                            pinion_radius=1.0, mounting=PAPER_MOUNTING) < free
 
 
-@pytest.mark.parametrize("name", ["inertia=physical,coupling=grounded,springs,anchor=compliant",
-                                  "inertia=physical,coupling=deck,springs"])
+@pytest.mark.parametrize("name", ["inertia=physical,mounting=anchor,springs",
+                                  "inertia=physical,mounting=hinge,springs"])
 def test_other_mountings_meet_a_lower_top_speed_with_the_static_evidence(variants, name):
     """Below 69 m/s, at the top speed of the critical-speed search (studies.top_speed): the
     design's U_i are those below it plus it, the design is certified and stable there, and
@@ -93,14 +96,14 @@ def test_other_mountings_meet_a_lower_top_speed_with_the_static_evidence(variant
 
 
 def test_a_design_with_springs_round_trips_through_json(variants):
-    entry = variants["inertia=physical,coupling=grounded,springs"]
+    entry = variants["inertia=physical,mounting=ground,springs"]
     data = json.loads(entry.model_dump_json())
     assert set(data["springs"]) >= {"spring_stiffness", "support_shares", "divergence_speed",
                                     "flutter_speed", "top_speed", "max_spring_stiffness"}
     assert set(data["evaluation"]["exact_theodorsen"]) >= {"index", "stable", "critical"}
     again = DesignEntry.model_validate_json(json.dumps(data))
     assert again == entry
-    deck = variants["inertia=physical,coupling=deck,springs"]
+    deck = variants["inertia=physical,mounting=hinge,springs"]
     assert DesignEntry.model_validate_json(deck.model_dump_json()) == deck
 
 
@@ -110,7 +113,7 @@ def test_the_geometry_search_of_a_spring_design_is_no_worse_than_its_grid(varian
     cfg = dataclasses.replace(CFG, spring_search=True, flap_chords=(1.5579, 2.0),
                               pinion_radii=(0.5, 1.0), refine_xatol=0.1,
                               grid_gamma_rtol=1e-2, grid_max_iter=10)
-    name = "inertia=physical,coupling=grounded,springs"
+    name = "inertia=physical,mounting=ground,springs"
     entry = passive_design.spring_variant(cfg, PARAMS, CONVENTIONS[name], None)
     assert isinstance(entry, DesignEntry) and entry.refinement is not None
     assert entry.refinement.solves >= 4

@@ -18,6 +18,10 @@ from synth import PassiveCompensator
 from synth.certify.norms import loop_eigenvalues
 
 from tests.models.spectra import assert_same_spectrum
+from models import PAPER_MOUNTING, Mounting
+
+GROUND = Mounting("ground")
+HINGE = Mounting("hinge")
 
 CASES = [  # (K, Y0 num, Y0 den): spring + damper, spring + lag, spring + biproper lag
     (590.0, (2.0e4,), (1.0,)),
@@ -26,18 +30,18 @@ CASES = [  # (K, Y0 num, Y0 den): spring + damper, spring + lag, spring + biprop
 ]
 
 
-@pytest.mark.parametrize("coupling, inertia", [("grounded", "physical"), ("paper", "paper"),
-                                               ("deck", "physical")])
+@pytest.mark.parametrize("mounting, inertia", [(GROUND, "physical"), (PAPER_MOUNTING, "paper"),
+                                               (HINGE, "physical")])
 @pytest.mark.parametrize("spring, num0, den0", CASES)
 @pytest.mark.parametrize("wind_speed", [20.0, 69.0])
-def test_synth_spring_loop_equals_the_rack_stiffness_mechanism(coupling, inertia, spring, num0,
+def test_synth_spring_loop_equals_the_rack_stiffness_mechanism(mounting, inertia, spring, num0,
                                                                den0, wind_speed):
-    section = design_section(base_section(None), 1.5579, Conventions(inertia, coupling))
+    section = design_section(base_section(None), 1.5579, Conventions(inertia, mounting.name))
     num = np.polyadd(np.append(num0, 0.0), spring * np.asarray(den0, dtype=float))
     comp = PassiveCompensator.symmetric(tuple(num), tuple(np.append(den0, 0.0)), 2)
-    plant = linearize(section, wind_speed, pinion_radius=1.0, coupling=coupling)
+    plant = linearize(section, wind_speed, pinion_radius=1.0, mounting=mounting)
     ours = loop_eigenvalues(plant, comp)
     theirs = mechanism_poles(section, network_admittance(comp), wind_speed, pinion_radius=1.0,
-                             coupling=coupling)
+                             mounting=mounting)
     assert ours.size == theirs.size == plant.nstates + 2 * (len(den0) - 1)
     assert_same_spectrum(ours, theirs, rtol=1e-9)

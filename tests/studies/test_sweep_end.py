@@ -8,12 +8,16 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from models import BridgeSection, closed_loop_poles, divergence_speed, linearize
+from models import (PAPER_MOUNTING, BridgeSection, Mounting, closed_loop_poles, divergence_speed,
+                    linearize)
 from studies import open_loop
 from studies.designs import (SWEEP_DIVERGENCE_FACTOR, Conventions, closed_loop_critical_speed,
-                             design_section, evaluate, network_admittance, sweep_end)
+                             design_mounting, design_section, evaluate, network_admittance,
+                             sweep_end)
 from studies.records import CriticalPoint, Evaluation
 from synth.compensator import PassiveCompensator
+
+GROUND = Mounting("ground")
 
 
 def stiff_base() -> BridgeSection:
@@ -42,7 +46,7 @@ def stiff_section():
 def test_a_loop_that_goes_unstable_above_120_m_s_has_a_critical_speed(stiff_section):
     """With the sweep's old fixed end this read null, i.e. "stable"."""
     comp = damper()
-    point = closed_loop_critical_speed(stiff_section, comp, RADIUS, "paper")
+    point = closed_loop_critical_speed(stiff_section, comp, RADIUS, PAPER_MOUNTING)
     assert point is not None and point.speed > 120.0
     # a crossing on the closed-loop poles themselves (models.closed_loop_poles, another
     # construction of the loop than synth's): stable just below, unstable just above; 1e-6
@@ -51,28 +55,29 @@ def test_a_loop_that_goes_unstable_above_120_m_s_has_a_critical_speed(stiff_sect
 
     def abscissa(u):
         return closed_loop_poles(stiff_section, network, u, pinion_radius=RADIUS,
-                                 coupling="paper").real.max()
+                                 mounting=PAPER_MOUNTING).real.max()
     assert abscissa(point.speed * (1 - 1e-6)) < 0.0 < abscissa(point.speed * (1 + 1e-6))
 
 
 def test_the_sweep_ends_past_the_loop_s_static_divergence(stiff_section):
     free = divergence_speed(stiff_section)
-    assert sweep_end(stiff_section, None, RADIUS, "paper") == SWEEP_DIVERGENCE_FACTOR * free
-    assert sweep_end(stiff_section, (0.0, 0.0), RADIUS, "paper") == pytest.approx(
+    assert sweep_end(stiff_section, None, RADIUS, PAPER_MOUNTING) == \
+        SWEEP_DIVERGENCE_FACTOR * free
+    assert sweep_end(stiff_section, (0.0, 0.0), RADIUS, PAPER_MOUNTING) == pytest.approx(
         SWEEP_DIVERGENCE_FACTOR * free, rel=1e-12)   # zero springs: the same static stiffness
-    # springs to ground under the grounded coupling support the deck: the end moves with them
-    grounded = design_section(stiff_base(), 1.5579, Conventions("physical", "grounded"))
-    assert sweep_end(grounded, (2e3, 2e3), RADIUS, "grounded") == SWEEP_DIVERGENCE_FACTOR * \
+    # springs to ground on the mounting "ground" support the deck: the end moves with them
+    grounded = design_section(stiff_base(), 1.5579, Conventions("physical", "ground"))
+    assert sweep_end(grounded, (2e3, 2e3), RADIUS, GROUND) == SWEEP_DIVERGENCE_FACTOR * \
         divergence_speed(grounded, rack_stiffness=2e3, pinion_radius=RADIUS,
-                         coupling="grounded")
+                         mounting=GROUND)
 
 
 def test_an_evaluation_says_where_its_sweeps_ended(stiff_section):
     comp = damper()
-    evaluation = evaluate(stiff_section, comp, RADIUS, "paper", exact=False,
+    evaluation = evaluate(stiff_section, comp, RADIUS, PAPER_MOUNTING, exact=False,
                           speeds=(4.0, 60.0))
     critical = evaluation.critical
-    assert critical.searched_up_to == sweep_end(stiff_section, comp.springs, RADIUS, "paper")
+    assert critical.searched_up_to == sweep_end(stiff_section, comp.springs, RADIUS, PAPER_MOUNTING)
     assert critical.kind == "flutter" and critical.speed is not None
     assert critical.speed <= critical.searched_up_to
     back = Evaluation.model_validate_json(json.dumps(json.loads(evaluation.model_dump_json())))
@@ -96,20 +101,30 @@ def test_the_open_loop_search_ends_past_the_deck_s_divergence_by_default():
     assert speeds.flutter_searched_up_to == 2.0 * divergence_speed(section)
 
 
-def test_a_design_mounted_inertially_ignores_a_deck_anchor_and_a_compliant_one_uses_it():
-    """Where a network is mounted is a convention of each design: "inertial" is the
-    paper's ground whatever the deck file says, "compliant" is the deck's own anchor."""
+def test_a_design_on_a_mass_uses_the_deck_file_s_anchor_and_others_ignore_it(tmp_path):
+    """Where a network is mounted is a convention of each design (studies.designs.
+    design_mounting): "paper" and "ground" are the inertial ground whatever the deck file
+    says; "anchor" and "proof" hang the deck file's [anchor] (else models.default_anchor)
+    from the ground or from the deck."""
     from models import AnchorParameters, default_anchor
+    deck = tmp_path / "anchored.toml"
+    deck.write_text("[anchor]\nmass = 1000.0\nfrequency = 0.5\ndamping_ratio = 0.05\n")
     anchor = AnchorParameters(mass=1000.0, frequency=0.5, damping_ratio=0.05)
-    base = dataclasses.replace(BridgeSection(), anchor=anchor)
-    assert design_section(base, 1.5, Conventions()).anchor is None
-    assert design_section(base, 1.5, Conventions("physical", "grounded", "compliant")
-                          ).anchor == anchor
-    plain = design_section(BridgeSection(), 1.5, Conventions("physical", "grounded", "compliant"))
-    assert plain.anchor == default_anchor(plain)
-    # the paper's torque-only coupling, which an anchor does not admit, works on that deck
-    plant = linearize(design_section(base, 1.5, Conventions()), 30.0, pinion_radius=RADIUS,
-                      coupling="paper")
+    section = design_section(BridgeSection(), 1.5, Conventions("physical", "anchor"))
+    assert design_mounting(Conventions(), section, str(deck)) == PAPER_MOUNTING
+    assert design_mounting(Conventions("physical", "ground"), section, str(deck)) == GROUND
+    assert design_mounting(Conventions("physical", "hinge"), section, str(deck)) == \
+        Mounting("hinge")
+    for far_side in ("anchor", "proof"):
+        conventions = Conventions("physical", far_side)
+        assert design_mounting(conventions, section, str(deck)) == Mounting(far_side,
+                                                                            anchor=anchor)
+        assert design_mounting(conventions, section) == Mounting(
+            far_side, anchor=default_anchor(section))
+    # the paper's torque-only mounting works on that deck
+    plant = linearize(design_section(BridgeSection(), 1.5, Conventions()), 30.0,
+                      pinion_radius=RADIUS,
+                      mounting=design_mounting(Conventions(), section, str(deck)))
     assert np.all(np.isfinite(plant.A))
 
 

@@ -40,18 +40,18 @@ def test_a_spring_variant_whose_top_speed_search_fails_is_a_failure_of_the_tool(
     from studies import top_speed
     monkeypatch.setattr(design_springs, "_spring_design", _raising(NO_START))
     monkeypatch.setattr(top_speed, "max_stabilized_parameter", _raising(SOLVER_FAILED))
-    entry = passive_design.spring_variant(CFG, PARAMS, Conventions("physical", "grounded"),
+    entry = passive_design.spring_variant(CFG, PARAMS, Conventions("physical", "ground"),
                                           None)
     assert isinstance(entry, VariantFailure)
     assert entry.failure == TOOL_FAILURE and "SolverFailedError: " in entry.error
-    assert entry.conventions == Conventions("physical", "grounded")
+    assert entry.conventions == Conventions("physical", "ground")
     assert entry.top_speed_search.limited_by == "tool_failure"
     assert entry.feasibility is not None            # the static evidence, gathered first
 
 
 def test_a_variant_without_a_stabilising_start_is_no_design(monkeypatch):
     monkeypatch.setattr(design_variants, "synthesize", _raising(NO_START))
-    entry = design_variants._variant(CFG, PARAMS, None, Conventions("physical", "grounded"),
+    entry = design_variants._variant(CFG, PARAMS, None, Conventions("physical", "ground"),
                                     True)
     assert isinstance(entry, VariantFailure) and entry.failure == NO_DESIGN
     assert entry.feasibility is not None            # the static evidence of why
@@ -59,7 +59,7 @@ def test_a_variant_without_a_stabilising_start_is_no_design(monkeypatch):
 
 def test_a_variant_whose_solver_fails_is_a_failure_of_the_tool(monkeypatch):
     monkeypatch.setattr(design_variants, "synthesize", _raising(SOLVER_FAILED))
-    entry = design_variants._variant(CFG, PARAMS, None, Conventions("physical", "grounded"),
+    entry = design_variants._variant(CFG, PARAMS, None, Conventions("physical", "ground"),
                                     True)
     assert isinstance(entry, VariantFailure) and entry.failure == TOOL_FAILURE
     assert entry.feasibility is None                 # no evidence claimed for a failure

@@ -119,8 +119,8 @@ def test_the_deck_hinge_at_order_3_has_a_certified_design():
     from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
     from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 
-    section, coupling, max_spring = _bridge("bridge: deck hinge")
-    plant_of = top_speed.bridge_plants(section, BRIDGE_GEOMETRY[1], coupling)
+    section, mounting, max_spring = _bridge("bridge: deck hinge")
+    plant_of = top_speed.bridge_plants(section, BRIDGE_GEOMETRY[1], mounting)
     outcome = top_speed.search_top_speed(plant_of, top_speed.TopSpeedProblem(
         order=3, springs=True, max_spring=max_spring, points=PAPER_SPEEDS, **BRIDGE_SEARCH,
         static_divergence=math.inf, gamma_rtol=GAMMA_RTOL, max_iter=MAX_ITER,
