@@ -303,7 +303,11 @@ def synthesize(
         "fallback": from the shapes, and from phase 1's compensator only if no shape
         stabilises every plant (so the shapes' results are unchanged wherever they succeed);
         "both": from each start that exists (the shapes' and phase 1's), returning the design
-        with the lower index (the shapes' on a tie). Default: :data:`PHASE1_DEFAULT`.
+        with the lower index (the shapes' on a tie). Default: :data:`PHASE1_DEFAULT`
+        ("fallback"). Phase 1 returns at once, without optimising, on a family with a
+        plant that no compensator of the class can stabilise
+        (:func:`synth.start.stabilize.static_obstructions`); "off" saves its search where a
+        caller runs phase 1 itself next (e.g. a critical-speed search).
     seed : int
         Seed of phase 1 (:func:`synth.start.stabilize.stabilize`); unused if it does not run.
 
@@ -421,11 +425,11 @@ def synthesize(
 
 #: The values of synthesize's ``phase1`` option.
 PHASE1_OPTIONS = ("off", "fallback", "both")
-#: synthesize's ``phase1`` when none is given. "off" until the studies are rerun with phase 1
-#: (issue 20 item 6): with "fallback", every study point where the shapes find no start (the
-#: compliant anchor above 54 m/s, the geometry grids' edges, the frontier's failures) would
-#: run phase 1 and could become a design, which changes the main job's numbers and time.
-PHASE1_DEFAULT = "off"
+#: synthesize's ``phase1`` when none is given: the loop starts wherever a start exists
+#: (issue 20 item 2), and where the shapes find one, the design is the shapes' as with
+#: "off". Phase 1 costs only where the shapes fail: at a statically obstructed family it
+#: returns at once (synth.start.stabilize.static_obstructions), elsewhere it searches.
+PHASE1_DEFAULT = "fallback"
 
 
 def _loop(plants, initial: PassiveCompensator, *, order: int, symmetric: bool,

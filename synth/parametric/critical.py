@@ -326,7 +326,7 @@ def max_stabilized_parameter(
         limit = f"phase 1 stabilised every design point up to the upper end {upper:g}"
     else:
         failure = results[hi]
-        limit = (f"phase 1 found no stabilising compensator above {hi:g} (best margin "
+        limit = (f"phase 1 found no stabilising compensator above {hi:g} ({failure.margin_name} "
                  f"{failure.margin:.4g} 1/s at {hi:g}, plants at "
                  f"{[parameters(hi)[i] for i in failure.failing]} left unstable)")
         if failure.obstructed:

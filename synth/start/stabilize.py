@@ -25,6 +25,10 @@ Method, as HIFOO's stabilisation phase (Burke, Henrion, Lewis & Overton 2006):
   first), each stage warm-started from the last and stopped once the stage's plants are
   stable; a plant that cannot be added is left out and named.
 
+A family that :func:`static_obstructions` proves unstabilisable by the class (a static
+divergence without springs) is not optimised: the answer is then the best of the warm and
+random starts as they are (the shapes only if there are no others).
+
 The answer is the best compensator found, ranked by the number of plants it leaves unstable
 and then by the worst abscissa; it is certified positive real
 (:func:`synth.certify_compensator`) and its closed loops are recomputed from its
@@ -91,6 +95,10 @@ THETA_BOUND = 1e3
 COMPLEX_STEP = 1e-20
 #: BFGS iterations of one continuation stage (warm-started, stopped once stable).
 STAGE_ITER = 100
+#: The one entry of StabilizationResult.reasons when :func:`stabilize` did not optimise
+#: because :func:`static_obstructions` named a plant (no compensator of the class can
+#: stabilise it, so every start's answer would fail it).
+OBSTRUCTED_REASON = "static obstruction: not optimised"
 
 
 @dataclass(frozen=True)
@@ -119,13 +127,16 @@ class StabilizationResult:
         The start the answer came from: "warm[k]", "shape[k]", "random[k]", or
         "continuation" (the plants then added in ``continuation_order``).
     start_margins : tuple of float
-        The margin (1/s) each start reached, in the order warm, shape, random.
+        The margin (1/s) each start reached, in the order warm, shape, random (each start's
+        own margin when nothing was optimised: ``reasons`` is (OBSTRUCTED_REASON,)).
     continuation_order : tuple of int
         Plants in the order the continuation added them (empty if it did not run).
     iterations, evaluations : int
-        Optimiser iterations and objective evaluations over all starts and stages.
+        Optimiser iterations and objective evaluations over all starts and stages (0 when
+        nothing was optimised).
     reasons : tuple of str
-        How each run of the optimiser stopped.
+        How each run of the optimiser stopped; (OBSTRUCTED_REASON,) when a static
+        obstruction made :func:`stabilize` return its best start without optimising.
     time : float
         Wall time (s).
     """
@@ -149,6 +160,18 @@ class StabilizationResult:
     def stabilizes(self) -> bool:
         """Every plant stable with decay rate above ``min_decay``."""
         return not self.failing
+
+    @property
+    def optimised(self) -> bool:
+        """False when a static obstruction made :func:`stabilize` return its best start
+        without optimising (``reasons`` is (OBSTRUCTED_REASON,))."""
+        return OBSTRUCTED_REASON not in self.reasons
+
+    @property
+    def margin_name(self) -> str:
+        """What ``margin`` is, for a report: "best margin" (optimised) or "best start's
+        margin" (not optimised)."""
+        return "best margin" if self.optimised else "best start's margin"
 
     def to_json_dict(self) -> dict:
         """Strict-JSON form; a non-finite margin or abscissa (a loop without states) is null
@@ -191,7 +214,7 @@ class StabilizationResult:
             return (f"phase 1 stabilised every plant (margin {self.margin:.4g} 1/s, from "
                     f"{self.source})")
         text = (f"phase 1 found no compensator stabilising plant(s) {list(self.failing)} "
-                f"(best margin {self.margin:.4g} 1/s, from {self.source})")
+                f"({self.margin_name} {self.margin:.4g} 1/s, from {self.source})")
         if self.obstructed:
             text += (f"; none without springs can stabilise plant(s) {list(self.obstructed)}: "
                      "P(0) = 0 and det(-A) < 0 (static_obstructions)")
@@ -409,7 +432,12 @@ def stabilize(
     Returns
     -------
     StabilizationResult
-        The best compensator found (certified positive real), stabilising or not.
+        The best compensator found (certified positive real), stabilising or not. When
+        :func:`static_obstructions` names a plant (without springs: P(0) = 0 and
+        det(-A) < 0), no compensator of the class stabilises the family, so nothing is
+        optimised: the answer is the best start as it is (``optimised`` False; of the warm
+        and random starts, the shapes only if there are none), with those plants in
+        ``obstructed``.
 
     Raises
     ------
@@ -452,9 +480,19 @@ def stabilize(
             raise InvalidInputError(f"initial[{k}]: expected springs <= max_spring = "
                                     f"{max_spring}, found {list(comp.springs)}")
     scaling = problem_scaling(plants)
+    obstructed = bool(static_obstructions(plants, springs=springs))
+    if obstructed and (initial or random_starts):
+        # no compensator of the class stabilises those plants, so nothing is optimised, and
+        # the shapes, whose closed loops are most of the cost of an unoptimised answer (and
+        # which the caller has often just tried: synthesize's fallback), are left out
+        shape_starts = 0
     starts = _starts(plants, scaling, order=order, symmetric=symmetric, springs=springs,
                      max_spring=max_spring, initial=initial, shape_starts=shape_starts,
                      random_starts=random_starts, rng=np.random.default_rng(seed))
+    if obstructed:
+        return _unoptimised(plants, scaling, starts, order=order, symmetric=symmetric,
+                            springs=springs, max_spring=max_spring, min_decay=min_decay,
+                            start_time=start_time)
     # a second stream for the optimiser's gradient samples, independent of the starts
     return _run(plants, scaling, starts, order=order, symmetric=symmetric, springs=springs,
                 max_spring=max_spring, min_decay=min_decay,
@@ -544,6 +582,26 @@ def _run(plants, scaling: Scaling, starts, *, order: int, symmetric: bool, sprin
             best = candidate
     return _result(plants, param, scaling, best, min_decay, start_margins, order_added,
                    iterations, evaluations, reasons, start_time)
+
+
+def _unoptimised(plants, scaling: Scaling, starts, *, order: int, symmetric: bool,
+                 springs: bool, max_spring: float | None, min_decay: float,
+                 start_time: float) -> StabilizationResult:
+    """The best of the starts (name, theta) as they are, ranked as :func:`_run` ranks its
+    answers: the answer of a family that :func:`static_obstructions` rules out."""
+    param = _parametrisation(order, plants[0].ninputs, symmetric=symmetric, springs=springs,
+                             max_spring=max_spring, scaling=scaling)
+    loops = _Loops(plants, scaling, param)
+    everything = list(range(len(plants)))
+    bound = (STABILITY_BOUNDARY - min_decay) / scaling.omega0
+    pool = []
+    for name, theta in starts:
+        theta = np.clip(theta, -THETA_BOUND, THETA_BOUND)
+        pool.append((name, theta, loops.abscissae(theta, everything)))
+    start_margins = tuple(-float(a.max()) * scaling.omega0 for _, _, a in pool)
+    best = min(pool, key=lambda r: _rank(r[2], bound))
+    return _result(plants, param, scaling, best, min_decay, start_margins, (), 0, 0,
+                   [OBSTRUCTED_REASON], start_time)
 
 
 def _continue(loops: _Loops, theta, abscissae, bound, optimise):

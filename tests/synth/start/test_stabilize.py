@@ -194,12 +194,12 @@ def test_bad_input_rejected():
 
 # --- synthesize's fallback -----------------------------------------------------------------
 
-def test_synthesize_falls_back_to_phase_1_and_off_keeps_the_old_error():
+def test_synthesize_falls_back_to_phase_1_by_default_and_off_keeps_the_old_error():
     plants = family_narrow_band(2)
     with warnings.catch_warnings():
         # from the phase-1 start, whose margin is small, the loop may stall (and say so)
         warnings.simplefilter("ignore", RuntimeWarning)
-        design = synthesize(plants, order=1, max_iter=5, gamma_rtol=1e-2, phase1="fallback")
+        design = synthesize(plants, order=1, max_iter=5, gamma_rtol=1e-2)   # the default
     assert design.start == "phase1"
     assert all(c.passed for c in design.certificates)
     for plant in plants:
@@ -211,9 +211,9 @@ def test_synthesize_falls_back_to_phase_1_and_off_keeps_the_old_error():
 def test_synthesize_keeps_the_shapes_result_where_they_succeed():
     plants = family_siso(3)
     default = synthesize(plants, order=1)
-    fallback = synthesize(plants, order=1, phase1="fallback")
-    assert default.start == fallback.start == "shapes"
-    assert default.compensator == fallback.compensator and default.index == fallback.index
+    off = synthesize(plants, order=1, phase1="off")
+    assert default.start == off.start == "shapes"
+    assert default.compensator == off.compensator and default.index == off.index
     both = synthesize(plants, order=1, phase1="both")
     assert both.index <= default.index
     assert both.start in ("shapes", "phase1")
@@ -242,6 +242,36 @@ def test_static_obstructions_are_the_plants_with_det_minus_A_negative():
     result = stabilize(plants, order=1, shape_starts=1, random_starts=0, continuation=False)
     assert result.failing == (1,) and result.obstructed == (1,)
     assert "none without springs can stabilise plant(s) [1]" in result.summary()
+
+
+def test_stabilize_does_not_optimise_a_statically_obstructed_family(monkeypatch):
+    # plant 1, s / (s^2 + 0.1 s - 0.5), diverges: det(-A) = -0.5 < 0 with P(0) = 0, so no
+    # compensator without springs stabilises it (static_obstructions), and nothing is tried
+    def oscillator(k):
+        return control.ss([[0.0, 1.0], [-k, -0.1]], [[0.0], [1.0]], [[0.0, 1.0]], [[0.0]])
+    plants = [oscillator(1.0), oscillator(-0.5), oscillator(2.0)]
+    calls = []
+    monkeypatch.setattr("synth.start.stabilize.minimize_nonsmooth",
+                        lambda *args, **kwargs: calls.append(args) or pytest.fail("optimised"))
+    result = stabilize(plants, order=2)
+    assert calls == [] and result.iterations == 0 and result.evaluations == 0
+    assert not result.stabilizes and not result.optimised
+    assert result.obstructed == (1,) and result.failing == (1,)
+    assert all(c.passed for c in result.certificates)
+    assert re.fullmatch(r"(shape|random)\[\d\]", result.source)
+    # the best start as it is: control's own closed loops agree on which plants it holds
+    assert result.margin == -max(result.abscissae)
+    assert [_closed_loop_abscissa(p, result.compensator) < 0 for p in plants] == [True, False,
+                                                                                 True]
+    assert "best start's margin" in result.summary()
+    assert "none without springs can stabilise plant(s) [1]" in result.summary()
+    # synthesize's default fallback gives the shapes' error and this verdict, unoptimised
+    with pytest.raises(NoStabilizingCompensatorError,
+                       match=r"none without springs can stabilise plant\(s\) \[1\]"):
+        synthesize(plants, order=1)
+    # springs lift the obstruction, so phase 1 searches (and the stub above fails it)
+    with pytest.raises(pytest.fail.Exception, match="optimised"):
+        stabilize(plants, order=1, springs=True, shape_starts=1, random_starts=0)
 
 
 def test_result_round_trips_through_json():
