@@ -83,7 +83,11 @@ def _store(cfg: Config, conventions: Conventions, store_dir: Path | None, spring
 
 def _search(cfg: Config, conventions: Conventions, bound: float, store_dir: Path | None,
             progress, seeds=()):
-    """The grid search with r <= bound (one search serves every smaller bound too)."""
+    """The grid search with r <= bound (one search serves every smaller bound too).
+
+    synthesize's default phase 1 fallback applies at every point (and in `_refine`): a point
+    the shapes cannot start may still get a design; at a chord that diverges statically
+    below max U_i phase 1 returns at once (synth.static_obstructions)."""
     radii = tuple(r for r in cfg.pinion_radii if at_most(r, bound))
     grid = {"flap_chord": cfg.flap_chords, "pinion_radius": radii} if cfg.search_grid else None
     return search_geometry(_plants_of(cfg, conventions), grid,

@@ -63,8 +63,11 @@ def _spring_design(cfg: Config, params: dict, conventions: Conventions, store_di
         plants = make_plants(params, deck_file=cfg.deck_file,
                              conventions=dataclasses.astuple(conventions),
                              speeds=design_speeds_of(cfg))
+        # phase1 "off": where the shapes fail, spring_variant's top-speed search runs phase 1
+        # on these plants at this geometry (its bisection tries max U_i too, when it gets
+        # there), so a phase-1 fallback here would only repeat its dearest trial first
         return synthesize(plants, order=cfg.order, symmetric=True, gamma_rtol=cfg.gamma_rtol,
-                          max_iter=cfg.max_iter, **options(params)), params, None
+                          max_iter=cfg.max_iter, phase1="off", **options(params)), params, None
     bound = cfg.headline_bound
     radii = tuple(r for r in cfg.pinion_radii if at_most(r, bound))
     search = search_geometry(
