@@ -213,12 +213,13 @@ class StabilizationResult:
         if self.stabilizes:
             return (f"phase 1 stabilised every plant (margin {self.margin:.4g} 1/s, from "
                     f"{self.source})")
+        proof = (f"none without springs can stabilise plant(s) {list(self.obstructed)}: "
+                 "P(0) = 0 and det(-A) < 0 (static_obstructions)")
+        if not self.optimised:      # the margin is an unoptimised start's: it says nothing
+            return f"phase 1 did not search, as {proof}"
         text = (f"phase 1 found no compensator stabilising plant(s) {list(self.failing)} "
-                f"({self.margin_name} {self.margin:.4g} 1/s, from {self.source})")
-        if self.obstructed:
-            text += (f"; none without springs can stabilise plant(s) {list(self.obstructed)}: "
-                     "P(0) = 0 and det(-A) < 0 (static_obstructions)")
-        return text
+                f"(best margin {self.margin:.4g} 1/s, from {self.source})")
+        return text + (f"; {proof}" if self.obstructed else "")
 
 
 class _Loops:

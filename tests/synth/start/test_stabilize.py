@@ -263,8 +263,9 @@ def test_stabilize_does_not_optimise_a_statically_obstructed_family(monkeypatch)
     assert result.margin == -max(result.abscissae)
     assert [_closed_loop_abscissa(p, result.compensator) < 0 for p in plants] == [True, False,
                                                                                  True]
-    assert "best start's margin" in result.summary()
-    assert "none without springs can stabilise plant(s) [1]" in result.summary()
+    assert result.summary() == ("phase 1 did not search, as none without springs can "
+                                "stabilise plant(s) [1]: P(0) = 0 and det(-A) < 0 "
+                                "(static_obstructions)")
     # synthesize's default fallback gives the shapes' error and this verdict, unoptimised
     with pytest.raises(NoStabilizingCompensatorError,
                        match=r"none without springs can stabilise plant\(s\) \[1\]"):
