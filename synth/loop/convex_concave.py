@@ -325,7 +325,8 @@ def synthesize(
         The given initial compensator is not PR / leaves the named plants unstable.
     NoStabilizingCompensatorError
         No initial given and none found: by the shapes, nor by phase 1 if it ran (then the
-        message quotes its best margin and the plants it left unstable).
+        message quotes its best margin and the plants it left unstable, or the static
+        obstruction for which it did not search).
     InfeasibleError, SolverFailedError
         The convex subproblem is infeasible / Clarabel failed (``.status``).
 
