@@ -237,7 +237,7 @@ def _beside_designs(cfg: Config, client=None):
         try:
             yield executor.submit
         finally:
-            executor.shutdown(wait=False, kill_workers=True)
+            executor.shutdown(wait=True, kill_workers=True)
 
 
 def _limits_config(cfg: Config, first_order: DesignStudyResult) -> robustness.Config:
