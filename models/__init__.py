@@ -13,7 +13,10 @@ the inertial ground, with or without the deck reaction (`PAPER_MOUNTING`: withou
 the deck across the flap hinge, or a mass per rack (`AnchorParameters`) suspended from the
 inertial frame (a compliant anchor, far side "anchor") or from the deck at the network's pivot
 (a proof mass, "proof"); the same proof masses with no network are tuned mass dampers (`tmd`).
-A section carries no mounting: every function that closes a loop takes one.
+A section carries no mounting: the section with its hardware is one validated value,
+`ControlledSection` (the section, its `Mounting`, the pinion radius and the wind's direction),
+which every function that builds the plant the networks drive, or closes a loop on it, takes
+in place of the bare section.
 A deck may give the aerodynamics of its own motion as a table of Scanlan's flutter derivatives
 (`flutter_derivatives`, `AerodynamicParameters`): the section is then a hybrid, the table for
 the deck's loads due to heave and pitch, thin-aerofoil theory for the flap terms
@@ -32,6 +35,7 @@ from .analysis import (CriticalSpeedNotFoundError, FlutterPoint, UnstableAtLower
                        track_eigenvalues)
 from .closed_loop import (NetworkAdmittance, closed_loop_critical_speed_exact, closed_loop_poles,
                           closed_loop_sensitivity_peak, closed_loop_stiffness)
+from .controlled import DEFAULT_PINION_RADIUS, ControlledSection
 from .exceptions import (InvalidFlutterDerivativesError, InvalidParameterError, ModelError,
                          OutsideTableError)
 from .deck_files import deck_path, load_deck, load_deck_anchor, shipped_decks
@@ -41,7 +45,7 @@ from .mounting import FAR_SIDES, MASS_FAR_SIDES, MOUNTING_NAMES, PAPER_MOUNTING,
 from .parameters import (INERTIA_CONVENTIONS, AerodynamicParameters, AnchorParameters,
                          BridgeSection, DeckParameters, FlapParameters, default_anchor,
                          load_anchor, load_section)
-from .plant import (DEFAULT_PINION_RADIUS, WIND_DEGREE, PlantCoefficients,
+from .plant import (WIND_DEGREE, PlantCoefficients,
                     frequency_response_exact, linearize, open_loop_model, plant_coefficients,
                     state_matrix, state_matrix_coefficients, stiffness_with_rack_springs)
 from .rational_fit import RogerFit, fit_roger
@@ -62,7 +66,7 @@ __all__ = [
     "first_unstable_speed", "flutter_point", "flutter_point_exact", "flutter_search_upper",
     "is_stable", "track_eigenvalues",
     "NetworkAdmittance", "closed_loop_critical_speed_exact", "closed_loop_poles",
-    "closed_loop_sensitivity_peak", "closed_loop_stiffness",
+    "closed_loop_sensitivity_peak", "closed_loop_stiffness", "ControlledSection",
     "InvalidFlutterDerivativesError", "InvalidParameterError", "ModelError", "OutsideTableError",
     "deck_path", "load_deck", "load_deck_anchor", "shipped_decks",
     "FlutterDerivativeTable", "flat_plate_derivatives", "flat_plate_table",

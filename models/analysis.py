@@ -25,10 +25,10 @@ import numpy as np
 from scipy.optimize import OptimizeResult, linear_sum_assignment, root
 
 from .exceptions import InvalidParameterError, ModelError, OutsideTableError
-from .mounting import PAPER_MOUNTING, Mounting
+from .controlled import DEFAULT_PINION_RADIUS, ControlledSection, check_controlled
+from .mounting import PAPER_MOUNTING
 from .parameters import BridgeSection
-from .plant import (DEFAULT_PINION_RADIUS, _check_options, _check_wind_speed, aeroelastic_model,
-                    dynamic_stiffness, open_loop_model, state_matrix,
+from .plant import (_check_wind_speed, _model, _open_loop_model, dynamic_stiffness, state_matrix,
                     stiffness_with_rack_springs)
 from .theodorsen import theodorsen, theodorsen_quartic
 
@@ -147,7 +147,7 @@ def flutter_search_upper(section: BridgeSection) -> float:
         The section never diverges, so there is nothing to derive the end from.
     """
     try:
-        return FLUTTER_SEARCH_FACTOR * divergence_speed(section)
+        return FLUTTER_SEARCH_FACTOR * divergence_speed(ControlledSection(section))
     except CriticalSpeedNotFoundError:
         raise InvalidParameterError(
             "upper: the section's static stiffness never becomes singular, so the end of "
@@ -287,32 +287,33 @@ def _static_aero_stiffness(model, steady_theodorsen: float) -> np.ndarray:
     return static
 
 
-def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
-                     rack_stiffness=None, pinion_radius: float = DEFAULT_PINION_RADIUS,
-                     mounting: Mounting = PAPER_MOUNTING) -> float:
+def divergence_speed(controlled: ControlledSection, *, approximation: str = "quartic",
+                     rack_stiffness=None) -> float:
     """Torsional divergence speed [m/s]: lowest U with det(K + K_r + U^2 K_static) = 0.
 
     Parameters
     ----------
-    section : BridgeSection
+    controlled : ControlledSection
+        The section and its ports: pinion radius and mounting, as in `models.linearize`
+        (used only with `rack_stiffness`), the wind from the front. A mounting's masses count
+        only with `rack_stiffness`: without a spring nothing holds a ground anchor to the
+        section statically, and a proof mass (carried by the deck) follows its pivot,
+        x_a = z_p, storing no energy, so it changes nothing.
     approximation : {"quartic", "exact"}
-        C(0) of the Table 1 quartic (0.99592) or the exact C(0) = 1.
+        C(0) of the Table 1 quartic (0.99592), by default the divergence of the state-space
+        plant of `models.linearize` (`ControlledSection`, Notes), or the exact C(0) = 1.
     rack_stiffness : float or sequence of float, optional
         Springs on the racks [N/m], one per port (a scalar for all): the static part
         K0 = lim s Y(s) of networks with a pole at s = 0. The loop u = -Y y gives the static
         force u = -K0 (rack displacement), i.e. K_r = B_u diag(K0) dy/dq'
         (`models.plant.stiffness_with_rack_springs`). A network with finite Y(0) exerts no
         static force, so it leaves the divergence speed where it is.
-    pinion_radius, mounting
-        The ports, as in `models.linearize` (used only with `rack_stiffness`). A mounting's
-        masses count only with `rack_stiffness`: without a spring nothing holds a ground
-        anchor to the section statically, and a proof mass (carried by the deck) follows its
-        pivot, x_a = z_p, storing no energy, so it changes nothing.
 
     Raises
     ------
     InvalidParameterError
-        A bad approximation, rack stiffness, pinion radius or mounting.
+        A bad approximation or rack stiffness, not a ControlledSection, or one with
+        ``reverse_wind`` True.
     CriticalSpeedNotFoundError
         The static stiffness never becomes singular.
 
@@ -325,15 +326,13 @@ def divergence_speed(section: BridgeSection, *, approximation: str = "quartic",
     the pivot), between the rack and the pivot: the hinge spring r^2 K0 k_a / (K0 + k_a).
     """
     steady = _steady_theodorsen(approximation)
-    if not isinstance(section, BridgeSection):
-        raise InvalidParameterError(
-            f"section must be a BridgeSection, got {type(section).__name__}")
+    c = check_controlled(controlled, function="divergence_speed")
     if rack_stiffness is None:
-        _check_options(pinion_radius, mounting)  # unused without springs, but checked
-        model = aeroelastic_model(section)  # its stiffness is the structure's alone
+        # its stiffness is the structure's alone
+        model = _model(c.section, DEFAULT_PINION_RADIUS, PAPER_MOUNTING)
         stiffness = np.array(model.stiffness)
     else:
-        model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
+        model = _model(c.section, c.pinion_radius, c.mounting)
         stiffness = stiffness_with_rack_springs(model, _rack_springs(rack_stiffness, model))
     return _static_divergence_speed(model, stiffness, steady)
 
@@ -453,8 +452,11 @@ def flutter_point_exact(section: BridgeSection, *, initial: FlutterPoint | None 
         With a derivative table, a neutral point whose reduced velocity lies outside the
         table's range (it would rest on the rational fit assumed there).
     """
+    if not isinstance(section, BridgeSection):
+        raise InvalidParameterError(
+            f"section must be a BridgeSection, got {type(section).__name__}")
     start = initial or flutter_point(section)
-    return _open_loop_flutter_exact(open_loop_model(section), start, xtol=xtol)
+    return _open_loop_flutter_exact(_open_loop_model(section, PAPER_MOUNTING), start, xtol=xtol)
 
 
 def _open_loop_flutter_exact(model, start: FlutterPoint, *, xtol: float) -> FlutterPoint:

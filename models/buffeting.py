@@ -34,12 +34,11 @@ import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from .closed_loop import NetworkAdmittance, _network_state_space
+from .controlled import ControlledSection, check_controlled
 from .exceptions import InvalidParameterError, ModelError
 from .gust import fit_gust_loads, section_gust_loads
-from .mounting import PAPER_MOUNTING, Mounting
-from .parameters import BridgeSection
-from .plant import (DEFAULT_PINION_RADIUS, _state_space_matrices, aeroelastic_model,
-                    dynamic_stiffness, linearize, open_loop_model)
+from .plant import (_state_space_matrices, aeroelastic_model, dynamic_stiffness, linearize,
+                    open_loop_model)
 from .structure import degrees_of_freedom
 from .theodorsen import theodorsen
 from .turbulence import TurbulenceParameters, shaping_filter, von_karman_spectrum
@@ -103,16 +102,14 @@ class BuffetingRMS:
         return np.array([v for v in flat if v is not None], dtype=float)
 
 
-def _setup(section, network, pinion_radius, mounting):
-    if not isinstance(section, BridgeSection):
-        raise InvalidParameterError(
-            f"section must be a BridgeSection, got {type(section).__name__}")
+def _setup(controlled, network):
+    check_controlled(controlled, function="the buffeting responses")
     if network is None:
-        return open_loop_model(section, mounting=mounting), None  # a proof mass stays (a TMD)
+        return open_loop_model(controlled), None  # a proof mass stays (a TMD)
     if not isinstance(network, NetworkAdmittance):
         raise InvalidParameterError(
             f"network must be a models.NetworkAdmittance or None, got {type(network).__name__}")
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
+    model = aeroelastic_model(controlled)
     if not model.ports:
         raise InvalidParameterError("network given but the section has no flap (no port)")
     if network.n_channels != len(model.ports):
@@ -129,15 +126,15 @@ def _padded_gust(section, model, wind_speed, omega, reference="mid_chord"):
     return out
 
 
-def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omega, *,
-                                 network: NetworkAdmittance | None = None,
-                                 pinion_radius: float = DEFAULT_PINION_RADIUS,
-                                 mounting: Mounting = PAPER_MOUNTING) -> dict:
+def buffeting_frequency_response(controlled: ControlledSection, wind_speed: float, omega, *,
+                                 network: NetworkAdmittance | None = None) -> dict:
     """Exact transfer functions from the mid-chord gust w [m/s] to every output.
 
     Parameters
     ----------
-    section : BridgeSection
+    controlled : ControlledSection
+        The section, its pinion radius and mounting, as in `models.linearize` (the wind from
+        the front); without a network only a proof mass counts (a TMD).
     wind_speed : float
         U [m/s] > 0.
     omega : array_like, shape (m,)
@@ -145,8 +142,6 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
     network : NetworkAdmittance or None
         The networks on the ports (None: the open loop, flaps free; a proof mass is then a
         tuned mass damper, `models.plant.open_loop_model`).
-    pinion_radius, mounting
-        As in models.linearize; without a network only a proof mass counts (a TMD).
 
     Returns
     -------
@@ -154,12 +149,12 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
         "coordinates" (m, n) [m or rad per m/s] over `model.coordinates`; "stroke", "velocity",
         "force" (m, p) per network [m, m/s, N/m per m/s]; "admittance" (m, p, p) K(j omega).
     """
-    model, network = _setup(section, network, pinion_radius, mounting)
+    model, network = _setup(controlled, network)
     U = check_positive(wind_speed, "wind_speed", unit="m/s")
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
         raise InvalidParameterError(f"omega must be finite frequencies > 0 rad/s, got {omega!r}")
-    loads = _padded_gust(section, model, U, omega)
+    loads = _padded_gust(controlled.section, model, U, omega)
     C = np.atleast_1d(theodorsen(omega * model.half_chord / U))
     p = len(model.ports) if network is not None else 0
     Y = (network.frequency_response(omega) if network is not None
@@ -175,11 +170,9 @@ def buffeting_frequency_response(section: BridgeSection, wind_speed: float, omeg
             "admittance": Y, "coordinate_names": model.coordinates, "ports": model.ports[:p]}
 
 
-def buffeting_state_space(section: BridgeSection, wind_speed: float,
+def buffeting_state_space(controlled: ControlledSection, wind_speed: float,
                           turbulence: TurbulenceParameters = TurbulenceParameters(), *,
-                          network: NetworkAdmittance | None = None,
-                          pinion_radius: float = DEFAULT_PINION_RADIUS,
-                          mounting: Mounting = PAPER_MOUNTING):
+                          network: NetworkAdmittance | None = None):
     """The rational closed loop driven by white noise: x' = A x + B n.
 
     Returns
@@ -192,10 +185,11 @@ def buffeting_state_space(section: BridgeSection, wind_speed: float,
         "force" (p, N) per network.
     noise_intensity : float
     """
-    model, network = _setup(section, network, pinion_radius, mounting)
+    model, network = _setup(controlled, network)
     U = check_positive(wind_speed, "wind_speed", unit="m/s")
     n = len(model.coordinates)
     filt = shaping_filter(U, turbulence)
+    section = controlled.section
     fit = fit_gust_loads(section)
     Ag, Bg, Cg, Dg = fit.state_space(U)
     keep = [("h", "alpha", "beta", "gamma").index(d) for d in degrees_of_freedom(section)]
@@ -204,7 +198,7 @@ def buffeting_state_space(section: BridgeSection, wind_speed: float,
     Cg_n[:len(keep)], Dg_n[:len(keep)] = Cg[keep], Dg[keep]
     if network is not None:
         springs = np.array(network.springs)
-        plant = linearize(section, U, pinion_radius=pinion_radius, mounting=mounting)
+        plant = linearize(controlled, U)
         Ap, Bp, Cp = (np.asarray(m) for m in (plant.A, plant.B, plant.C))
         G = model.port_velocity
         Ap = Ap.copy()
@@ -262,11 +256,9 @@ def _summary(model, network, variances, cross_power) -> BuffetingRMS:
         power=tuple(float(v) for v in cross_power[:p]))
 
 
-def buffeting_rms_rational(section: BridgeSection, wind_speed: float,
+def buffeting_rms_rational(controlled: ControlledSection, wind_speed: float,
                            turbulence: TurbulenceParameters = TurbulenceParameters(), *,
-                           network: NetworkAdmittance | None = None,
-                           pinion_radius: float = DEFAULT_PINION_RADIUS,
-                           mounting: Mounting = PAPER_MOUNTING) -> BuffetingRMS:
+                           network: NetworkAdmittance | None = None) -> BuffetingRMS:
     """RMS responses of the rational model by the Lyapunov equation A X + X A^T + pi B B^T = 0.
 
     Raises
@@ -274,10 +266,9 @@ def buffeting_rms_rational(section: BridgeSection, wind_speed: float,
     UnstableLoopError
         The rational closed loop has an eigenvalue with Re >= 0 at this wind speed.
     """
-    model, network = _setup(section, network, pinion_radius, mounting)
+    model, network = _setup(controlled, network)
     A, B, outputs, intensity = buffeting_state_space(
-        section, wind_speed, turbulence, network=network, pinion_radius=pinion_radius,
-        mounting=mounting)
+        controlled, wind_speed, turbulence, network=network)
     growth = float(np.max(np.linalg.eigvals(A).real))
     if growth >= 0.0:
         raise UnstableLoopError(f"wind_speed {wind_speed} m/s: the loop is unstable (an "
@@ -290,14 +281,11 @@ def buffeting_rms_rational(section: BridgeSection, wind_speed: float,
     return _summary(model, network, variances, power)
 
 
-def frequency_grid(section: BridgeSection, wind_speed: float, *,
-                   network: NetworkAdmittance | None = None,
-                   pinion_radius: float = DEFAULT_PINION_RADIUS,
-                   mounting: Mounting = PAPER_MOUNTING) -> np.ndarray:
+def frequency_grid(controlled: ControlledSection, wind_speed: float, *,
+                   network: NetworkAdmittance | None = None) -> np.ndarray:
     """The integration grid [rad/s]: log-spaced from 1e-4 rad/s, dense round each pole of the
     rational closed loop (the exact loop's peaks lie within a fraction of their width)."""
-    A, _, _, _ = buffeting_state_space(section, wind_speed, network=network,
-                                       pinion_radius=pinion_radius, mounting=mounting)
+    A, _, _, _ = buffeting_state_space(controlled, wind_speed, network=network)
     poles = np.linalg.eigvals(A)
     modal = poles[(poles.imag > 1e-6)]
     top = max(60.0, TOP_FACTOR * float(np.max(np.abs(modal.imag), initial=0.0)))
@@ -314,11 +302,9 @@ def frequency_grid(section: BridgeSection, wind_speed: float, *,
     return grid[(grid >= BASE_LOW) & (grid <= top)]
 
 
-def buffeting_rms_exact(section: BridgeSection, wind_speed: float,
+def buffeting_rms_exact(controlled: ControlledSection, wind_speed: float,
                         turbulence: TurbulenceParameters = TurbulenceParameters(), *,
-                        network: NetworkAdmittance | None = None,
-                        pinion_radius: float = DEFAULT_PINION_RADIUS,
-                        mounting: Mounting = PAPER_MOUNTING, omega=None) -> BuffetingRMS:
+                        network: NetworkAdmittance | None = None, omega=None) -> BuffetingRMS:
     """RMS responses with the exact C(k), exact gust loads and the exact spectrum.
 
     The variance int_0^inf |H|^2 S_w d omega is integrated by the trapezoidal rule on
@@ -330,18 +316,15 @@ def buffeting_rms_exact(section: BridgeSection, wind_speed: float,
     UnstableLoopError
         As `buffeting_rms_rational`.
     """
-    model, network = _setup(section, network, pinion_radius, mounting)
+    model, network = _setup(controlled, network)
     if omega is None:
-        A, _, _, _ = buffeting_state_space(section, wind_speed, turbulence, network=network,
-                                           pinion_radius=pinion_radius, mounting=mounting)
+        A, _, _, _ = buffeting_state_space(controlled, wind_speed, turbulence, network=network)
         growth = float(np.max(np.linalg.eigvals(A).real))
         if growth >= 0.0:
             raise UnstableLoopError(f"wind_speed {wind_speed} m/s: the loop is unstable (an "
                                     f"eigenvalue with real part {growth:.3g} 1/s)")
-        omega = frequency_grid(section, wind_speed, network=network,
-                               pinion_radius=pinion_radius, mounting=mounting)
-    response = buffeting_frequency_response(section, wind_speed, omega, network=network,
-                                            pinion_radius=pinion_radius, mounting=mounting)
+        omega = frequency_grid(controlled, wind_speed, network=network)
+    response = buffeting_frequency_response(controlled, wind_speed, omega, network=network)
     S = von_karman_spectrum(omega, wind_speed, turbulence)
 
     def integral(values):
@@ -354,12 +337,10 @@ def buffeting_rms_exact(section: BridgeSection, wind_speed: float,
     return _summary(model, network, variances, power)
 
 
-def simulate_buffeting(section: BridgeSection, wind_speed: float,
+def simulate_buffeting(controlled: ControlledSection, wind_speed: float,
                        turbulence: TurbulenceParameters = TurbulenceParameters(), *,
                        duration: float = 600.0, time_step: float = 0.02, seed: int = 0,
-                       network: NetworkAdmittance | None = None,
-                       pinion_radius: float = DEFAULT_PINION_RADIUS,
-                       mounting: Mounting = PAPER_MOUNTING) -> dict:
+                       network: NetworkAdmittance | None = None) -> dict:
     """A seeded time history of the rational model in turbulence, started in its stationary
     distribution.
 
@@ -374,12 +355,11 @@ def simulate_buffeting(section: BridgeSection, wind_speed: float,
         "time" (m,) [s]; "gust" (m,) [m/s] (the leading-edge gust); "coordinates" (m, n);
         "stroke", "force" (m, p); and the names of the coordinates and ports.
     """
-    model, network = _setup(section, network, pinion_radius, mounting)
+    model, network = _setup(controlled, network)
     duration = check_positive(duration, "duration", unit="s")
     dt = check_positive(time_step, "time_step", unit="s")
     A, B, outputs, intensity = buffeting_state_space(
-        section, wind_speed, turbulence, network=network, pinion_radius=pinion_radius,
-        mounting=mounting)
+        controlled, wind_speed, turbulence, network=network)
     if float(np.max(np.linalg.eigvals(A).real)) >= 0.0:
         raise UnstableLoopError(f"wind_speed {wind_speed} m/s: the loop is unstable")
     N = A.shape[0]

@@ -39,10 +39,9 @@ from scipy.optimize import minimize_scalar
 
 from .analysis import FlutterPoint, _neutral_point, divergence_speed
 from .exceptions import InvalidParameterError
-from .mounting import Mounting
-from .parameters import BridgeSection
-from .plant import (AeroelasticModel, _check_reverse_wind, _check_wind_speed, _plant_matrices,
-                    aeroelastic_model, dynamic_stiffness, frequency_response_exact)
+from .controlled import ControlledSection, check_controlled
+from .plant import (AeroelasticModel, _check_wind_speed, _model, _plant_matrices,
+                    dynamic_stiffness, frequency_response_exact)
 from .theodorsen import theodorsen, theodorsen_quartic
 from .validation import check_frequencies, check_per_port
 
@@ -165,13 +164,15 @@ class NetworkAdmittance:
         return K + np.diag(self.springs)[None, :, :] / s[:, None, None]
 
 
-def _checked_model(section: BridgeSection, network, pinion_radius: float,
-                   mounting: Mounting) -> AeroelasticModel:
-    """The section's model, checked to have ports and one network channel per port."""
+def _checked_model(controlled, network, *, function: str,
+                   reverse_wind: bool = False) -> AeroelasticModel:
+    """The section's model, checked to have ports and one network channel per port (the
+    reverse wind only if `function` builds it)."""
+    c = check_controlled(controlled, function=function, reverse_wind=reverse_wind)
     if not isinstance(network, NetworkAdmittance):
         raise InvalidParameterError(
             f"network: expected a models.NetworkAdmittance, found {type(network).__name__}")
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
+    model = _model(c.section, c.pinion_radius, c.mounting)
     if not model.ports:
         raise InvalidParameterError(
             "section: expected at least one flap (a controller port), found both flap chords 0")
@@ -210,25 +211,20 @@ def _network_state_space(network: NetworkAdmittance):
     return tuple(np.asarray(X, dtype=float) for X in (K0.A, K0.B, K0.C, K0.D))
 
 
-def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_speed: float, *,
-                      pinion_radius: float, mounting: Mounting,
-                      reverse_wind: bool = False) -> np.ndarray:
+def closed_loop_poles(controlled: ControlledSection, network: NetworkAdmittance,
+                      wind_speed: float) -> np.ndarray:
     """Eigenvalues of the section with its networks connected, quartic C (Table 1).
 
     Parameters
     ----------
-    section : BridgeSection
-        With at least one flap.
+    controlled : ControlledSection
+        A section with at least one flap, its pinion radius r [m], its mounting (where the
+        networks' far sides are attached, `models.plant`, masses included) and the wind's
+        direction (`models.linearize`; with the reverse wind channel j stays the real port j).
     network : NetworkAdmittance
         One channel per port of the section: K0(s) and the springs K_j on the racks.
     wind_speed : float
         U [m/s] > 0.
-    pinion_radius : float
-        r [m], radius of both pinions.
-    mounting : Mounting
-        Where the networks' far sides are attached (`models.plant`), masses included.
-    reverse_wind : bool
-        Wind from the other side (`models.linearize`); channel j stays the real port j.
 
     Returns
     -------
@@ -240,7 +236,7 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     Raises
     ------
     InvalidParameterError
-        A bad section, network, wind speed, pinion radius, mounting or reverse_wind.
+        Not a ControlledSection, a bad network or wind speed.
 
     Notes
     -----
@@ -266,11 +262,11 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     spring that carries no information about stability; this form has none, and since the
     springs come apart from K0 no tolerance decides which poles are springs.
     """
-    model = _checked_model(section, network, pinion_radius, mounting)
+    model = _checked_model(controlled, network, function="closed_loop_poles", reverse_wind=True)
     wind_speed = _check_wind_speed(wind_speed)
-    reverse_wind = _check_reverse_wind(reverse_wind)
-    A, B, C, _ = _plant_matrices(section, wind_speed, pinion_radius, mounting, reverse_wind,
-                                 springs=np.array(network.springs))
+    c = controlled
+    A, B, C, _ = _plant_matrices(c.section, wind_speed, c.pinion_radius, c.mounting,
+                                 c.reverse_wind, springs=np.array(network.springs))
     A0, B0, C0, D0 = _network_state_space(network)
     closed = np.block([[A - B @ D0 @ C, -B @ C0], [B0 @ C, A0]])
     logger.debug("closed loop at %g m/s: %d plant and %d network states (%s)", wind_speed,
@@ -278,25 +274,23 @@ def closed_loop_poles(section: BridgeSection, network: NetworkAdmittance, wind_s
     return np.linalg.eigvals(closed)
 
 
-def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wind_speed: float,
-                          omega, *, pinion_radius: float, mounting: Mounting,
+def closed_loop_stiffness(controlled: ControlledSection, network: NetworkAdmittance,
+                          wind_speed: float, omega, *,
                           approximation: str = "exact") -> np.ndarray:
     """Closed-loop dynamic stiffness Z_cl(j omega) = Z(j omega) + j omega B_u K(j omega) G.
 
     Parameters
     ----------
-    section : BridgeSection
-        With at least one flap.
+    controlled : ControlledSection
+        A section with at least one flap, its pinion radius r [m] and mounting (where the
+        networks' far sides are attached, errata E4, `models.plant`); the wind from the
+        front only.
     network : NetworkAdmittance
         One channel per port of the section.
     wind_speed : float
         U [m/s] > 0.
     omega : array_like, shape (k,)
         Frequencies [rad/s], finite and > 0.
-    pinion_radius : float
-        r [m], radius of both pinions.
-    mounting : Mounting
-        Where the networks' far sides are attached (errata E4, `models.plant`).
     approximation : {"exact", "quartic"}
         C(k) exactly (Hankel functions) or by the Table 1 quartic, k = omega b / U; on a section
         with a derivative table, the deck block by the table or by its rational fit (the
@@ -313,8 +307,8 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
     Raises
     ------
     InvalidParameterError
-        A bad section, network, wind speed, frequency, pinion radius, mounting or
-        approximation.
+        Not a ControlledSection (or one with ``reverse_wind`` True), a bad network, wind
+        speed, frequency or approximation.
 
     Notes
     -----
@@ -323,7 +317,7 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
     rack velocities y = j omega G q gives the network term j omega B_u K G, with
     G = dy/dq' and B_u the generalised forces per unit rack force.
     """
-    model = _checked_model(section, network, pinion_radius, mounting)
+    model = _checked_model(controlled, network, function="closed_loop_stiffness")
     wind_speed = _check_wind_speed(wind_speed)
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
@@ -337,23 +331,20 @@ def closed_loop_stiffness(section: BridgeSection, network: NetworkAdmittance, wi
                      for w, c_value in zip(omega, np.atleast_1d(values))])
 
 
-def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdmittance, *,
-                                     pinion_radius: float, mounting: Mounting,
-                                     start_speed: float,
+def closed_loop_critical_speed_exact(controlled: ControlledSection,
+                                     network: NetworkAdmittance, *, start_speed: float,
                                      start_frequency: float, xtol: float = NEUTRAL_POINT_XTOL,
                                      speed_rtol: float = EXACT_SPEED_RTOL) -> FlutterPoint:
     """Closed-loop critical speed with the exact C(k), from the quartic-C crossing.
 
     Parameters
     ----------
-    section : BridgeSection
-        With at least one flap.
+    controlled : ControlledSection
+        A section with at least one flap, its pinion radius r [m] and mounting (where the
+        networks' far sides are attached, errata E4, `models.plant`); the wind from the
+        front only.
     network : NetworkAdmittance
         One channel per port of the section.
-    pinion_radius : float
-        r [m].
-    mounting : Mounting
-        Where the networks' far sides are attached (errata E4, `models.plant`).
     start_speed, start_frequency : float
         The quartic-C closed-loop crossing [m/s, rad/s] (e.g. from `models.first_unstable_speed`
         on the closed-loop eigenvalues); a frequency below `STATIC_FREQUENCY_TOL` is a real
@@ -376,7 +367,8 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     Raises
     ------
     InvalidParameterError
-        A bad section, network, pinion radius, mounting, start point or tolerance.
+        Not a ControlledSection (or one with ``reverse_wind`` True), a bad network, start
+        point or tolerance.
     CriticalSpeedNotFoundError
         Static case only: the static stiffness never becomes singular.
 
@@ -389,7 +381,7 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     scaled on both sides by the inverse square root of the structural stiffness's diagonal,
     by the determinant iteration of `models.flutter_point_exact`.
     """
-    model = _checked_model(section, network, pinion_radius, mounting)
+    model = _checked_model(controlled, network, function="closed_loop_critical_speed_exact")
     for name, value, expected, positive in (
             ("start_speed", start_speed, "a finite speed > 0 m/s", True),
             ("start_frequency", start_frequency, "a finite frequency >= 0 rad/s", False),
@@ -400,9 +392,8 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
             raise InvalidParameterError(f"{name}: expected {expected}, found {value!r}")
     start_speed, start_frequency = float(start_speed), float(start_frequency)
     if start_frequency < STATIC_FREQUENCY_TOL:
-        speed = divergence_speed(section, approximation="exact",
-                                 rack_stiffness=np.array(network.springs),
-                                 pinion_radius=pinion_radius, mounting=mounting)
+        speed = divergence_speed(controlled, approximation="exact",
+                                 rack_stiffness=np.array(network.springs))
         return FlutterPoint(speed=speed, frequency=0.0)
 
     def stiffness(model, wind_speed, omega, theodorsen_value):
@@ -423,24 +414,21 @@ def closed_loop_critical_speed_exact(section: BridgeSection, network: NetworkAdm
     return FlutterPoint(speed=float(speed), frequency=float(frequency))
 
 
-def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmittance,
-                                 wind_speed: float, *, pinion_radius: float,
-                                 mounting: Mounting,
+def closed_loop_sensitivity_peak(controlled: ControlledSection, network: NetworkAdmittance,
+                                 wind_speed: float, *,
                                  approximation: str = "exact") -> tuple[float, float]:
     """sup_omega sigma_max(S(j omega)), S = (I + P(j omega) K(j omega))^-1, and where.
 
     Parameters
     ----------
-    section : BridgeSection
-        With at least one flap.
+    controlled : ControlledSection
+        A section with at least one flap, its pinion radius r [m] and mounting (where the
+        networks' far sides are attached, errata E4, `models.plant`); the wind from the
+        front only.
     network : NetworkAdmittance
         One channel per port of the section.
     wind_speed : float
         U [m/s] > 0.
-    pinion_radius : float
-        r [m].
-    mounting : Mounting
-        Where the networks' far sides are attached (errata E4, `models.plant`).
     approximation : {"exact", "quartic"}
         C(k) of P (`models.frequency_response_exact`). With "quartic" the peak is the
         H-infinity norm of the state-space sensitivity of `models.linearize` (to the accuracy
@@ -457,7 +445,8 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
     Raises
     ------
     InvalidParameterError
-        A bad section, network, wind speed, pinion radius, mounting or approximation.
+        Not a ControlledSection (or one with ``reverse_wind`` True), a bad network, wind
+        speed or approximation.
 
     Notes
     -----
@@ -467,15 +456,15 @@ def closed_loop_sensitivity_peak(section: BridgeSection, network: NetworkAdmitta
     1e-3..1e3 rad/s, can be missed. It does not check closed-loop stability: for an unstable
     loop the value is a peak of sigma_max(S(j omega)), not a norm of a stable system.
     """
-    model = _checked_model(section, network, pinion_radius, mounting)
+    model = _checked_model(controlled, network, function="closed_loop_sensitivity_peak")
     wind_speed = _check_wind_speed(wind_speed)
     _check_approximation(approximation)
     eye = np.eye(len(model.ports))
 
     def sigma(omega):
         omega = np.asarray(omega, dtype=float)
-        P = frequency_response_exact(section, wind_speed, omega, pinion_radius=pinion_radius,
-                                     mounting=mounting, approximation=approximation)
+        P = frequency_response_exact(controlled, wind_speed, omega,
+                                     approximation=approximation)
         K = network._response(omega)
         # sigma_max(S) = 1 / sigma_min(I + P K)
         return 1.0 / np.linalg.svd(eye + P @ K, compute_uv=False)[:, -1]

@@ -133,5 +133,5 @@ class Mounting:
 
 
 #: The paper's mounting (errata E4): inertial ground, the deck reaction left out; the
-#: default of every models function that takes a mounting.
+#: default of `models.ControlledSection`.
 PAPER_MOUNTING = Mounting("ground", deck_reaction=False)

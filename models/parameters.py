@@ -292,7 +292,7 @@ class BridgeSection:
     `AerodynamicParameters` takes the loads due to the deck's own heave and pitch from a
     flutter-derivative table, the flap terms still from thin-aerofoil theory (a hybrid:
     `models.tabulated_aero`). The table is taken to hold for the wind from either side
-    (`models.linearize(reverse_wind=True)`), i.e. for a section symmetric fore and aft.
+    (`models.ControlledSection.reverse_wind`), i.e. for a section symmetric fore and aft.
     """
 
     deck: DeckParameters = dataclasses.field(default_factory=DeckParameters)

@@ -100,6 +100,7 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from .aero import AeroCoefficients, aero_coefficients, aero_matrix
+from .controlled import DEFAULT_PINION_RADIUS, ControlledSection, check_controlled
 from .exceptions import InvalidParameterError
 from .mounting import PAPER_MOUNTING, Mounting
 from .parameters import BridgeSection
@@ -109,13 +110,10 @@ from .tabulated_aero import APPROXIMATIONS, TabulatedDeckLoads, tabulated_deck_l
 from .theodorsen import quartic_realization, theodorsen, theodorsen_quartic
 from .validation import check_frequencies, check_per_port, check_positive
 
-__all__ = ["DEFAULT_PINION_RADIUS", "AeroelasticModel", "aeroelastic_model",
+__all__ = ["AeroelasticModel", "aeroelastic_model",
            "open_loop_model", "linearize", "state_matrix", "frequency_response_exact",
            "dynamic_stiffness", "stiffness_with_rack_springs", "PlantCoefficients",
            "plant_coefficients", "state_matrix_coefficients", "WIND_DEGREE"]
-
-#: The paper's optimal pinion radius r [m] (Section 4), used when none is given.
-DEFAULT_PINION_RADIUS = 0.4868
 
 _PORTS = (("le", "beta"), ("te", "gamma"))
 #: Wind from the other side is the same wind on the mirrored deck (x -> -x): heave is
@@ -128,14 +126,6 @@ _MIRROR = {"h": ("h", 1.0), "alpha": ("alpha", -1.0), "beta": ("gamma", 1.0),
 
 def _check_wind_speed(wind_speed: float) -> float:
     return check_positive(wind_speed, "wind_speed", unit="m/s")
-
-
-def _check_options(pinion_radius: float, mounting: Mounting) -> None:
-    check_positive(pinion_radius, "pinion_radius", unit="m")
-    if not isinstance(mounting, Mounting):
-        raise InvalidParameterError(
-            f"mounting: expected a models.Mounting, found {type(mounting).__name__} "
-            f"{mounting!r}")
 
 
 @dataclass(frozen=True)
@@ -201,30 +191,28 @@ def _cached_model(section: BridgeSection, pinion_radius: float,
     return _build_model(section, pinion_radius, mounting)
 
 
-def aeroelastic_model(section: BridgeSection, *, pinion_radius: float = DEFAULT_PINION_RADIUS,
-                      mounting: Mounting = PAPER_MOUNTING) -> AeroelasticModel:
-    """Collect the structural, aerodynamic and port matrices of `section`.
+def aeroelastic_model(controlled: ControlledSection) -> AeroelasticModel:
+    """Collect the structural, aerodynamic and port matrices of a controlled section.
 
     Parameters
     ----------
-    section : BridgeSection
-    pinion_radius : float
-        r [m], radius of both pinions.
-    mounting : Mounting
-        Where the networks' far sides are attached (module docstring, errata E4); the
-        paper's by default.
+    controlled : ControlledSection
+        The section, its pinion radius r [m] and its mounting (module docstring, errata E4);
+        for the wind from the front (the model is wind-independent; `linearize` mirrors it
+        for the reverse wind).
 
     Raises
     ------
     InvalidParameterError
-        Not a BridgeSection, a bad pinion radius, or a mounting that is not a
-        `models.Mounting`.
+        Not a ControlledSection, or one with ``reverse_wind`` True.
     """
-    if not isinstance(section, BridgeSection):
-        raise InvalidParameterError(
-            f"section must be a BridgeSection, got {type(section).__name__}"
-        )
-    _check_options(pinion_radius, mounting)
+    check_controlled(controlled, function="aeroelastic_model")
+    return _model(controlled.section, controlled.pinion_radius, controlled.mounting)
+
+
+def _model(section: BridgeSection, pinion_radius: float, mounting: Mounting) -> \
+        AeroelasticModel:
+    """`aeroelastic_model` of validated parts."""
     # Sweeps over wind speed ask for the same wind-independent matrices many times.
     return _cached_model(section, float(pinion_radius), mounting)
 
@@ -522,9 +510,8 @@ def _with_deck_lags(A: np.ndarray, model: AeroelasticModel, U: float,
     return out
 
 
-def open_loop_model(section: BridgeSection, *,
-                    mounting: Mounting = PAPER_MOUNTING) -> AeroelasticModel:
-    """The section's model without networks, on `mounting`.
+def open_loop_model(controlled: ControlledSection) -> AeroelasticModel:
+    """The section's model without networks, on its mounting.
 
     Without a network only a proof mass (far side "proof") changes the section: it hangs on
     the deck by its suspension and stays, a tuned mass damper at the hinge line
@@ -532,18 +519,23 @@ def open_loop_model(section: BridgeSection, *,
     uses. Every other mounting, a ground anchor included (connected to nothing on the section
     until a network is), gives the bare section's model.
 
+    The pinion radius plays no part without a network: the model is built with
+    `DEFAULT_PINION_RADIUS` whatever ``controlled.pinion_radius`` is.
+
     Raises
     ------
     InvalidParameterError
-        Not a BridgeSection, or a mounting that is not a `models.Mounting`.
+        Not a ControlledSection, or one with ``reverse_wind`` True.
     """
-    if not isinstance(section, BridgeSection):
-        raise InvalidParameterError(
-            f"section must be a BridgeSection, got {type(section).__name__}")
-    _check_options(DEFAULT_PINION_RADIUS, mounting)
+    check_controlled(controlled, function="open_loop_model")
+    return _open_loop_model(controlled.section, controlled.mounting)
+
+
+def _open_loop_model(section: BridgeSection, mounting: Mounting) -> AeroelasticModel:
+    """`open_loop_model` of validated parts."""
     if mounting.is_proof_mass:
-        return aeroelastic_model(section, mounting=mounting)
-    return aeroelastic_model(section)
+        return _model(section, DEFAULT_PINION_RADIUS, mounting)
+    return _model(section, DEFAULT_PINION_RADIUS, PAPER_MOUNTING)
 
 
 def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
@@ -554,7 +546,10 @@ def state_matrix(section: BridgeSection, wind_speed: float) -> np.ndarray:
     tuned mass damper on the deck: `models.tmd_state_matrix`.
     """
     wind_speed = _check_wind_speed(wind_speed)
-    return _state_space_matrices(open_loop_model(section), wind_speed)[0]
+    if not isinstance(section, BridgeSection):
+        raise InvalidParameterError(
+            f"section must be a BridgeSection, got {type(section).__name__}")
+    return _state_space_matrices(_open_loop_model(section, PAPER_MOUNTING), wind_speed)[0]
 
 
 def _mirror_map(real_model: AeroelasticModel,
@@ -573,16 +568,10 @@ def _mirror_map(real_model: AeroelasticModel,
     return T, Pi
 
 
-def _check_reverse_wind(reverse_wind) -> bool:
-    if not isinstance(reverse_wind, (bool, np.bool_)):
-        raise InvalidParameterError(f"reverse_wind must be a bool, got {reverse_wind!r}")
-    return bool(reverse_wind)
-
-
 def _ported_model(section: BridgeSection, pinion_radius: float,
                   mounting: Mounting) -> AeroelasticModel:
     """`aeroelastic_model`, checked to have at least one controller port."""
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
+    model = _model(section, pinion_radius, mounting)
     if not model.ports:
         raise InvalidParameterError(
             "section has no flap (both flap chords are 0), so the plant has no controller port"
@@ -600,8 +589,7 @@ def _mirrored(section: BridgeSection, pinion_radius: float, mounting: Mounting, 
     """(mirrored model with its springs, T, Pi): the wind from the other side is the
     mirrored deck, its coordinates q_mirror = T q and ports u_mirror = Pi u."""
     model = _ported_model(section, pinion_radius, mounting)
-    mirrored = aeroelastic_model(section.mirrored(), pinion_radius=pinion_radius,
-                                 mounting=mounting)
+    mirrored = _model(section.mirrored(), pinion_radius, mounting)
     T, Pi = _mirror_map(model, mirrored)
     mirror_springs = None if springs is None else Pi @ np.asarray(springs, dtype=float)
     return _with_springs(mirrored, mirror_springs), T, Pi
@@ -676,19 +664,17 @@ class PlantCoefficients:
         return _evaluate(self.A, float(wind_speed))
 
 
-def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT_PINION_RADIUS,
-                       mounting: Mounting = PAPER_MOUNTING,
-                       reverse_wind: bool = False) -> PlantCoefficients:
+def plant_coefficients(controlled: ControlledSection) -> PlantCoefficients:
     """The plant of `linearize` with its state matrix as exact polynomial coefficients in U.
 
-    ``linearize(section, U, ...)`` has state matrix ``plant_coefficients(section, ...)
+    ``linearize(controlled, U)`` has state matrix ``plant_coefficients(controlled)
     .state_matrix(U)`` (to rounding: the same assembly in powers of U,
     `_state_space_coefficients`) and the same B, C for every U > 0.
 
     Parameters
     ----------
-    section, pinion_radius, mounting, reverse_wind
-        As in `linearize`.
+    controlled : ControlledSection
+        As in `linearize` (the reverse wind included).
 
     Returns
     -------
@@ -697,13 +683,11 @@ def plant_coefficients(section: BridgeSection, *, pinion_radius: float = DEFAULT
     Raises
     ------
     InvalidParameterError
-        As `linearize` (no flap, a bad pinion radius, mounting or reverse_wind).
+        As `linearize` (not a ControlledSection, or no flap).
     """
-    if not isinstance(section, BridgeSection):
-        raise InvalidParameterError(
-            f"section must be a BridgeSection, got {type(section).__name__}")
-    reverse_wind = _check_reverse_wind(reverse_wind)
-    A, B, C, model = _plant_coefficients(section, pinion_radius, mounting, reverse_wind)
+    c = check_controlled(controlled, function="plant_coefficients", reverse_wind=True)
+    A, B, C, model = _plant_coefficients(c.section, c.pinion_radius, c.mounting,
+                                         c.reverse_wind)
     n = len(model.coordinates)
     displacement = np.zeros_like(C)
     displacement[:, :n] = C[:, n:2 * n]     # C = [0, G, 0]: y = G q' = d/dt (G q)
@@ -719,32 +703,26 @@ def state_matrix_coefficients(section: BridgeSection) -> tuple:
     if not isinstance(section, BridgeSection):
         raise InvalidParameterError(
             f"section must be a BridgeSection, got {type(section).__name__}")
-    A, _, _ = _state_space_coefficients(aeroelastic_model(section))
+    model = _model(section, DEFAULT_PINION_RADIUS, PAPER_MOUNTING)
+    A, _, _ = _state_space_coefficients(model)
     return tuple(_frozen(Ak) for Ak in A)
 
 
-def linearize(section: BridgeSection, wind_speed: float, *,
-              pinion_radius: float = DEFAULT_PINION_RADIUS,
-              mounting: Mounting = PAPER_MOUNTING,
-              reverse_wind: bool = False) -> control.StateSpace:
+def linearize(controlled: ControlledSection, wind_speed: float) -> control.StateSpace:
     """The plant from rack forces to rack velocities at wind speed U (quartic C(s b/U)).
 
     Parameters
     ----------
-    section : BridgeSection
-        Must have at least one flap (otherwise there is no port; use `state_matrix`).
+    controlled : ControlledSection
+        The section, which must have at least one flap (otherwise there is no port; use
+        `state_matrix`); the pinion radius r [m]; the mounting, where the networks' far
+        sides are attached (the module docstring; with a mass, far side "anchor" or "proof",
+        one per port, suspended from the inertial frame or from the deck); and
+        ``reverse_wind``, the wind from the other side: the mirrored deck, its coordinates
+        and ports mapped back to the real ones (states keep their physical meaning; port
+        "le" stays the real LE flap, and so does its anchor).
     wind_speed : float
         U [m/s] > 0.
-    pinion_radius : float
-        r [m].
-    mounting : Mounting
-        Where the networks' far sides are attached (the module docstring): the paper's
-        inertial ground by default; with a mass (far side "anchor" or "proof") one per port,
-        suspended from the inertial frame or from the deck.
-    reverse_wind : bool
-        Wind from the other side: the mirrored deck, its coordinates and ports mapped back to
-        the real ones (states keep their physical meaning; port "le" stays the real LE flap,
-        and so does its anchor).
 
     Returns
     -------
@@ -757,9 +735,10 @@ def linearize(section: BridgeSection, wind_speed: float, *,
         networks Y_l, Y_t is closed as u = -diag(Y_l, Y_t) y. D = 0, and P(0) = 0 (velocity
         outputs).
     """
+    c = check_controlled(controlled, function="linearize", reverse_wind=True)
     wind_speed = _check_wind_speed(wind_speed)
-    reverse_wind = _check_reverse_wind(reverse_wind)
-    A, B, C, model = _plant_matrices(section, wind_speed, pinion_radius, mounting, reverse_wind)
+    A, B, C, model = _plant_matrices(c.section, wind_speed, c.pinion_radius, c.mounting,
+                                     c.reverse_wind)
     coordinates = model.coordinates
     n_deck_lag = 0 if model.deck_loads is None else model.deck_loads.lag_terms
     n_lag = A.shape[0] - 2 * len(coordinates) - 2 * n_deck_lag
@@ -793,16 +772,14 @@ def dynamic_stiffness(model: AeroelasticModel, wind_speed: float, omega,
     return structural - loads
 
 
-def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *,
-                             pinion_radius: float = DEFAULT_PINION_RADIUS,
-                             mounting: Mounting = PAPER_MOUNTING,
+def frequency_response_exact(controlled: ControlledSection, wind_speed: float, omega, *,
                              approximation: str = "exact") -> np.ndarray:
     """P(j omega) from rack forces to rack velocities with the exact C(k) (or the quartic).
 
     Parameters
     ----------
-    section, wind_speed, pinion_radius, mounting
-        As in `linearize` (masses included).
+    controlled, wind_speed
+        As in `linearize` (masses included), the wind from the front only.
     omega : array_like
         Frequencies [rad/s], > 0: a non-empty 1-D array, or a scalar for one.
     approximation : {"exact", "quartic"}
@@ -815,13 +792,14 @@ def frequency_response_exact(section: BridgeSection, wind_speed: float, omega, *
     -------
     ndarray, shape (len(omega), p, p), complex
     """
+    c = check_controlled(controlled, function="frequency_response_exact")
     wind_speed = _check_wind_speed(wind_speed)
     omega = check_frequencies(omega)
     if approximation not in APPROXIMATIONS:
         raise InvalidParameterError(
             f"approximation must be 'exact' or 'quartic', got {approximation!r}"
         )
-    model = _ported_model(section, pinion_radius, mounting)
+    model = _ported_model(c.section, c.pinion_radius, c.mounting)
     k = omega * model.half_chord / wind_speed
     values = theodorsen(k) if approximation == "exact" else theodorsen_quartic(k)
     Z = dynamic_stiffness(model, wind_speed, omega, values, approximation=approximation)

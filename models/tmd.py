@@ -22,7 +22,7 @@ whole chord as one flat plate). The flaps' mass stays in m, S_alpha and I_alpha,
 masses hang from the same hinge lines c_l b, c_t b as with free flaps.
 
 The critical speeds of either variant follow from the existing analysis: the spectra
-``np.linalg.eigvals(tmd_state_matrix(section, U, flaps=...))`` in `models.first_unstable_speed`
+``np.linalg.eigvals(tmd_state_matrix(controlled, U, flaps=...))`` in `models.first_unstable_speed`
 (`tmd_critical_speed`), its continuation to the exact C(k) (`tmd_flutter_point_exact`, the
 determinant method of `models.flutter_point_exact`), and the static divergence
 (`tmd_divergence_speed`; a TMD stores no energy statically, so free flaps give
@@ -39,9 +39,8 @@ from .aero import AeroCoefficients
 from .analysis import (FLUTTER_SEARCH_FACTOR, CriticalSpeedNotFoundError, FlutterPoint,
                        _open_loop_flutter_exact, _static_divergence_speed, _steady_theodorsen,
                        first_unstable_speed)
+from .controlled import ControlledSection, check_controlled
 from .exceptions import InvalidParameterError
-from .mounting import Mounting
-from .parameters import BridgeSection
 from .plant import (AeroelasticModel, _check_wind_speed, _frozen, _state_space_coefficients,
                     _state_space_matrices, open_loop_model)
 
@@ -56,18 +55,17 @@ TMD_FLAPS = ("free", "locked")
 #: The flap coordinates that locking removes.
 _FLAP_COORDINATES = ("beta", "gamma")
 
-def _check_section(section, mounting) -> BridgeSection:
-    if not isinstance(section, BridgeSection):
+def _check_section(controlled) -> ControlledSection:
+    check_controlled(controlled, function="the TMD models")
+    section, mounting = controlled.section, controlled.mounting
+    if not mounting.is_proof_mass:
         raise InvalidParameterError(
-            f"section must be a BridgeSection, got {type(section).__name__}")
-    if not isinstance(mounting, Mounting) or not mounting.is_proof_mass:
-        raise InvalidParameterError(
-            f"mounting: expected a models.Mounting of far side 'proof' (the TMDs' masses and "
-            f"suspensions), found {mounting!r}")
+            f"controlled.mounting: expected a models.Mounting of far side 'proof' (the TMDs' "
+            f"masses and suspensions), found {mounting!r}")
     if not (section.has_le_flap or section.has_te_flap):
         raise InvalidParameterError(
             "section has no flap (both flap chords are 0), so no hinge line carries a TMD")
-    return section
+    return controlled
 
 
 def _check_flaps(flaps) -> str:
@@ -76,16 +74,15 @@ def _check_flaps(flaps) -> str:
     return flaps
 
 
-def tmd_model(section: BridgeSection, *, mounting: Mounting, flaps: str) -> AeroelasticModel:
+def tmd_model(controlled: ControlledSection, *, flaps: str) -> AeroelasticModel:
     """The wind-independent matrices of the section with TMDs at its hinge lines.
 
     Parameters
     ----------
-    section : BridgeSection
-        With at least one flap.
-    mounting : Mounting
-        Of far side "proof": its `anchor` gives m_a [kg/m], omega_a [rad/s] and zeta_a of each
-        TMD, one per flap's hinge line.
+    controlled : ControlledSection
+        A section with at least one flap, on a mounting of far side "proof": its `anchor`
+        gives m_a [kg/m], omega_a [rad/s] and zeta_a of each TMD, one per flap's hinge line.
+        With no network the pinion radius plays no part; the wind from the front only.
     flaps : {"free", "locked"}
         The flaps free on their hinges, or locked to the deck (module docstring).
 
@@ -99,12 +96,12 @@ def tmd_model(section: BridgeSection, *, mounting: Mounting, flaps: str) -> Aero
     Raises
     ------
     InvalidParameterError
-        Not a BridgeSection, a mounting that is not proof masses, no flap, or `flaps` not in
-        `TMD_FLAPS`.
+        Not a ControlledSection, one with ``reverse_wind`` True, a mounting that is not proof
+        masses, no flap, or `flaps` not in `TMD_FLAPS`.
     """
-    _check_section(section, mounting)
+    _check_section(controlled)
     flaps = _check_flaps(flaps)
-    model = open_loop_model(section, mounting=mounting)
+    model = open_loop_model(controlled)
     if flaps == "locked":
         model = _locked(model)
     n = len(model.coordinates)
@@ -129,13 +126,13 @@ def _locked(model: AeroelasticModel) -> AeroelasticModel:
         stiffness=restricted(model.stiffness), aero=aero)
 
 
-def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, mounting: Mounting,
+def tmd_state_matrix(controlled: ControlledSection, wind_speed: float, *,
                      flaps: str) -> np.ndarray:
     """State matrix A(U) of the section with its TMDs (quartic C), open loop.
 
     Parameters
     ----------
-    section, mounting, flaps
+    controlled, flaps
         As in `tmd_model`.
     wind_speed : float
         U [m/s] > 0.
@@ -145,7 +142,7 @@ def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, mounting: Mou
     ndarray, shape (N, N)
         States: the coordinates of `tmd_model`, their rates, four lag states (and a derivative
         table's deck lags, `models.linearize`). With free flaps this is the A of
-        `models.linearize(section, U, mounting=mounting)`, the proof-mass plant with Y = 0.
+        `models.linearize(controlled, U)`, the proof-mass plant with Y = 0.
 
     Raises
     ------
@@ -153,18 +150,17 @@ def tmd_state_matrix(section: BridgeSection, wind_speed: float, *, mounting: Mou
         As `tmd_model`, or a bad wind speed.
     """
     wind_speed = _check_wind_speed(wind_speed)
-    return _state_space_matrices(tmd_model(section, mounting=mounting, flaps=flaps),
+    return _state_space_matrices(tmd_model(controlled, flaps=flaps),
                                  wind_speed)[0]
 
 
-def tmd_state_matrix_coefficients(section: BridgeSection, *, mounting: Mounting,
-                                  flaps: str) -> tuple:
-    """(A_0, A_1, A_2) with `tmd_state_matrix`(section, U, ...) = A_0 + U A_1 + U^2 A_2
+def tmd_state_matrix_coefficients(controlled: ControlledSection, *, flaps: str) -> tuple:
+    """(A_0, A_1, A_2) with `tmd_state_matrix`(controlled, U, ...) = A_0 + U A_1 + U^2 A_2
     for every U (quartic C): the polynomial the exact crossing test takes.
 
     Parameters
     ----------
-    section, mounting, flaps
+    controlled, flaps
         As in `tmd_model`.
 
     Raises
@@ -172,11 +168,11 @@ def tmd_state_matrix_coefficients(section: BridgeSection, *, mounting: Mounting,
     InvalidParameterError
         As `tmd_model`.
     """
-    A, _, _ = _state_space_coefficients(tmd_model(section, mounting=mounting, flaps=flaps))
+    A, _, _ = _state_space_coefficients(tmd_model(controlled, flaps=flaps))
     return tuple(_frozen(Ak) for Ak in A)
 
 
-def tmd_divergence_speed(section: BridgeSection, *, mounting: Mounting, flaps: str,
+def tmd_divergence_speed(controlled: ControlledSection, *, flaps: str,
                          approximation: str = "quartic") -> float:
     """Static divergence speed [m/s] of the section with its TMDs (`models.divergence_speed`).
 
@@ -186,7 +182,7 @@ def tmd_divergence_speed(section: BridgeSection, *, mounting: Mounting, flaps: s
 
     Parameters
     ----------
-    section, mounting, flaps
+    controlled, flaps
         As in `tmd_model`.
     approximation : {"quartic", "exact"}
         C(0) of the Table 1 quartic or the exact C(0) = 1.
@@ -199,11 +195,11 @@ def tmd_divergence_speed(section: BridgeSection, *, mounting: Mounting, flaps: s
         The static stiffness never becomes singular.
     """
     steady = _steady_theodorsen(approximation)
-    model = tmd_model(section, mounting=mounting, flaps=flaps)
+    model = tmd_model(controlled, flaps=flaps)
     return _static_divergence_speed(model, np.array(model.stiffness), steady)
 
 
-def tmd_critical_speed(section: BridgeSection, *, mounting: Mounting, flaps: str,
+def tmd_critical_speed(controlled: ControlledSection, *, flaps: str,
                        lower: float = 1.0, upper: float | None = None,
                        step: float = 0.5) -> FlutterPoint:
     """The lowest wind speed at which the section with its TMDs loses stability (quartic C).
@@ -213,7 +209,7 @@ def tmd_critical_speed(section: BridgeSection, *, mounting: Mounting, flaps: str
 
     Parameters
     ----------
-    section, mounting, flaps
+    controlled, flaps
         As in `tmd_model`.
     lower, upper, step : float
         Sweep range and resolution [m/s]; ``upper`` None:
@@ -227,7 +223,7 @@ def tmd_critical_speed(section: BridgeSection, *, mounting: Mounting, flaps: str
     CriticalSpeedNotFoundError, UnstableAtLowerSpeedError
         As `models.first_unstable_speed`.
     """
-    model = tmd_model(section, mounting=mounting, flaps=flaps)
+    model = tmd_model(controlled, flaps=flaps)
     if upper is None:
         upper = FLUTTER_SEARCH_FACTOR * _static_divergence_speed(
             model, np.array(model.stiffness), _steady_theodorsen("quartic"))
@@ -242,7 +238,7 @@ def tmd_critical_speed(section: BridgeSection, *, mounting: Mounting, flaps: str
 EXACT_XTOL = 1e-12
 
 
-def tmd_flutter_point_exact(section: BridgeSection, *, mounting: Mounting, flaps: str,
+def tmd_flutter_point_exact(controlled: ControlledSection, *, flaps: str,
                             initial: FlutterPoint | None = None) -> FlutterPoint:
     """Flutter speed [m/s] and frequency [rad/s] of the section with its TMDs, exact C(k).
 
@@ -251,7 +247,7 @@ def tmd_flutter_point_exact(section: BridgeSection, *, mounting: Mounting, flaps
 
     Parameters
     ----------
-    section, mounting, flaps
+    controlled, flaps
         As in `tmd_model`.
     initial : FlutterPoint, optional
         Start (U [m/s], omega [rad/s]) of the iteration.
@@ -266,8 +262,8 @@ def tmd_flutter_point_exact(section: BridgeSection, *, mounting: Mounting, flaps
     ModelError, OutsideTableError
         As `models.flutter_point_exact`.
     """
-    model = tmd_model(section, mounting=mounting, flaps=flaps)
-    start = initial or tmd_critical_speed(section, mounting=mounting, flaps=flaps)
+    model = tmd_model(controlled, flaps=flaps)
+    start = initial or tmd_critical_speed(controlled, flaps=flaps)
     if start.frequency <= 0.0:
         raise CriticalSpeedNotFoundError(
             f"the TMD's first instability at {start.speed:.6g} m/s is static divergence, not "

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
-from models import (PAPER_MOUNTING, BridgeSection, CriticalSpeedNotFoundError,
+from models import (PAPER_MOUNTING, BridgeSection, ControlledSection, CriticalSpeedNotFoundError,
                     InvalidParameterError, Mounting, divergence_speed, flutter_point_exact,
                     flutter_search_upper)
 from models.buffeting import (buffeting_frequency_response, buffeting_rms_exact,
@@ -145,7 +145,8 @@ def _open_loop_critical(section: BridgeSection) -> float | None:
     divergence = []
     for approximation in ("quartic", "exact"):
         try:
-            divergence.append(divergence_speed(section, approximation=approximation))
+            divergence.append(divergence_speed(ControlledSection(section),
+                                               approximation=approximation))
         except CriticalSpeedNotFoundError:
             pass
     return _lower(flutter, *divergence)
@@ -204,11 +205,17 @@ def _speeds(cfg: Config, setups) -> tuple:
     return tuple(float(u) for u in cfg.speeds)
 
 
-def _kwargs(setup: _Setup) -> dict:
+def _controlled(setup: _Setup) -> ControlledSection:
+    """The section with its hardware; the bare section (the paper's mounting) without a
+    network."""
     if setup.network is None:
-        return {}
-    return {"network": setup.network, "pinion_radius": setup.pinion_radius,
-            "mounting": setup.mounting}
+        return ControlledSection(setup.section)
+    return ControlledSection(setup.section, pinion_radius=setup.pinion_radius,
+                             mounting=setup.mounting)
+
+
+def _kwargs(setup: _Setup) -> dict:
+    return {} if setup.network is None else {"network": setup.network}
 
 
 def _stable(setup: _Setup, speed: float) -> bool:
@@ -238,8 +245,8 @@ def _design(setup: _Setup, speeds, turbulence) -> BuffetingDesign:
         if not _stable(setup, speed):
             deviation.append(None)
             continue
-        exact = buffeting_rms_exact(setup.section, speed, turbulence, **_kwargs(setup))
-        approx = buffeting_rms_rational(setup.section, speed, turbulence, **_kwargs(setup))
+        exact = buffeting_rms_exact(_controlled(setup), speed, turbulence, **_kwargs(setup))
+        approx = buffeting_rms_rational(_controlled(setup), speed, turbulence, **_kwargs(setup))
         for table, value in ((rms, exact), (rational, approx)):
             for name, v in value.to_json_dict().items():
                 table[name][i] = v
@@ -266,7 +273,7 @@ def _spectra(setups, speed: float, turbulence) -> Spectra | None:
     for setup in setups:
         if not _stable(setup, speed):
             continue
-        response = buffeting_frequency_response(setup.section, speed, omega, **_kwargs(setup))
+        response = buffeting_frequency_response(_controlled(setup), speed, omega, **_kwargs(setup))
         q = response["coordinates"]
         designs.append(DesignSpectra(name=setup.name,
                                      heave=tuple((np.abs(q[:, 0]) ** 2 * S).tolist()),
@@ -337,9 +344,9 @@ def _simulation(setups, cfg: Config, turbulence) -> Simulation | None:
     for setup in setups:
         if not _stable(setup, speed):
             continue
-        run = simulate_buffeting(setup.section, speed, turbulence, duration=cfg.duration,
+        run = simulate_buffeting(_controlled(setup), speed, turbulence, duration=cfg.duration,
                                  time_step=cfg.time_step, seed=cfg.seed, **_kwargs(setup))
-        A, B, outputs, intensity = buffeting_state_space(setup.section, speed, turbulence,
+        A, B, outputs, intensity = buffeting_state_space(_controlled(setup), speed, turbulence,
                                                          **_kwargs(setup))
         q = run["coordinates"]
         time_axis = run["time"][::keep]

@@ -104,8 +104,9 @@ class FlapModes:
 
 
 def loop_flap_modes(section, mounting) -> FlapModes:
-    """The coordinates and mass matrix of the plant of `models.linearize(section, ...,
-    mounting=mounting)`: ``degrees_of_freedom(section)`` and, on a mass (a models.Mounting of
+    """The coordinates and mass matrix of the plant of
+    `models.linearize(models.ControlledSection(section, mounting=mounting), ...)`:
+    ``degrees_of_freedom(section)`` and, on a mass (a models.Mounting of
     far side "anchor" or "proof"), one ``anchor_<port>`` of mass m_a per flap's port
     (models.plant's layout)."""
     dofs = tuple(degrees_of_freedom(section))

@@ -21,8 +21,8 @@ from scipy.optimize import minimize_scalar
 
 from models.plant import aeroelastic_model
 from models import (MASS_FAR_SIDES, PAPER_MOUNTING, AnchorParameters, BridgeSection,
-                    CriticalSpeedNotFoundError, FlutterPoint, Mounting, NetworkAdmittance,
-                    UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
+                    ControlledSection, CriticalSpeedNotFoundError, FlutterPoint, Mounting,
+                    NetworkAdmittance, UnstableAtLowerSpeedError, closed_loop_critical_speed_exact,
                     default_anchor, closed_loop_sensitivity_peak, divergence_speed, is_stable,
                     linearize, load_deck, load_deck_anchor, plant_coefficients,
                     state_matrix_coefficients, track_eigenvalues)
@@ -100,7 +100,7 @@ def design_speeds(section: BridgeSection) -> tuple[float, ...]:
     paper's 4..69 m/s for the paper's deck (bare-deck divergence 69.47 m/s): beyond the
     divergence of the bare deck no network with finite Y(0) can keep the loop stable.
     """
-    top = divergence_speed(section.without_flaps())
+    top = divergence_speed(ControlledSection(section.without_flaps()))
     count = int(math.ceil((top - SPEED_START) / SPEED_STEP))
     return tuple(SPEED_START + SPEED_STEP * k for k in range(max(count, 1)))
 
@@ -148,8 +148,8 @@ def design_mounting(conventions: Conventions, section: BridgeSection,
 def plant_family(section: BridgeSection, speeds, pinion_radius: float, mounting: Mounting, *,
                  reverse_wind: bool = False) -> list:
     """One models.linearize plant per wind speed (quartic C)."""
-    return [linearize(section, float(u), pinion_radius=pinion_radius, mounting=mounting,
-                      reverse_wind=reverse_wind) for u in speeds]
+    return [linearize(ControlledSection(section, pinion_radius=pinion_radius, mounting=mounting,
+                                        reverse_wind=reverse_wind), float(u)) for u in speeds]
 
 
 def sweep_end(section: BridgeSection, springs, pinion_radius: float,
@@ -173,7 +173,7 @@ def sweep_end(section: BridgeSection, springs, pinion_radius: float,
                                rack_stiffness=None if springs is None else list(springs),
                                pinion_radius=pinion_radius, mounting=mounting)
     if speed is None:
-        speed = divergence_speed(section.without_flaps())
+        speed = divergence_speed(ControlledSection(section.without_flaps()))
     return SWEEP_DIVERGENCE_FACTOR * speed
 
 
@@ -256,8 +256,8 @@ def loop_coefficients(section, comp: PassiveCompensator, pinion_radius: float,
     the loop adds a constant to A_0 (synth.closed_loop_coefficients; springs to ground act
     on the rack displacement, without an integrator state, as in synth.loop_eigenvalues).
     """
-    poly = plant_coefficients(section, pinion_radius=pinion_radius, mounting=mounting,
-                              reverse_wind=reverse_wind)
+    poly = plant_coefficients(ControlledSection(section, pinion_radius=pinion_radius,
+                                                mounting=mounting, reverse_wind=reverse_wind))
     plant = PolynomialPlant(A=poly.A, B=poly.B, C=poly.C, D=np.zeros((poly.C.shape[0],) * 2),
                             displacement=poly.displacement, interval=(0.0, math.inf))
     return closed_loop_coefficients(plant, comp)
@@ -310,9 +310,9 @@ def divergence_or_none(section, *, approximation: str, rack_stiffness, pinion_ra
                        mounting: Mounting) -> float | None:
     """models.divergence_speed [m/s], or None where the static stiffness never turns singular."""
     try:
-        return divergence_speed(section, approximation=approximation,
-                                rack_stiffness=rack_stiffness, pinion_radius=pinion_radius,
-                                mounting=mounting)
+        return divergence_speed(ControlledSection(section, pinion_radius=pinion_radius,
+                                                  mounting=mounting), approximation=approximation,
+                                rack_stiffness=rack_stiffness)
     except CriticalSpeedNotFoundError:
         return None
 
@@ -320,7 +320,8 @@ def divergence_or_none(section, *, approximation: str, rack_stiffness, pinion_ra
 def closed_loop_locus(section, comp, pinion_radius, mounting, speeds) -> np.ndarray:
     """Tracked closed-loop eigenvalues (len(speeds), n) for a root locus like Fig. 8."""
     return track_eigenvalues([loop_eigenvalues(
-        linearize(section, float(u), pinion_radius=pinion_radius, mounting=mounting), comp)
+        linearize(ControlledSection(section, pinion_radius=pinion_radius, mounting=mounting),
+                  float(u)), comp)
         for u in speeds])
 
 
@@ -408,12 +409,14 @@ def evaluate(section: BridgeSection, comp: PassiveCompensator, pinion_radius: fl
                                        per_speed_norm=(), index_stable_speeds=None)
     elif exact:
         network = network_admittance(comp)
-        peaks = [closed_loop_sensitivity_peak(section, network, u, pinion_radius=pinion_radius,
-                                              mounting=mounting)[0] for u in speeds]
+        peaks = [closed_loop_sensitivity_peak(ControlledSection(section,
+                                                                 pinion_radius=pinion_radius,
+                                                                 mounting=mounting), network,
+                                               u)[0] for u in speeds]
         point = None
         if critical is not None:
             point = closed_loop_critical_speed_exact(
-                section, network, pinion_radius=pinion_radius, mounting=mounting,
+                ControlledSection(section, pinion_radius=pinion_radius, mounting=mounting), network,
                 start_speed=critical.speed, start_frequency=critical.frequency)
         stable_exact = point is None or point.speed > max(speeds)
         # Where the exact-C loop is unstable at some U_i, the index over the stable ones.
@@ -449,7 +452,8 @@ def support_shares(section: BridgeSection, springs, pinion_radius: float,
     springs : sequence of float
         K_j [N/m per metre of span], one per port.
     """
-    model = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting)
+    model = aeroelastic_model(ControlledSection(section, pinion_radius=pinion_radius,
+                                                mounting=mounting))
     added = model.port_force @ np.diag(np.asarray(springs, dtype=float)) @ model.port_velocity
     h, alpha = model.dofs.index("h"), model.dofs.index("alpha")
     deck = section.deck
@@ -464,7 +468,8 @@ def max_spring_for_share(section: BridgeSection, share: float, pinion_radius: fl
     None when springs add no pitch support (the paper's mounting): there the share does
     not bound them.
     """
-    ports = aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting).ports
+    ports = aeroelastic_model(ControlledSection(section, pinion_radius=pinion_radius,
+                                                mounting=mounting)).ports
     per_unit = support_shares(section, np.ones(len(ports)), pinion_radius, mounting)["pitch"]
     return None if per_unit <= 0.0 else float(share / per_unit)
 

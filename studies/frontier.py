@@ -67,7 +67,7 @@ from pathlib import Path
 
 from joblib import Parallel, delayed
 
-from models import divergence_speed
+from models import ControlledSection, divergence_speed
 from synth import PassiveCompensator
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
@@ -391,7 +391,7 @@ def run(cfg: Config, *, progress=None) -> FrontierResult:
                               gamma_rtol=float(cfg.gamma_rtol), max_iter=cfg.max_iter,
                               shape_starts=cfg.shape_starts,
                               random_starts=cfg.random_starts),
-        divergence_speed=divergence_speed(physical),
+        divergence_speed=divergence_speed(ControlledSection(physical)),
         no_springs=rows[0], by_share=tuple(rows[1:len(shares) + 1]), paper_coupling=paper,
         wall_time=time.perf_counter() - wall)
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
-from models import BridgeSection, Mounting, TurbulenceParameters, open_loop_model
+from models import BridgeSection, ControlledSection, Mounting, TurbulenceParameters, open_loop_model
 from models.buffeting import buffeting_state_space
 from models.plant import aeroelastic_model
 from synth import PassiveCompensator
@@ -50,15 +50,16 @@ def mass_motion(section: BridgeSection, num_den, pinion_radius: float, mounting:
     """
     network = None if num_den is None else network_admittance(
         PassiveCompensator(num=num_den[0], den=num_den[1]))
-    model = (open_loop_model(section, mounting=mounting) if network is None else
-             aeroelastic_model(section, pinion_radius=pinion_radius, mounting=mounting))
+    model = (open_loop_model(ControlledSection(section, mounting=mounting)) if network is None else
+             aeroelastic_model(ControlledSection(section, pinion_radius=pinion_radius,
+                                                 mounting=mounting)))
     names = list(model.coordinates)
     n, b, m_a = len(names), section.deck.half_chord, mounting.anchor.mass
     out = []
     for speed in speeds:
         A, B, outputs, intensity = buffeting_state_space(
-            section, float(speed), turbulence, network=network, pinion_radius=pinion_radius,
-            mounting=mounting)
+            ControlledSection(section, pinion_radius=pinion_radius,
+                              mounting=mounting), float(speed), turbulence, network=network)
         if np.max(np.linalg.eigvals(A).real) >= 0.0:
             out.append({"speed": float(speed), "stable": False, "stroke": None, "force": None})
             continue

@@ -61,7 +61,8 @@ from pathlib import Path
 
 import numpy as np
 
-from models import AnchorParameters, BridgeSection, Mounting, divergence_speed, linearize
+from models import (AnchorParameters, BridgeSection, ControlledSection, Mounting,
+                    divergence_speed, linearize)
 from synth import (InvalidInputError, PassiveCompensator, SynthError, max_stabilized_parameter,
                    realize_admittance, synthesize, verify_design)
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
@@ -314,8 +315,8 @@ def _points(top: float, spacing: float) -> tuple[float, ...]:
 
 def _plant_of(mount: _Mount, radius: float):
     def plant(speed):
-        return linearize(mount.section, float(speed), pinion_radius=radius,
-                         mounting=mount.mounting)
+        return linearize(ControlledSection(mount.section, pinion_radius=radius,
+                                           mounting=mount.mounting), float(speed))
     return plant
 
 
@@ -554,7 +555,7 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
     wall = time.perf_counter()
     base = base_section(cfg.deck_file)
     section = design_section(base, cfg.flap_chord, PHYSICAL)
-    ceiling = float(divergence_speed(section))
+    ceiling = float(divergence_speed(ControlledSection(section)))
     ratios = tuple(sorted(float(r) for r in cfg.mass_ratios))
     orders = tuple(sorted(set(cfg.orders)))
     total = len(orders) * (len({"ground", "hinge"} & set(cfg.mountings))

@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from models import (BridgeSection, divergence_speed, eigenvalues_vs_wind, flutter_point_exact,
-                    flutter_search_upper, theodorsen, theodorsen_quartic)
+from models import (BridgeSection, ControlledSection, divergence_speed, eigenvalues_vs_wind,
+                    flutter_point_exact, flutter_search_upper, theodorsen, theodorsen_quartic)
 from models.plant import aeroelastic_model
 from models.tabulated_aero import HYBRID_ASSUMPTION
 
@@ -74,8 +74,9 @@ def critical_speeds(section: BridgeSection, cfg: Config) -> CriticalSpeeds:
     flutter fields None when no oscillatory mode becomes unstable up to the sweep's end."""
     upper = (flutter_search_upper(section) if cfg.search_upper is None
              else float(cfg.search_upper))
-    statics = {"divergence_speed": float(divergence_speed(section, approximation="quartic")),
-               "divergence_speed_exact": float(divergence_speed(section,
+    statics = {"divergence_speed": float(divergence_speed(ControlledSection(section),
+                                                          approximation="quartic")),
+               "divergence_speed_exact": float(divergence_speed(ControlledSection(section),
                                                                 approximation="exact")),
                "flutter_searched_up_to": float(upper)}
     quartic = open_loop_flutter(section, upper=upper)
@@ -94,7 +95,7 @@ def critical_speeds(section: BridgeSection, cfg: Config) -> CriticalSpeeds:
 def tabulated_aerodynamics(section: BridgeSection, bare: CriticalSpeeds,
                            flaps: CriticalSpeeds) -> TabulatedAerodynamics | None:
     """The table, its fit and the flutter points' V_r on a deck with a table, else None."""
-    loads = aeroelastic_model(section).deck_loads
+    loads = aeroelastic_model(ControlledSection(section)).deck_loads
     if loads is None:
         return None
     def reduced_velocity(speeds: CriticalSpeeds) -> float | None:

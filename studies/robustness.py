@@ -62,7 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models import is_stable, plant_coefficients
+from models import ControlledSection, is_stable, plant_coefficients
 from synth import (NotStabilizingError, PassiveCompensator, PassiveDesign, SolverFailedError,
                    disk_margin, guaranteed_margins, sensitivity_lower_bound, sensitivity_norms,
                    sensitivity_upper_estimate, synthesize)
@@ -315,7 +315,7 @@ def _evaluate_sample(base, parameters, designs, speeds, deck_file) -> dict:
             sampled, chord, radius, speeds, conventions, deck_file, springs)
         if comp is None:
             point = first_instability(plant_coefficients(
-                section, pinion_radius=radius, mounting=mounting).A,
+                ControlledSection(section, pinion_radius=radius, mounting=mounting)).A,
                 upper=sweep_end(section, None, radius, mounting))
             index = 1.0 if all(is_stable(np.linalg.eigvals(np.asarray(p.A)))
                                for p in plants) else math.inf

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models import (AnchorParameters, BridgeSection, CriticalSpeedNotFoundError, Mounting,
-                    divergence_speed, tmd_divergence_speed, tmd_model,
+from models import (AnchorParameters, BridgeSection, ControlledSection, CriticalSpeedNotFoundError,
+                    Mounting, divergence_speed, tmd_divergence_speed, tmd_model,
                     tmd_state_matrix_coefficients)
 
 from .damping_margin import FlapModes, margin_critical_speed
@@ -43,7 +43,7 @@ class TmdPoint:
 
 def _divergence(section: BridgeSection, mounting: Mounting, flaps: str) -> float:
     try:
-        return tmd_divergence_speed(section, mounting=mounting, flaps=flaps)
+        return tmd_divergence_speed(ControlledSection(section, mounting=mounting), flaps=flaps)
     except CriticalSpeedNotFoundError:
         return float("inf")
 
@@ -54,12 +54,14 @@ def tmd_point(section: BridgeSection, mass: float, frequency: float, damping_rat
     flaps "free" or "locked"."""
     tuned = Mounting("proof", anchor=AnchorParameters(mass=mass, frequency=frequency,
                                                       damping_ratio=damping_ratio))
-    coefficients = tmd_state_matrix_coefficients(section, mounting=tuned, flaps=flaps)
+    coefficients = tmd_state_matrix_coefficients(ControlledSection(section, mounting=tuned),
+                                                 flaps=flaps)
     divergence = _divergence(section, tuned, flaps)
+    bare = ControlledSection(section.without_flaps())
     end = SWEEP_DIVERGENCE_FACTOR * (divergence if np.isfinite(divergence)
-                                     else divergence_speed(section.without_flaps()))
+                                     else divergence_speed(bare))
     critical = first_instability(coefficients, upper=end)
-    model = tmd_model(section, mounting=tuned, flaps=flaps)
+    model = tmd_model(ControlledSection(section, mounting=tuned), flaps=flaps)
     margin = margin_critical_speed(coefficients, critical, zeta_m, lower=SEARCH_LOWER,
                                    modes=FlapModes(tuple(model.coordinates), model.mass))
     return TmdPoint(frequency=float(frequency), damping_ratio=float(damping_ratio),

@@ -26,7 +26,7 @@ import math
 import time
 from dataclasses import dataclass
 
-from models import BridgeSection, Mounting, linearize, plant_coefficients
+from models import BridgeSection, ControlledSection, Mounting, linearize, plant_coefficients
 from synth import (CriticalParameterResult, InvalidInputError, PassiveDesign, SynthError,
                    max_stabilized_parameter)
 
@@ -132,8 +132,10 @@ def free_flap_limit(section: BridgeSection, pinion_radius: float, mounting: Moun
     (studies.designs.first_instability on models.plant_coefficients); ``upper`` if none is
     below it. Every top design speed below it has a design (Y = 0 itself), so a search for
     the highest one need not look lower."""
-    point = first_instability(plant_coefficients(section, pinion_radius=pinion_radius,
-                                                 mounting=mounting).A, upper=upper)
+    point = first_instability(plant_coefficients(ControlledSection(section,
+                                                                    pinion_radius=pinion_radius,
+                                                                    mounting=mounting)).A,
+                               upper=upper)
     return float(upper) if point is None else float(point.speed)
 
 
@@ -142,7 +144,8 @@ def bridge_plants(section: BridgeSection, pinion_radius: float, mounting: Mounti
     flaps and inertia convention (studies.designs.design_section), pinion radius r [m] and
     mounting (studies.designs.design_mounting)."""
     def plant_of(speed: float):
-        return linearize(section, float(speed), pinion_radius=pinion_radius, mounting=mounting)
+        return linearize(ControlledSection(section, pinion_radius=pinion_radius, mounting=mounting),
+                         float(speed))
     return plant_of
 
 

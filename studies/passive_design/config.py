@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from models import CriticalSpeedNotFoundError, divergence_speed
+from models import ControlledSection, CriticalSpeedNotFoundError, divergence_speed
 from synth.loop.geometry import SCAN_POINTS
 
 from ..common import check_support_share
@@ -158,7 +158,7 @@ def _free_divergence(base, chord: float, conventions: Conventions) -> float:
     """Open-loop divergence speed [m/s] with free flaps of ``chord`` [m] (quartic C; inf if
     the static stiffness never turns singular). A network with finite Y(0) leaves it there."""
     try:
-        return divergence_speed(design_section(base, chord, conventions))
+        return divergence_speed(ControlledSection(design_section(base, chord, conventions)))
     except CriticalSpeedNotFoundError:
         return math.inf
 

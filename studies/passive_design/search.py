@@ -18,7 +18,7 @@ from pathlib import Path
 
 from scipy.optimize import brentq
 
-from models import divergence_speed
+from models import ControlledSection, divergence_speed
 from synth import NoDesignError, refine_geometry, search_geometry
 from synth.loop.geometry import best_point
 from synth.serialization import number_or
@@ -130,7 +130,7 @@ def chord_lower_limit(cfg: Config, conventions: Conventions, chord: float) -> fl
     base, top = base_section(cfg.deck_file), max(design_speeds_of(cfg))
 
     def margin(c):
-        return divergence_speed(design_section(base, c, conventions)) - top
+        return divergence_speed(ControlledSection(design_section(base, c, conventions))) - top
 
     below = sorted(c for c in cfg.feasibility_chords if c < chord) + [chord]
     for lo, hi in zip(below[-2::-1], below[:0:-1]):
@@ -209,8 +209,9 @@ def _feasibility(cfg: Config, conventions: Conventions, pinion_radius: float,
         section = design_section(base, chord, conventions)
         mounting = design_mounting(conventions, section, cfg.deck_file)
         rows.append(DivergenceRow(
-            flap_chord=float(chord), divergence_speed=divergence_speed(section),
-            divergence_speed_exact=divergence_speed(section, approximation="exact"),
+            flap_chord=float(chord), divergence_speed=divergence_speed(ControlledSection(section)),
+            divergence_speed_exact=divergence_speed(ControlledSection(section),
+                                                    approximation="exact"),
             divergence_with_rack_spring=tuple(
                 SpringRow(spring_stiffness=float(k), **{
                     key: number_or(divergence_or_none(

@@ -14,7 +14,7 @@ from models.exceptions import InvalidParameterError
 from models.parameters import BridgeSection
 from models.plant import state_matrix
 from models.theodorsen import theodorsen
-from models import PAPER_MOUNTING, Mounting
+from models import PAPER_MOUNTING, ControlledSection, Mounting
 
 GROUND = Mounting("ground")
 
@@ -33,7 +33,7 @@ def test_bare_deck_flutter_is_the_papers_52(bare_flutter):
 
 def test_bare_deck_divergence_is_the_papers_70():
     # Paper Fig. 6: "approximately 70 m/s" -> within 2 m/s.
-    assert abs(divergence_speed(BARE) - 70.0) < 2.0
+    assert abs(divergence_speed(ControlledSection(BARE)) - 70.0) < 2.0
 
 
 def test_exact_divergence_is_the_classical_closed_form():
@@ -43,14 +43,16 @@ def test_exact_divergence_is_the_classical_closed_form():
                             / (math.pi * deck.air_density * deck.half_chord**2))
     # heave carries no static load, so -K^-1 Ks is triangular and its eigenvalue one entry:
     # both sides are O(10) flops, a few eps; 1e-12 is 4500 eps
-    assert divergence_speed(BARE, approximation="exact") == pytest.approx(closed_form, rel=1e-12)
+    assert divergence_speed(ControlledSection(BARE),
+                            approximation="exact") == pytest.approx(closed_form, rel=1e-12)
     # The quartic's C(0) = 0.99592 (Table 1) scales it by 1/sqrt(0.99592); that constant is
     # the quartic's exactly (QUARTIC_NUMERATOR[0]), so the same few eps.
-    assert divergence_speed(BARE) == pytest.approx(closed_form / math.sqrt(0.99592), rel=1e-12)
+    assert divergence_speed(ControlledSection(BARE)) == pytest.approx(
+        closed_form / math.sqrt(0.99592), rel=1e-12)
 
 
 def test_divergence_is_a_real_eigenvalue_through_zero():
-    u_d = divergence_speed(BARE)
+    u_d = divergence_speed(ControlledSection(BARE))
     smallest = [np.min(np.abs(np.linalg.eigvals(state_matrix(BARE, u)))) for u in (u_d,)]
     # Bauer-Fike for that simple eigenvalue: eps ||A|| kappa = 2.2e-16 * 324 * 1.05e5 = 8e-9
     # (kappa its eigenvalue condition number), u_d's own few eps moving it by ~1e-15
@@ -123,7 +125,8 @@ def test_flaps_do_not_lower_the_critical_speeds(bare_flutter):
     """Section 4: the 30 rad/s flap springs are chosen so as not to lower either speed much."""
     flaps = BridgeSection()
     assert flutter_point(flaps).speed > bare_flutter.speed - 1.0
-    assert divergence_speed(flaps) > divergence_speed(BARE) - 1.0
+    assert (divergence_speed(ControlledSection(flaps))
+            > divergence_speed(ControlledSection(BARE)) - 1.0)
 
 
 def test_track_eigenvalues_follows_crossing_branches():
@@ -152,7 +155,7 @@ def test_bad_sweep_arguments(kwargs, match):
 
 def test_bad_approximation_name():
     with pytest.raises(InvalidParameterError, match=r"approximation must be 'quartic' or 'exact'"):
-        divergence_speed(BARE, approximation="pade")
+        divergence_speed(ControlledSection(BARE), approximation="pade")
 
 
 def test_first_unstable_speed_finds_flutter_and_divergence(bare_flutter):
@@ -185,16 +188,17 @@ def test_rack_springs_move_divergence_as_the_closed_loop_says(mounting):
 
     section = BridgeSection().with_flaps(leading_edge_chord=2.0, trailing_edge_chord=2.0)
     spring, damper = 5.0e3, 2.0e3
-    u_d = divergence_speed(section, rack_stiffness=spring, pinion_radius=1.0, mounting=mounting)
+    u_d = divergence_speed(ControlledSection(section, pinion_radius=1.0, mounting=mounting),
+                           rack_stiffness=spring)
     # the springs move it by 6e-3 (paper) and 0.16 (grounded) of itself, not by rounding
-    assert u_d != pytest.approx(divergence_speed(section), rel=1e-3)
+    assert u_d != pytest.approx(divergence_speed(ControlledSection(section)), rel=1e-3)
     network = control.ss(control.tf([damper, spring], [1.0, 0.0]))
     from models.plant import linearize
 
     def unstable_real_eigenvalues(u):
         # The spring's integrator adds a conserved mode (its state minus the rack
         # displacement) with eigenvalue 0: count only clearly positive real eigenvalues.
-        plant = linearize(section, u, pinion_radius=1.0, mounting=mounting)
+        plant = linearize(ControlledSection(section, pinion_radius=1.0, mounting=mounting), u)
         poles = control.feedback(plant, control.append(network, network), sign=-1).poles()
         return int(np.sum((np.abs(poles.imag) < 1e-9) & (poles.real > 1e-9)))
 
@@ -207,7 +211,7 @@ def test_rack_springs_move_divergence_as_the_closed_loop_says(mounting):
 def test_passive_rack_springs_lower_divergence_with_the_paper_coupling():
     """With the torque-only coupling a spring to ground can only lower divergence."""
     section = BridgeSection().with_flaps(leading_edge_chord=2.0, trailing_edge_chord=2.0)
-    speeds = [divergence_speed(section, rack_stiffness=k, pinion_radius=1.0)
+    speeds = [divergence_speed(ControlledSection(section, pinion_radius=1.0), rack_stiffness=k)
               for k in (0.0, 1e2, 1e3, 1e4, 1e5, 1e6)]
     assert all(b < a for a, b in zip(speeds, speeds[1:]))
 
@@ -234,4 +238,4 @@ def test_unstable_at_the_lower_speed_is_its_own_error():
 ])
 def test_bad_rack_stiffness(value, match):
     with pytest.raises(InvalidParameterError, match=match):
-        divergence_speed(BridgeSection(), rack_stiffness=value)
+        divergence_speed(ControlledSection(BridgeSection()), rack_stiffness=value)

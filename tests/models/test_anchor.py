@@ -17,10 +17,11 @@ from numpy.testing import assert_allclose
 from networks import static_network
 from spectra import assert_same_spectrum
 
-from models import (AnchorParameters, BridgeSection, InvalidParameterError, Mounting,
-                    closed_loop_poles, closed_loop_sensitivity_peak, closed_loop_stiffness,
-                    default_anchor, divergence_speed, frequency_response_exact, linearize,
-                    load_anchor, load_deck, load_deck_anchor, load_section)
+from models import (AnchorParameters, BridgeSection, ControlledSection, InvalidParameterError,
+                    Mounting, closed_loop_poles, closed_loop_sensitivity_peak,
+                    closed_loop_stiffness, default_anchor, divergence_speed,
+                    frequency_response_exact, linearize, load_anchor, load_deck, load_deck_anchor,
+                    load_section)
 from models.plant import aeroelastic_model
 
 BASE = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
@@ -108,11 +109,11 @@ def test_bad_anchor_tables(tmp_path, text, match):
 # --- the anchored plant --------------------------------------------------------------------
 
 def test_anchor_coordinates_and_ports():
-    m = aeroelastic_model(BASE, pinion_radius=R, mounting=ANCHORED)
+    m = aeroelastic_model(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED))
     assert m.coordinates == ("h", "alpha", "beta", "gamma", "anchor_le", "anchor_te")
     assert_allclose(m.port_velocity[:, 4:], -np.eye(2), rtol=0, atol=0)  # exact: entries 0, -1
     assert_allclose(m.port_force, m.port_velocity.T, rtol=0, atol=0)  # virtual work
-    plant = linearize(BASE, 30.0, pinion_radius=R, mounting=ANCHORED)
+    plant = linearize(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED), 30.0)
     assert plant.nstates == 16
     assert plant.state_labels[4:6] == ["anchor_le", "anchor_te"]
     assert plant.state_labels[10:12] == ["anchor_le_dot", "anchor_te_dot"]
@@ -121,8 +122,8 @@ def test_anchor_coordinates_and_ports():
 def test_without_networks_the_anchors_are_free_oscillators():
     """Nothing connects an anchor to the deck until a network does: the open-loop spectrum
     is the anchorless plant's plus -zeta_a omega_a +/- j omega_a sqrt(1 - zeta_a^2) per anchor."""
-    anchored = linearize(BASE, 30.0, pinion_radius=R, mounting=ANCHORED).poles()
-    bare = linearize(BASE, 30.0, pinion_radius=R, mounting=GROUND).poles()
+    anchored = linearize(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED), 30.0).poles()
+    bare = linearize(ControlledSection(BASE, pinion_radius=R, mounting=GROUND), 30.0).poles()
     zeta, omega = ANCHOR.damping_ratio, ANCHOR.frequency
     anchor_pole = complex(-zeta * omega, omega * math.sqrt(1.0 - zeta**2))
     expected = np.concatenate([bare, [anchor_pole, anchor_pole.conjugate()] * 2])
@@ -135,15 +136,15 @@ def test_a_rigid_network_carries_its_anchor_with_the_rack():
     """Harmonic heave load at 0.3 rad/s: with a stiff spring (K = 1e9 N/m) in each network
     the anchor displacement equals the rack's to ~|k_a - m_a w^2 + j w c_a| / K ~ 1e-6; with
     a soft one (1 N/m) the anchor barely moves."""
-    m = aeroelastic_model(BASE, pinion_radius=R, mounting=ANCHORED)
+    m = aeroelastic_model(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED))
     rack = m.port_velocity[:, :4]  # rack displacement of h, alpha, beta, gamma
     load = np.zeros(6)
     load[0] = 1.0e5  # N/m on heave
 
     def displacements(K):
         spring = static_network((0.0, 0.0), springs=(K, K))
-        Z = closed_loop_stiffness(BASE, spring, 20.0, [0.3], pinion_radius=R,
-                                  mounting=ANCHORED)[0]
+        Z = closed_loop_stiffness(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED),
+                                  spring, 20.0, [0.3])[0]
         q = np.linalg.solve(Z, load)
         return rack @ q[:4], q[4:]
 
@@ -158,17 +159,17 @@ def test_a_rigid_network_carries_its_anchor_with_the_rack():
 @pytest.mark.parametrize("speed", [8.0, 45.0, 69.0])
 def test_state_space_equals_frequency_domain_construction(speed):
     """As tests/models/test_plant.py for the anchored plant: quartic C in both forms."""
-    plant = linearize(BASE, speed, pinion_radius=R, mounting=ANCHORED)
-    direct = frequency_response_exact(BASE, speed, OMEGA, pinion_radius=R,
-                                      mounting=ANCHORED, approximation="quartic")
+    plant = linearize(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED), speed)
+    direct = frequency_response_exact(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED),
+                                      speed, OMEGA, approximation="quartic")
     # both are backward-stable solves: Skeel's componentwise bound n eps |C||M^-1||M||M^-1 B|
     # (blind to the units' scaling, unlike cond(M) ~ 2e9) is below 1/300 of this tolerance
     # for both forms here
     assert_allclose(response(plant, OMEGA), direct, rtol=1e-9,
                     atol=1e-12 * np.abs(direct).max())
     # a model difference: Table 1's quartic is within 0.0022 of C, 0.15% of max |P| here
-    exact = frequency_response_exact(BASE, speed, OMEGA, pinion_radius=R,
-                                     mounting=ANCHORED)
+    exact = frequency_response_exact(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED),
+                                     speed, OMEGA)
     assert np.abs(exact - direct).max() < 0.01 * np.abs(exact).max()  # as the bare plant
     # P(0) = 0 (velocity outputs); the zeros are structural (Skeel's bound is 0 at w = 0)
     assert np.abs(response(plant, [0.0])).max() <= 1e-12 * np.abs(direct).max()
@@ -180,36 +181,39 @@ def test_static_anchor_spring_is_in_series_with_the_rack_spring(approximation, K
     """No air acts on the anchor, so statically x_a minimises the spring energy
     K (g q - x_a)^2 / 2 + k_a x_a^2 / 2 (g q the rack displacement): x_a = K g q / (K + k_a),
     leaving the energy of the rack spring K k_a / (K + k_a) on inertial ground."""
-    anchored = divergence_speed(BASE, approximation=approximation, rack_stiffness=K,
-                                pinion_radius=R, mounting=ANCHORED)
+    anchored = divergence_speed(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED),
+                                approximation=approximation, rack_stiffness=K)
     k_a = ANCHOR.stiffness
-    series = divergence_speed(BASE, approximation=approximation,
-                              rack_stiffness=K * k_a / (K + k_a), pinion_radius=R,
-                              mounting=GROUND)
+    series = divergence_speed(ControlledSection(BASE, pinion_radius=R, mounting=GROUND),
+                              approximation=approximation,
+                              rack_stiffness=K * k_a / (K + k_a))
     # two static eigenproblems whose entries agree to a few eps: each speed to eps (cond(K)
     # + kappa ||K^-1 Ks|| / mu) / 2 < 1.5e4 eps = 4e-12 here (kappa the eigenvalue's
     # condition number); 1e-9 is 250 times that
     assert anchored == pytest.approx(series, rel=1e-9)
     # and the anchor matters: the same spring on inertial ground gives another speed (4e-4 of
     # it at K = 100, 0.7 at K = 1e5), far beyond the agreement above
-    direct = divergence_speed(BASE, approximation=approximation, rack_stiffness=K,
-                              pinion_radius=R, mounting=GROUND)
+    direct = divergence_speed(ControlledSection(BASE, pinion_radius=R, mounting=GROUND),
+                              approximation=approximation, rack_stiffness=K)
     assert abs(direct - anchored) > 1e-6 * anchored
 
 
 def test_divergence_without_springs_ignores_the_anchor():
     # exact: without springs the stiffness is the structure's, the same computation
-    assert divergence_speed(BASE, mounting=ANCHORED) == divergence_speed(BASE)
+    assert (divergence_speed(ControlledSection(BASE, mounting=ANCHORED))
+            == divergence_speed(ControlledSection(BASE)))
 
 
 @pytest.mark.parametrize("speed", [20.0, 45.0])
 def test_reversed_wind_is_the_hand_mirrored_deck_with_ports_and_anchors_swapped(speed):
     mirrored = BASE.mirrored()
-    reversed_wind = linearize(BASE, speed, pinion_radius=R, mounting=ANCHORED,
-                              reverse_wind=True)
-    assert reversed_wind.state_labels == linearize(BASE, speed, pinion_radius=R,
-                                                   mounting=ANCHORED).state_labels
-    by_hand = response(linearize(mirrored, speed, pinion_radius=R, mounting=ANCHORED),
+    reversed_wind = linearize(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED,
+                                                reverse_wind=True), speed)
+    assert reversed_wind.state_labels == linearize(ControlledSection(BASE, pinion_radius=R,
+                                                                      mounting=ANCHORED),
+                                                    speed).state_labels
+    by_hand = response(linearize(ControlledSection(mirrored, pinion_radius=R, mounting=ANCHORED),
+                                 speed),
                        OMEGA)[:, ::-1, ::-1]
     # two backward-stable solves: Skeel's bound n eps |C||M^-1||M||M^-1 B| is below 1e-12 of
     # the largest entry for both; 1e-10 is a hundred times that
@@ -223,12 +227,12 @@ def test_closed_loop_with_anchors_is_the_state_space_one():
     and against a dense grid of it."""
     c = 2.0e4
     damper = static_network((c, c))
-    plant = linearize(BASE, 30.0, pinion_radius=R, mounting=ANCHORED)
+    plant = linearize(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED), 30.0)
     S = control.feedback(control.ss([], [], [], np.eye(2)), plant * (c * np.eye(2)))
     assert np.max(S.poles().real) < 0.0
-    value, frequency = closed_loop_sensitivity_peak(BASE, damper, 30.0, pinion_radius=R,
-                                                    mounting=ANCHORED,
-                                                    approximation="quartic")
+    value, frequency = closed_loop_sensitivity_peak(ControlledSection(BASE, pinion_radius=R,
+                                                                       mounting=ANCHORED), damper,
+                                                     30.0, approximation="quartic")
 
     def sigma(omega):
         return np.linalg.svd(response(S, omega), compute_uv=False)[:, 0]
@@ -241,5 +245,6 @@ def test_closed_loop_with_anchors_is_the_state_space_one():
     assert value >= sigma(np.logspace(-3, 3, 4000)).max() * (1.0 - 1e-9)
     # Bauer-Fike after geev's balancing: eps ||A|| kappa_max is 2.6e-14 of the largest
     # |eigenvalue| for S's realisation; 1e-9 leaves the block form's own rounding room
-    spectrum = closed_loop_poles(BASE, damper, 30.0, pinion_radius=R, mounting=ANCHORED)
+    spectrum = closed_loop_poles(ControlledSection(BASE, pinion_radius=R, mounting=ANCHORED),
+                                 damper, 30.0)
     assert_same_spectrum(spectrum, S.poles(), rtol=1e-9)

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from models import (BridgeSection, FlutterPoint, InvalidParameterError, NetworkAdmittance,
-                    closed_loop_critical_speed_exact, closed_loop_sensitivity_peak,
-                    closed_loop_stiffness, divergence_speed, first_unstable_speed,
-                    flutter_point, flutter_point_exact, linearize, theodorsen)
+from models import (BridgeSection, ControlledSection, FlutterPoint, InvalidParameterError,
+                    NetworkAdmittance, closed_loop_critical_speed_exact,
+                    closed_loop_sensitivity_peak, closed_loop_stiffness, divergence_speed,
+                    first_unstable_speed, flutter_point, flutter_point_exact, linearize,
+                    theodorsen)
 from models.plant import aeroelastic_model, dynamic_stiffness
 from networks import diagonal_network, static_network
 from models import PAPER_MOUNTING, Mounting
@@ -57,15 +58,15 @@ def scaled_conditioning(model, Z):
 @pytest.mark.parametrize("mounting", [PAPER_MOUNTING, GROUND], ids=lambda m: m.name)
 @pytest.mark.parametrize("speed", [9.0, 44.0, 64.0])
 def test_quartic_sensitivity_peak_is_the_state_space_hinf_norm(network, lags, mounting, speed):
-    plant = linearize(SECTION, speed, pinion_radius=R, mounting=mounting)
+    plant = linearize(ControlledSection(SECTION, pinion_radius=R, mounting=mounting), speed)
     S = control.feedback(control.ss([], [], [], np.eye(2)), plant * lag_statespace(lags))
     assert np.max(S.poles().real) < 0.0  # a stable loop, so the peak is the H-inf norm
     # slycot ab13dd with relative accuracy 1e-10 (1e-12 is too tight: at 9 m/s "grounded" it
     # returns the value at omega = inf, 1.0, instead of the peak 1.0598).
     norm, _ = control.linfnorm(S, tol=1e-10)
-    value, frequency = closed_loop_sensitivity_peak(SECTION, network, speed, pinion_radius=R,
-                                                    mounting=mounting,
-                                                    approximation="quartic")
+    value, frequency = closed_loop_sensitivity_peak(ControlledSection(SECTION, pinion_radius=R,
+                                                                       mounting=mounting), network,
+                                                     speed, approximation="quartic")
     # The polish locates omega to ~sqrt(eps) = 1.5e-8 relative (scipy's bounded Brent), so the
     # value is off by ~(Q * 1.5e-8)^2 < 1e-12 for peaks of quality Q < 100; with ab13dd's 1e-10
     # that is well inside 1e-9.
@@ -79,10 +80,11 @@ def test_quartic_sensitivity_peak_is_the_state_space_hinf_norm(network, lags, mo
 
 def test_exact_sensitivity_peak_is_close_to_the_quartic_one():
     # The quartic is within 0.5% of C(k) (Table 1), so the peaks differ by far less than 1%.
-    quartic, _ = closed_loop_sensitivity_peak(SECTION, LAG, 44.0, pinion_radius=R,
-                                              mounting=PAPER_MOUNTING, approximation="quartic")
-    exact, _ = closed_loop_sensitivity_peak(SECTION, LAG, 44.0, pinion_radius=R,
-                                            mounting=PAPER_MOUNTING)
+    quartic, _ = closed_loop_sensitivity_peak(ControlledSection(SECTION, pinion_radius=R,
+                                                                 mounting=PAPER_MOUNTING), LAG,
+                                               44.0, approximation="quartic")
+    exact, _ = closed_loop_sensitivity_peak(ControlledSection(SECTION, pinion_radius=R,
+                                                              mounting=PAPER_MOUNTING), LAG, 44.0)
     assert exact != quartic
     assert exact == pytest.approx(quartic, rel=1e-2)
 
@@ -99,16 +101,17 @@ def open_loop_flutter():
 def test_vanishing_network_gives_the_open_loop_exact_flutter_point(open_loop_flutter,
                                                                    mounting):
     quartic, reference = open_loop_flutter
-    point = closed_loop_critical_speed_exact(SECTION, damper(1e-12), pinion_radius=R,
-                                             mounting=mounting, start_speed=quartic.speed,
-                                             start_frequency=quartic.frequency)
+    point = closed_loop_critical_speed_exact(ControlledSection(SECTION, pinion_radius=R,
+                                                                mounting=mounting), damper(1e-12),
+                                              start_speed=quartic.speed,
+                                              start_frequency=quartic.frequency)
     # A 1e-12 N s/m damper changes the scaled determinant by ~1e-18; both iterations stop at
     # a relative step of 1e-12.
     assert point.speed == pytest.approx(reference.speed, rel=1e-10)
     assert point.frequency == pytest.approx(reference.frequency, rel=1e-10)
     # Independently of any root-finder: the open-loop Z(j omega) with the exact C(k) is
     # singular there, and clearly not 0.1% away.
-    model = aeroelastic_model(SECTION)
+    model = aeroelastic_model(ControlledSection(SECTION))
 
     def conditioning(speed, omega):
         c_value = theodorsen(np.array([omega * model.half_chord / speed]))[0]
@@ -123,9 +126,10 @@ def test_a_far_neutral_point_or_a_lost_iteration_gives_nan():
     # From 80 m/s the iteration converges to the 51.3 m/s flutter point: another crossing,
     # more than 5% away, so rejected; from (30 m/s, 2 rad/s) it runs to U < 0.
     for start_speed, start_frequency in ((80.0, 0.7), (30.0, 2.0)):
-        point = closed_loop_critical_speed_exact(SECTION, damper(1e-12), pinion_radius=R,
-                                                 mounting=PAPER_MOUNTING, start_speed=start_speed,
-                                                 start_frequency=start_frequency)
+        point = closed_loop_critical_speed_exact(ControlledSection(SECTION, pinion_radius=R,
+                                                                    mounting=PAPER_MOUNTING),
+                                                  damper(1e-12), start_speed=start_speed,
+                                                  start_frequency=start_frequency)
         assert isinstance(point, FlutterPoint)
         assert math.isnan(point.speed) and math.isnan(point.frequency)
 
@@ -136,17 +140,18 @@ def test_damped_closed_loop_flutter_is_a_root_of_the_hand_built_stiffness():
     K = control.ss([], [], [], c * np.eye(2))
 
     def spectrum(speed):
-        return control.feedback(linearize(SECTION, speed, pinion_radius=R,
-                                          mounting=GROUND), K).poles()
+        return control.feedback(linearize(ControlledSection(SECTION, pinion_radius=R,
+                                                            mounting=GROUND), speed), K).poles()
     quartic = first_unstable_speed(spectrum, lower=4.0, upper=120.0, step=0.5)
     assert quartic.frequency > 0.1
-    point = closed_loop_critical_speed_exact(SECTION, damper(c), pinion_radius=R,
-                                             mounting=GROUND, start_speed=quartic.speed,
-                                             start_frequency=quartic.frequency)
+    point = closed_loop_critical_speed_exact(ControlledSection(SECTION, pinion_radius=R,
+                                                                mounting=GROUND), damper(c),
+                                              start_speed=quartic.speed,
+                                              start_frequency=quartic.frequency)
     # The quartic's C is within 0.5% of C(k) (Table 1): the crossing moves by less.
     assert point.speed == pytest.approx(quartic.speed, rel=5e-3)
     assert point.frequency == pytest.approx(quartic.frequency, rel=5e-3)
-    model = aeroelastic_model(SECTION, pinion_radius=R, mounting=GROUND)
+    model = aeroelastic_model(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND))
 
     def conditioning(speed, omega):
         c_value = theodorsen(np.array([omega * model.half_chord / speed]))[0]
@@ -164,22 +169,22 @@ def test_damped_closed_loop_flutter_is_a_root_of_the_hand_built_stiffness():
 @pytest.mark.parametrize("spring", [5.0e4, 2.0e5])
 def test_spring_network_diverges_at_the_divergence_speed_with_those_springs(spring):
     network = static_network((0.0, 0.0), springs=(spring, spring))
-    reference = divergence_speed(SECTION, approximation="exact", rack_stiffness=spring,
-                                 pinion_radius=R, mounting=GROUND)
+    reference = divergence_speed(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND),
+                                 approximation="exact", rack_stiffness=spring)
     # The springs stiffen the deck: divergence moves up from the free-flap 68.87 m/s.
-    assert reference > divergence_speed(SECTION, approximation="exact") + 10.0
-    point = closed_loop_critical_speed_exact(SECTION, network, pinion_radius=R,
-                                             mounting=GROUND, start_speed=60.0,
-                                             start_frequency=0.0)
+    assert reference > divergence_speed(ControlledSection(SECTION), approximation="exact") + 10.0
+    point = closed_loop_critical_speed_exact(ControlledSection(SECTION, pinion_radius=R,
+                                                                mounting=GROUND), network,
+                                              start_speed=60.0, start_frequency=0.0)
     assert point.frequency == 0.0
     assert point.speed == reference  # exact: the static case is divergence_speed itself
     # The closed-loop stiffness agrees: near omega = 0 (C -> 1, damping terms O(omega)) it is
     # singular at that speed to ~1e-7 and ~1e-3 from singular 1% away.
-    model = aeroelastic_model(SECTION, pinion_radius=R, mounting=GROUND)
+    model = aeroelastic_model(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND))
 
     def conditioning(speed):
-        Z = closed_loop_stiffness(SECTION, network, speed, [1e-6], pinion_radius=R,
-                                  mounting=GROUND)[0]
+        Z = closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND),
+                                  network, speed, [1e-6])[0]
         return scaled_conditioning(model, Z)
     assert conditioning(point.speed) < 1e-5
     assert conditioning(0.99 * point.speed) > 1e-4
@@ -192,9 +197,9 @@ def test_spring_network_diverges_at_the_divergence_speed_with_those_springs(spri
 def test_zero_network_leaves_the_open_loop_dynamic_stiffness(mounting):
     omega = np.array([0.05, 0.7, 3.0, 30.0])
     speed = 40.0
-    Z_cl = closed_loop_stiffness(SECTION, damper(0.0), speed, omega, pinion_radius=R,
-                                 mounting=mounting)
-    model = aeroelastic_model(SECTION, pinion_radius=R, mounting=mounting)
+    Z_cl = closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=mounting),
+                                 damper(0.0), speed, omega)
+    model = aeroelastic_model(ControlledSection(SECTION, pinion_radius=R, mounting=mounting))
     assert Z_cl.shape == (4, len(model.dofs), len(model.dofs))
     for w, Z in zip(omega, Z_cl):
         c_value = theodorsen(np.array([w * model.half_chord / speed]))[0]
@@ -206,11 +211,12 @@ def test_zero_network_leaves_the_open_loop_dynamic_stiffness(mounting):
 def test_quartic_closed_loop_stiffness_gives_the_state_space_closed_loop(mounting):
     """j omega G Z_cl^-1 B_u = P (I + K P)^-1, python-control's feedback(P, K)."""
     speed, omega = 44.0, np.array([0.05, 0.7, 3.0, 30.0])
-    reference = control.feedback(linearize(SECTION, speed, pinion_radius=R, mounting=mounting),
+    reference = control.feedback(linearize(ControlledSection(SECTION, pinion_radius=R,
+                                                             mounting=mounting), speed),
                                  lag_statespace(LAGS))
-    Z_cl = closed_loop_stiffness(SECTION, ASYMMETRIC, speed, omega, pinion_radius=R,
-                                 mounting=mounting, approximation="quartic")
-    model = aeroelastic_model(SECTION, pinion_radius=R, mounting=mounting)
+    Z_cl = closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=mounting),
+                                 ASYMMETRIC, speed, omega, approximation="quartic")
+    model = aeroelastic_model(ControlledSection(SECTION, pinion_radius=R, mounting=mounting))
     for w, Z in zip(omega, Z_cl):
         ours = 1j * w * model.port_velocity @ np.linalg.solve(Z, model.port_force)
         expected = reference(1j * w)
@@ -246,11 +252,11 @@ def test_a_coupled_network_enters_the_stiffness_as_a_full_matrix():
     coupled = NetworkAdmittance(control.ss(np.zeros((0, 0)), np.zeros((0, 2)),
                                            np.zeros((2, 0)), gain))
     speed, omega = 40.0, np.array([0.3, 2.0])
-    Z_cl = closed_loop_stiffness(SECTION, coupled, speed, omega, pinion_radius=R,
-                                 mounting=GROUND)
-    open_loop = closed_loop_stiffness(SECTION, damper(0.0), speed, omega, pinion_radius=R,
-                                      mounting=GROUND)
-    model = aeroelastic_model(SECTION, pinion_radius=R, mounting=GROUND)
+    Z_cl = closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND),
+                                 coupled, speed, omega)
+    open_loop = closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND),
+                                      damper(0.0), speed, omega)
+    model = aeroelastic_model(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND))
     for w, Z, Z0_ in zip(omega, Z_cl, open_loop):
         expected = Z0_ + 1j * w * model.port_force @ gain @ model.port_velocity
         # the same products in the same order on both sides, but K0(j w) = D comes back
@@ -288,15 +294,11 @@ def test_a_transfer_function_is_kept_as_its_state_space():
 
 def test_wrong_channel_count_or_type_is_rejected_at_every_entry():
     three = static_network((1.0, 1.0, 1.0))
-    calls = [
-        lambda net: closed_loop_stiffness(SECTION, net, 40.0, [1.0], pinion_radius=R,
-                                          mounting=PAPER_MOUNTING),
-        lambda net: closed_loop_sensitivity_peak(SECTION, net, 40.0, pinion_radius=R,
-                                                 mounting=PAPER_MOUNTING),
-        lambda net: closed_loop_critical_speed_exact(SECTION, net, pinion_radius=R,
-                                                     mounting=PAPER_MOUNTING, start_speed=50.0,
-                                                     start_frequency=0.7),
-    ]
+    controlled = ControlledSection(SECTION, pinion_radius=R, mounting=PAPER_MOUNTING)
+    calls = [lambda net: closed_loop_stiffness(controlled, net, 40.0, [1.0]),
+             lambda net: closed_loop_sensitivity_peak(controlled, net, 40.0),
+             lambda net: closed_loop_critical_speed_exact(controlled, net, start_speed=50.0,
+                                                          start_frequency=0.7)]
     for call in calls:
         with pytest.raises(InvalidParameterError,
                            match=r"network: expected one channel per port \(2: le, te\), "
@@ -309,12 +311,15 @@ def test_wrong_channel_count_or_type_is_rejected_at_every_entry():
 
 def test_other_bad_arguments_are_rejected():
     with pytest.raises(InvalidParameterError, match=r"omega: expected a 1-D array of finite"):
-        closed_loop_stiffness(SECTION, LAG, 40.0, [0.0], pinion_radius=R, mounting=PAPER_MOUNTING)
+        closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=PAPER_MOUNTING),
+                              LAG, 40.0, [0.0])
     with pytest.raises(InvalidParameterError, match=r"approximation: expected 'exact' or"):
-        closed_loop_stiffness(SECTION, LAG, 40.0, [1.0], pinion_radius=R, mounting=PAPER_MOUNTING,
+        closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=PAPER_MOUNTING),
+                              LAG, 40.0, [1.0],
                               approximation="pade")
     with pytest.raises(InvalidParameterError, match=r"wind_speed must be finite and > 0"):
-        closed_loop_sensitivity_peak(SECTION, LAG, -1.0, pinion_radius=R, mounting=PAPER_MOUNTING)
+        closed_loop_sensitivity_peak(ControlledSection(SECTION, pinion_radius=R,
+                                                       mounting=PAPER_MOUNTING), LAG, -1.0)
     for start_speed, start_frequency, match in (
             (50.0, math.nan, r"start_frequency: expected a finite frequency >= 0 rad/s, "
                              r"found nan"),
@@ -322,16 +327,18 @@ def test_other_bad_arguments_are_rejected():
             (0.0, 0.7, r"start_speed: expected a finite speed > 0 m/s, found 0.0"),
             (True, 0.7, r"start_speed: expected a finite speed > 0 m/s, found True")):
         with pytest.raises(InvalidParameterError, match=match):
-            closed_loop_critical_speed_exact(SECTION, LAG, pinion_radius=R, mounting=PAPER_MOUNTING,
+            closed_loop_critical_speed_exact(ControlledSection(SECTION, pinion_radius=R,
+                                                               mounting=PAPER_MOUNTING), LAG,
                                              start_speed=start_speed,
                                              start_frequency=start_frequency)
     with pytest.raises(InvalidParameterError, match=r"speed_rtol: expected a finite number"):
-        closed_loop_critical_speed_exact(SECTION, LAG, pinion_radius=R, mounting=PAPER_MOUNTING,
+        closed_loop_critical_speed_exact(ControlledSection(SECTION, pinion_radius=R,
+                                                           mounting=PAPER_MOUNTING), LAG,
                                          start_speed=50.0, start_frequency=0.7,
                                          speed_rtol=0.0)
     with pytest.raises(InvalidParameterError, match=r"section: expected at least one flap"):
-        closed_loop_stiffness(SECTION.without_flaps(), LAG, 40.0, [1.0], pinion_radius=R,
-                              mounting=PAPER_MOUNTING)
+        closed_loop_stiffness(ControlledSection(SECTION.without_flaps(), pinion_radius=R,
+                                                mounting=PAPER_MOUNTING), LAG, 40.0, [1.0])
     with pytest.raises(InvalidParameterError, match=r"omega must be a non-empty 1-D array of "
                                                     r"finite frequencies > 0 rad/s, got nan"):
         LAG.frequency_response([math.nan])

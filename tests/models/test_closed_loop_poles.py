@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from spectra import assert_same_spectrum as _assert_same_spectrum
 
-from models import (PAPER_MOUNTING, BridgeSection, InvalidParameterError, Mounting,
-                    closed_loop_poles, default_anchor, linearize)
+from models import (PAPER_MOUNTING, BridgeSection, ControlledSection, InvalidParameterError,
+                    Mounting, closed_loop_poles, default_anchor, linearize)
 from networks import diagonal_network, static_network
 
 GROUND, HINGE = Mounting("ground"), Mounting("hinge")
@@ -40,7 +40,8 @@ def assert_same_spectrum(actual, expected):
 
 
 def plant_of(section, mounting, reverse, speed=30.0):
-    return linearize(section, speed, pinion_radius=R, mounting=mounting, reverse_wind=reverse)
+    return linearize(ControlledSection(section, pinion_radius=R, mounting=mounting,
+                                       reverse_wind=reverse), speed)
 
 
 def with_springs(plant, springs):
@@ -64,8 +65,8 @@ def test_without_springs_equals_the_feedback_interconnection(section, mounting, 
     network = diagonal_network(((k, k * z0),) * 2, ((1.0, p0),) * 2)
     realised = control.append(*[control.ss([[-p0]], [[1.0]], [[k * (z0 - p0)]], [[k]])] * 2)
     expected = control.feedback(plant_of(section, mounting, reverse), realised).poles()
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
-                            reverse_wind=reverse)
+    got = closed_loop_poles(ControlledSection(section, pinion_radius=R, mounting=mounting,
+                                              reverse_wind=reverse), network, 30.0)
     assert_same_spectrum(got, expected)
 
 
@@ -73,8 +74,8 @@ def test_without_springs_equals_the_feedback_interconnection(section, mounting, 
 def test_pure_springs_are_the_plant_with_augmented_stiffness(section, mounting, reverse):
     network = static_network((0.0, 0.0), springs=SPRINGS)
     plant = plant_of(section, mounting, reverse)
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
-                            reverse_wind=reverse)
+    got = closed_loop_poles(ControlledSection(section, pinion_radius=R, mounting=mounting,
+                                              reverse_wind=reverse), network, 30.0)
     # As many eigenvalues as plant states: the springs add none (no integrator state).
     assert got.size == plant.nstates
     assert_same_spectrum(got, np.linalg.eigvals(with_springs(plant, SPRINGS).A))
@@ -89,8 +90,8 @@ def test_spring_and_damper(section, mounting, reverse):
     network = static_network((c, c), springs=SPRINGS)
     springy = with_springs(plant_of(section, mounting, reverse), SPRINGS)
     expected = control.feedback(springy, c * np.eye(2)).poles()
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
-                            reverse_wind=reverse)
+    got = closed_loop_poles(ControlledSection(section, pinion_radius=R, mounting=mounting,
+                                              reverse_wind=reverse), network, 30.0)
     assert_same_spectrum(got, expected)
 
 
@@ -101,8 +102,8 @@ def test_spring_and_lag(section, mounting, reverse):
     network = diagonal_network(((a,),) * 2, ((1.0, p),) * 2, springs=SPRINGS)
     springy = with_springs(plant_of(section, mounting, reverse), SPRINGS)
     expected = control.feedback(springy, lag_ss(a, p)).poles()
-    got = closed_loop_poles(section, network, 30.0, pinion_radius=R, mounting=mounting,
-                            reverse_wind=reverse)
+    got = closed_loop_poles(ControlledSection(section, pinion_radius=R, mounting=mounting,
+                                              reverse_wind=reverse), network, 30.0)
     assert got.size == springy.nstates + 2
     assert_same_spectrum(got, expected)
 
@@ -120,16 +121,17 @@ def test_an_integrator_realisation_adds_only_a_zero_eigenvalue_per_spring():
     smallest = np.argsort(np.abs(with_integrators))[:2]
     # Bauer-Fike for the two zero eigenvalues after balancing: eps ||A|| kappa < 3e-14
     assert np.abs(with_integrators[smallest]).max() < 1e-9
-    got = closed_loop_poles(SECTION, network, 30.0, pinion_radius=R, mounting=GROUND)
+    got = closed_loop_poles(ControlledSection(SECTION, pinion_radius=R, mounting=GROUND), network,
+                            30.0)
     assert_same_spectrum(got, np.delete(with_integrators, smallest))
     assert np.abs(got).min() > 1e-3  # no spurious zero (a rounded zero would be ~1e-14)
 
 
 def test_symmetric_network_on_a_symmetric_deck_is_direction_insensitive():
     section, network = BridgeSection(), static_network((2e4, 2e4), springs=(3e3, 3e3))
-    forward, backward = (closed_loop_poles(section, network, 40.0, pinion_radius=R,
-                                           mounting=GROUND, reverse_wind=rev)
-                         for rev in (False, True))
+    forward, backward = (closed_loop_poles(ControlledSection(section, pinion_radius=R,
+                                                              mounting=GROUND, reverse_wind=rev),
+                                            network, 40.0) for rev in (False, True))
     assert_same_spectrum(backward, forward)
 
 
@@ -143,14 +145,10 @@ NETWORK = static_network((1.0e4, 1.0e4))
     ({"network": static_network((1.0,))},
      r"network: expected one channel per port \(2: le, te\), found 1"),
     ({"wind_speed": 0.0}, r"wind_speed must be finite and > 0 m/s, got 0\.0"),
-    ({"pinion_radius": -1.0}, r"pinion_radius must be finite and > 0 m, got -1\.0"),
-    ({"mounting": "ground"}, r"mounting: expected a models\.Mounting, found str 'ground'"),
-    ({"reverse_wind": 1}, r"reverse_wind must be a bool, got 1"),
     ({"section": BridgeSection().without_flaps()}, r"section: expected at least one flap"),
 ])
 def test_bad_arguments(kwargs, match):
-    arguments = {"section": SECTION, "network": NETWORK, "wind_speed": 30.0,
-                 "pinion_radius": R, "mounting": GROUND, **kwargs}
-    section, network, speed = (arguments.pop(k) for k in ("section", "network", "wind_speed"))
+    arguments = {"section": SECTION, "network": NETWORK, "wind_speed": 30.0, **kwargs}
+    controlled = ControlledSection(arguments["section"], pinion_radius=R, mounting=GROUND)
     with pytest.raises(InvalidParameterError, match=match):
-        closed_loop_poles(section, network, speed, **arguments)
+        closed_loop_poles(controlled, arguments["network"], arguments["wind_speed"])

@@ -12,10 +12,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from models import (BridgeSection, InvalidParameterError,
+from models import (BridgeSection, ControlledSection, InvalidParameterError,
                     closed_loop_critical_speed_exact, closed_loop_poles, closed_loop_stiffness,
-                    divergence_speed, first_unstable_speed, linearize,
-                    stiffness_with_rack_springs)
+                    divergence_speed, first_unstable_speed, linearize, stiffness_with_rack_springs)
 from models.plant import aeroelastic_model
 from networks import static_network
 from models import Mounting
@@ -27,7 +26,7 @@ R = 0.4868  # the paper's pinion radius [m]
 
 
 def model(section=SECTION):
-    return aeroelastic_model(section, pinion_radius=R, mounting=HINGE)
+    return aeroelastic_model(ControlledSection(section, pinion_radius=R, mounting=HINGE))
 
 
 def test_ports_sense_only_the_flap_and_are_collocated():
@@ -40,7 +39,7 @@ def test_ports_sense_only_the_flap_and_are_collocated():
 
 def test_velocity_outputs_give_zero_static_gain():
     """P(0) = C (-A)^-1 B = 0: the outputs are rates, and a constant force moves nothing."""
-    plant = linearize(SECTION, 20.0, pinion_radius=R, mounting=HINGE)
+    plant = linearize(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE), 20.0)
     A, B, C = (np.asarray(x) for x in (plant.A, plant.B, plant.C))
     static = C @ np.linalg.solve(-A, B)
     scale = np.abs(C @ np.linalg.solve(1j * 30.0 * np.eye(A.shape[0]) - A, B)).max()
@@ -58,14 +57,17 @@ def test_a_hinge_damper_damps_the_flap_modes():
     abscissa goes from -0.00138 to -0.00366 1/s, the pitch mode's). On a flap of inertia
     I_beta, a torque -r c (r beta') is a rotational damper r^2 c, decay rate r^2 c / (2 I_beta)."""
     speed, c = 10.0, 2.0e4
-    open_loop = linearize(SECTION, speed, pinion_radius=R, mounting=HINGE).poles()
-    closed = closed_loop_poles(SECTION, damper(c), speed, pinion_radius=R, mounting=HINGE)
+    open_loop = linearize(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE),
+                          speed).poles()
+    closed = closed_loop_poles(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE),
+                               damper(c), speed)
     # physics (the docstring's 2.3e-3 1/s); the eigenvalues' rounding is ~1e-14 1/s
     assert closed.real.max() < open_loop.real.max() - 2e-3
     flap_modes = closed[np.abs(closed.imag) > 10.0]
     # within 2%: the flap's coupling to the deck and its aerodynamic damping
     assert_allclose(flap_modes.real, -R**2 * c / (2.0 * SECTION.inertia_beta), rtol=0.02)
-    negative = closed_loop_poles(SECTION, damper(-c), speed, pinion_radius=R, mounting=HINGE)
+    negative = closed_loop_poles(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE),
+                                 damper(-c), speed)
     assert negative.real.max() > 0.0  # an active "negative damper" destabilises
 
 
@@ -87,7 +89,8 @@ def test_a_rack_spring_raises_the_flap_frequency_as_sqrt_k_beta_plus_r2_k():
     K = 5.0e4  # N/m: r^2 K = 11.8 kN m vs K_beta = I_beta (30 rad/s)^2 = 156 kN m
     locked = SECTION.with_deck(heave_frequency=1.0e4, pitch_frequency=1.0e4, air_density=1e-12)
     spring = static_network((0.0, 0.0), springs=(K, K))
-    poles = closed_loop_poles(locked, spring, 10.0, pinion_radius=R, mounting=HINGE)
+    poles = closed_loop_poles(ControlledSection(locked, pinion_radius=R, mounting=HINGE), spring,
+                              10.0)
     flap = np.sort(np.abs(poles[(np.abs(poles.imag) > 10.0) & (np.abs(poles.imag) < 100.0)]))
     k_beta = SECTION.inertia_beta * SECTION.flaps.frequency**2
     expected = math.sqrt((k_beta + R**2 * K) / SECTION.inertia_beta)
@@ -104,11 +107,11 @@ def test_rack_springs_drive_divergence_to_the_flap_locked_plate():
     deck = SECTION.deck
     k_alpha = SECTION.inertia_alpha * deck.pitch_frequency**2
     plate = math.sqrt(k_alpha / (math.pi * deck.air_density * deck.half_chord**2))
-    free = divergence_speed(SECTION, approximation="exact")
+    free = divergence_speed(ControlledSection(SECTION), approximation="exact")
 
     def speed(K):
-        return divergence_speed(SECTION, approximation="exact", rack_stiffness=K,
-                                pinion_radius=R, mounting=HINGE)
+        return divergence_speed(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE),
+                                approximation="exact", rack_stiffness=K)
 
     speeds = [speed(K) for K in (1e3, 1e6, 1e9, 1e12)]
     assert free < speeds[0] < speeds[1] < speeds[2] < speeds[3] < plate
@@ -135,17 +138,19 @@ def test_closed_loop_critical_speed_with_a_hinge_damper():
     network = damper(2.0e4)
 
     def spectrum(speed):
-        return closed_loop_poles(SECTION, network, speed, pinion_radius=R, mounting=HINGE)
+        return closed_loop_poles(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE),
+                                 network, speed)
 
     quartic = first_unstable_speed(spectrum, lower=5.0, upper=90.0, step=1.0)
     exact = closed_loop_critical_speed_exact(
-        SECTION, network, pinion_radius=R, mounting=HINGE, start_speed=quartic.speed,
+        ControlledSection(SECTION, pinion_radius=R,
+                          mounting=HINGE), network, start_speed=quartic.speed,
         start_frequency=quartic.frequency)
     assert quartic.frequency > 0.1  # flutter, not divergence
     # a model difference: the quartic is within 0.5% of C(k), so the crossing moves by less
     assert exact.speed == pytest.approx(quartic.speed, rel=0.005)
-    Z = closed_loop_stiffness(SECTION, network, exact.speed, [exact.frequency],
-                              pinion_radius=R, mounting=HINGE)[0]
+    Z = closed_loop_stiffness(ControlledSection(SECTION, pinion_radius=R, mounting=HINGE), network,
+                              exact.speed, [exact.frequency])[0]
     scale = 1.0 / np.sqrt(np.diag(model().stiffness))
     singular = np.linalg.svd(scale[:, None] * Z * scale[None, :], compute_uv=False)
     # a root found to a relative step 1e-12, slope O(1) in the scaled Z: ~1e-12, plus the SVD's eps

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from models import (FAR_SIDES, MASS_FAR_SIDES, MOUNTING_NAMES, PAPER_MOUNTING, BridgeSection,
-                    InvalidParameterError, Mounting, default_anchor, linearize)
+                    ControlledSection, InvalidParameterError, Mounting, default_anchor, linearize)
 from models.plant import aeroelastic_model
 
 ANCHOR = default_anchor(BridgeSection())
@@ -89,13 +89,6 @@ def test_no_mass_parameters_without_a_mass(far_side, deck_reaction):
         Mounting(far_side, deck_reaction=deck_reaction, anchor=ANCHOR)
 
 
-def test_the_plant_takes_only_a_mounting():
-    for wrong in ("paper", "grounded", ANCHOR):
-        with pytest.raises(InvalidParameterError,
-                           match=r"^mounting: expected a models\.Mounting, found "):
-            linearize(BridgeSection(), 30.0, mounting=wrong)
-
-
 def test_each_mounting_s_ports():
     """G = dy/dq' and B_u per mounting (models.plant's docstring), on the paper's deck: the
     paper's B_u is the flap torque alone, every other mounting's is G^T; the hinge senses no
@@ -108,14 +101,14 @@ def test_each_mounting_s_ports():
     torque = np.array([[0.0, 0.0], [0.0, 0.0], [-r, 0.0], [0.0, -r]])
     expected = {"paper": (pivot, torque), "ground": (pivot, pivot.T), "hinge": (hinge, hinge.T)}
     for mounting in (PAPER_MOUNTING, Mounting("ground"), Mounting("hinge")):
-        model = aeroelastic_model(section, pinion_radius=r, mounting=mounting)
+        model = aeroelastic_model(ControlledSection(section, pinion_radius=r, mounting=mounting))
         G, B_u = expected[mounting.name]
         # exact: products of the literals with 1, 0 and -1 only (c b rounds the same way)
         np.testing.assert_array_equal(model.port_velocity, G)
         np.testing.assert_array_equal(model.port_force, B_u)
     for far_side in MASS_FAR_SIDES:
-        model = aeroelastic_model(section, pinion_radius=r,
-                                  mounting=Mounting(far_side, anchor=ANCHOR))
+        model = aeroelastic_model(ControlledSection(section, pinion_radius=r,
+                                                    mounting=Mounting(far_side, anchor=ANCHOR)))
         assert model.anchors == ("anchor_le", "anchor_te")
         G = np.hstack([pivot, -np.eye(2)])
         np.testing.assert_array_equal(model.port_velocity, G)

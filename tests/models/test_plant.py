@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 from models.exceptions import InvalidParameterError
 from models.parameters import BridgeSection
 from models.plant import frequency_response_exact, linearize
-from models import PAPER_MOUNTING, Mounting
+from models import PAPER_MOUNTING, ControlledSection, Mounting
 
 GROUND = Mounting("ground")
 HINGE = Mounting("hinge")
@@ -26,13 +26,13 @@ def response(plant: control.StateSpace, omega) -> np.ndarray:
 
 
 def test_names_and_sizes():
-    plant = linearize(BridgeSection(), 40.0)
+    plant = linearize(ControlledSection(BridgeSection()), 40.0)
     assert plant.ninputs == plant.noutputs == 2 and plant.nstates == 12
     assert plant.input_labels == ["force_le", "force_te"]
     assert plant.output_labels == ["rack_velocity_le", "rack_velocity_te"]
     assert plant.state_labels[:4] == ["h", "alpha", "beta", "gamma"]
     assert plant.state_labels[-1] == "lag_4"
-    one = linearize(BridgeSection().with_flaps(leading_edge_chord=0.0), 40.0)
+    one = linearize(ControlledSection(BridgeSection().with_flaps(leading_edge_chord=0.0)), 40.0)
     assert one.ninputs == 1 and one.nstates == 10 and one.input_labels == ["force_te"]
 
 
@@ -41,9 +41,10 @@ def test_names_and_sizes():
 def test_state_space_equals_frequency_domain_construction(mounting, speed):
     """linearize (first-order form) and the dynamic-stiffness form agree with the quartic C."""
     section = BridgeSection().with_flaps(leading_edge_chord=1.1, trailing_edge_chord=1.9)
-    plant = linearize(section, speed, pinion_radius=0.6, mounting=mounting)
-    direct = frequency_response_exact(section, speed, OMEGA, pinion_radius=0.6,
-                                      mounting=mounting, approximation="quartic")
+    plant = linearize(ControlledSection(section, pinion_radius=0.6, mounting=mounting), speed)
+    direct = frequency_response_exact(ControlledSection(section, pinion_radius=0.6,
+                                                         mounting=mounting), speed, OMEGA,
+                                       approximation="quartic")
     # both are backward-stable solves: Skeel's componentwise bound n eps |C||M^-1||M||M^-1 B|
     # (blind to the units' scaling, unlike cond(j w I - A) ~ 2e9) is below 1/400 of this
     # tolerance for both forms, every coupling and speed here
@@ -58,8 +59,9 @@ def test_exact_and_quartic_responses_are_close(speed, measured):
     second parameter). The bound 1% fails for a fit twice as poor; the lower bound, for a
     plant that ignores the approximation asked for."""
     section = BridgeSection()
-    exact = frequency_response_exact(section, speed, OMEGA)
-    quartic = frequency_response_exact(section, speed, OMEGA, approximation="quartic")
+    exact = frequency_response_exact(ControlledSection(section), speed, OMEGA)
+    quartic = frequency_response_exact(ControlledSection(section), speed, OMEGA,
+                                       approximation="quartic")
     relative = np.max(np.abs(exact - quartic)) / np.max(np.abs(exact))
     # a model difference, bounded as the docstring says (Table 1's fit), not rounding
     assert 0.5 * measured < relative < 0.01
@@ -70,7 +72,7 @@ def test_grounded_coupling_without_air_is_positive_real():
     section = BridgeSection().with_deck(air_density=1e-12, pitch_damping_ratio=0.01,
                                         heave_damping_ratio=0.01)
     omega = np.logspace(-2, 2.5, 300)
-    P = frequency_response_exact(section, 30.0, omega, mounting=GROUND)
+    P = frequency_response_exact(ControlledSection(section, mounting=GROUND), 30.0, omega)
     hermitian_part = P + np.conj(np.transpose(P, (0, 2, 1)))
     # exactly >= 0; the structural damping keeps it above 1e-9 max|P| here, and the computed
     # value errs by Weyl's few eps ||H|| plus P's rounding (Skeel's bound, < 1e-10 max|P|)
@@ -81,7 +83,7 @@ def test_grounded_coupling_without_air_is_positive_real():
 def test_a_plain_damper_adds_damping(mounting):
     """The convention u = -Y y: a damper Y = c moves the weakly damped poles left at low wind."""
     section = BridgeSection()
-    plant = linearize(section, 10.0, mounting=mounting)
+    plant = linearize(ControlledSection(section, mounting=mounting), 10.0)
     damper = 2.0e4  # N s/m, the order of the paper's k
     closed = control.feedback(plant, damper * np.eye(2), sign=-1)
     assert np.max(closed.poles().real) < 0.0
@@ -94,8 +96,8 @@ def test_a_plain_damper_adds_damping(mounting):
 
 def test_symmetric_deck_reversed_wind_swaps_the_ports():
     section = BridgeSection()
-    forward = response(linearize(section, 50.0), OMEGA)
-    reverse = response(linearize(section, 50.0, reverse_wind=True), OMEGA)
+    forward = response(linearize(ControlledSection(section), 50.0), OMEGA)
+    reverse = response(linearize(ControlledSection(section, reverse_wind=True), 50.0), OMEGA)
     swap = np.array([[0.0, 1.0], [1.0, 0.0]])
     # two backward-stable solves on mirrored matrices: Skeel's bound is below 1/600 of this
     assert_allclose(reverse, swap @ forward @ swap, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
@@ -103,13 +105,13 @@ def test_symmetric_deck_reversed_wind_swaps_the_ports():
 
 def test_asymmetric_deck_reversed_wind_differs_and_keeps_physical_states():
     section = BridgeSection().with_flaps(leading_edge_chord=0.5, trailing_edge_chord=2.0)
-    forward = linearize(section, 50.0)
-    reverse = linearize(section, 50.0, reverse_wind=True)
+    forward = linearize(ControlledSection(section), 50.0)
+    reverse = linearize(ControlledSection(section, reverse_wind=True), 50.0)
     assert reverse.state_labels == forward.state_labels
     # Same structure, different aerodynamics: the mass-spring part (no air) is identical.
     still = section.with_deck(air_density=1e-14)
-    still_reverse = response(linearize(still, 50.0, reverse_wind=True), OMEGA)
-    still_forward = response(linearize(still, 50.0), OMEGA)
+    still_reverse = response(linearize(ControlledSection(still, reverse_wind=True), 50.0), OMEGA)
+    still_forward = response(linearize(ControlledSection(still), 50.0), OMEGA)
     # relative to each frequency's largest entry (the cross terms are up to 1e5 smaller): the
     # air left (1e-14 of Table 2's) moves P by ~2e-12 of it, rounding by less than Skeel's
     # componentwise bound n eps |C||M^-1||M||M^-1 B|, < 2e-11 of it; 1e-9 is 50 times that
@@ -125,26 +127,23 @@ def test_asymmetric_deck_reversed_wind_differs_and_keeps_physical_states():
     ({"wind_speed": -5.0}, r"wind_speed must be finite and > 0 m/s, got -5\.0"),
     ({"wind_speed": math.nan}, r"wind_speed must be finite and > 0"),
     ({"wind_speed": "40"}, r"wind_speed must be a real number in m/s, got str"),
-    ({"wind_speed": 40.0, "pinion_radius": 0.0}, r"pinion_radius must be finite and > 0 m"),
-    ({"wind_speed": 40.0, "pinion_radius": math.inf}, r"pinion_radius must be finite"),
-    ({"wind_speed": 40.0, "mounting": "paper"},
-     r"^mounting: expected a models\.Mounting, found str 'paper'$"),
-    ({"wind_speed": 40.0, "reverse_wind": "yes"}, r"reverse_wind must be a bool"),
 ])
 def test_bad_arguments(kwargs, match):
     with pytest.raises(InvalidParameterError, match=match):
-        linearize(BridgeSection(), **kwargs)
+        linearize(ControlledSection(BridgeSection()), **kwargs)
 
 
 def test_no_flap_has_no_port():
     with pytest.raises(InvalidParameterError, match=r"no controller port"):
-        linearize(BridgeSection().without_flaps(), 40.0)
-    with pytest.raises(InvalidParameterError, match=r"section must be a BridgeSection"):
+        linearize(ControlledSection(BridgeSection().without_flaps()), 40.0)
+    with pytest.raises(InvalidParameterError,
+                       match=r"^controlled: expected a models\.ControlledSection, found str$"):
         linearize("akashi", 40.0)
 
 
 def test_frequency_response_rejects_bad_frequencies():
     with pytest.raises(InvalidParameterError, match=r"omega must be .* > 0 rad/s"):
-        frequency_response_exact(BridgeSection(), 40.0, [0.0, 1.0])
+        frequency_response_exact(ControlledSection(BridgeSection()), 40.0, [0.0, 1.0])
     with pytest.raises(InvalidParameterError, match=r"approximation must be 'exact' or"):
-        frequency_response_exact(BridgeSection(), 40.0, [1.0], approximation="pade")
+        frequency_response_exact(ControlledSection(BridgeSection()), 40.0, [1.0],
+                                 approximation="pade")

@@ -11,9 +11,9 @@ anchors and proof masses included), either wind direction.
 import numpy as np
 import pytest
 
-from models import (PAPER_MOUNTING, BridgeSection, InvalidParameterError, Mounting, WIND_DEGREE,
-                    linearize, load_deck, load_deck_anchor, plant_coefficients, state_matrix,
-                    state_matrix_coefficients)
+from models import (PAPER_MOUNTING, BridgeSection, ControlledSection, InvalidParameterError,
+                    Mounting, WIND_DEGREE, linearize, load_deck, load_deck_anchor,
+                    plant_coefficients, state_matrix, state_matrix_coefficients)
 from models.plant import aeroelastic_model
 
 SPEEDS = (0.7, 13.3, 51.2, 120.0)
@@ -54,14 +54,15 @@ def _assert_sum_equals(coefficients, matrix, speed, model):
 @pytest.mark.parametrize("case", list(_cases()), ids=lambda c: f"{c[1].name}-{c[2]}")
 def test_coefficients_give_the_plant_of_linearize(case):
     section, mounting, reverse = case
-    poly = plant_coefficients(section, pinion_radius=0.6, mounting=mounting,
-                              reverse_wind=reverse)
+    poly = plant_coefficients(ControlledSection(section, pinion_radius=0.6, mounting=mounting,
+                                                reverse_wind=reverse))
     assert len(poly.A) == WIND_DEGREE + 1
     for speed in SPEEDS:
-        plant = linearize(section, speed, pinion_radius=0.6, mounting=mounting,
-                          reverse_wind=reverse)
+        plant = linearize(ControlledSection(section, pinion_radius=0.6, mounting=mounting,
+                                            reverse_wind=reverse), speed)
         _assert_sum_equals(poly.A, np.asarray(plant.A), speed,
-                           aeroelastic_model(section, pinion_radius=0.6, mounting=mounting))
+                           aeroelastic_model(ControlledSection(section, pinion_radius=0.6,
+                                                               mounting=mounting)))
         # B and C are the same arrays at every speed, from the same assembly
         np.testing.assert_array_equal(poly.B, np.asarray(plant.B))
         np.testing.assert_array_equal(poly.C, np.asarray(plant.C))
@@ -71,8 +72,8 @@ def test_coefficients_give_the_plant_of_linearize(case):
 def test_displacement_is_the_integral_of_the_output(case):
     """C_d A(U) = C and C_d B = 0: y is the rate of C_d x, at every U."""
     section, mounting, reverse = case
-    poly = plant_coefficients(section, pinion_radius=0.6, mounting=mounting,
-                              reverse_wind=reverse)
+    poly = plant_coefficients(ControlledSection(section, pinion_radius=0.6, mounting=mounting,
+                                                reverse_wind=reverse))
     # C_d selects position states, C_d A(U) picks the velocity rows' identity block exactly
     # (products with 0 and 1 only), so equality holds to the last bit
     for speed in SPEEDS:
@@ -87,15 +88,14 @@ def test_open_loop_coefficients_give_state_matrix(section):
     coefficients = state_matrix_coefficients(section)
     for speed in SPEEDS:
         _assert_sum_equals(coefficients, state_matrix(section, speed), speed,
-                           aeroelastic_model(section))
+                           aeroelastic_model(ControlledSection(section)))
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: plant_coefficients("deck"), "section must be a BridgeSection"),
-    (lambda: plant_coefficients(BridgeSection(), mounting="glued"),
-     "mounting: expected a models.Mounting, found str 'glued'"),
-    (lambda: plant_coefficients(BridgeSection(), reverse_wind=1), "reverse_wind must be a bool"),
-    (lambda: plant_coefficients(BridgeSection().without_flaps()), "no controller port"),
+    (lambda: plant_coefficients(BridgeSection()),
+     "^controlled: expected a models.ControlledSection, found BridgeSection$"),
+    (lambda: plant_coefficients(ControlledSection(BridgeSection().without_flaps())),
+     "no controller port"),
     (lambda: state_matrix_coefficients(None), "section must be a BridgeSection"),
 ])
 def test_bad_input(call, match):

@@ -10,7 +10,7 @@ deck makes the test able to fail: on the symmetric default deck both sides coinc
 import numpy as np
 import pytest
 
-from models import BridgeSection, linearize
+from models import BridgeSection, ControlledSection, linearize
 from models import PAPER_MOUNTING, Mounting
 
 GROUND = Mounting("ground")
@@ -30,11 +30,13 @@ def test_reversed_wind_is_the_hand_mirrored_deck_with_ports_swapped(mounting, sp
     deck = BridgeSection().with_flaps(leading_edge_chord=1.2, trailing_edge_chord=1.9)
     mirrored = BridgeSection().with_flaps(leading_edge_chord=1.9, trailing_edge_chord=1.2)
     omega = np.logspace(-2, 2, 40)
-    reversed_wind = _response(linearize(deck, speed, mounting=mounting, reverse_wind=True), omega)
-    by_hand = _response(linearize(mirrored, speed, mounting=mounting), omega)[:, ::-1, ::-1]
+    reversed_wind = _response(linearize(ControlledSection(deck, mounting=mounting,
+                                                          reverse_wind=True), speed), omega)
+    by_hand = _response(linearize(ControlledSection(mirrored, mounting=mounting), speed),
+                        omega)[:, ::-1, ::-1]
     # both are the same 13-state model in another state basis: equal to rounding
     scale = np.abs(by_hand).max()
     assert np.abs(reversed_wind - by_hand).max() <= 1e-10 * scale
     # and the asymmetry is real: the forward plant of the deck itself differs
-    forward = _response(linearize(deck, speed, mounting=mounting), omega)
+    forward = _response(linearize(ControlledSection(deck, mounting=mounting), speed), omega)
     assert np.abs(forward - by_hand).max() > 1e-3 * scale

@@ -20,13 +20,12 @@ from scipy.optimize import linear_sum_assignment
 from networks import static_network
 from spectra import assert_same_spectrum
 
-from models import (TMD_FLAPS, AnchorParameters, BridgeSection,
+from models import (TMD_FLAPS, AnchorParameters, BridgeSection, ControlledSection,
                     CriticalSpeedNotFoundError, FlutterPoint, InvalidParameterError, Mounting,
-                    aero_coefficients, closed_loop_poles,
-                    closed_loop_stiffness, divergence_speed, flutter_point,
-                    frequency_response_exact, linearize, mass_matrix,
-                    stiffness_matrix, theodorsen, tmd_critical_speed,
-                    tmd_divergence_speed, tmd_flutter_point_exact, tmd_model, tmd_state_matrix)
+                    aero_coefficients, closed_loop_poles, closed_loop_stiffness, divergence_speed,
+                    flutter_point, frequency_response_exact, linearize, mass_matrix,
+                    stiffness_matrix, theodorsen, tmd_critical_speed, tmd_divergence_speed,
+                    tmd_flutter_point_exact, tmd_model, tmd_state_matrix)
 from models.buffeting import (buffeting_rms_exact, buffeting_rms_rational,
                               buffeting_state_space)
 from models.plant import (_state_space_matrices, aeroelastic_model, dynamic_stiffness,
@@ -65,7 +64,7 @@ def test_the_suspension_couples_the_mass_to_its_pivot():
     """K gains k_a s s^T with s = e_xa - e_h - c_p b e_alpha per port (models.plant): the
     stiffness is written here from the structure's and the suspension's energies; the ports
     are those of the ground anchor (y - x_a')."""
-    m = aeroelastic_model(BASE, pinion_radius=R, mounting=PROOF_MASSED)
+    m = aeroelastic_model(ControlledSection(BASE, pinion_radius=R, mounting=PROOF_MASSED))
     assert m.coordinates == ("h", "alpha", "beta", "gamma", "anchor_le", "anchor_te")
     expected = np.zeros((6, 6))
     expected[:4, :4] = stiffness_matrix(BASE)
@@ -77,7 +76,8 @@ def test_the_suspension_couples_the_mass_to_its_pivot():
     # below 1e-15 of max |K| = 4.5e6 (measured 7.5e-20 of it)
     np.testing.assert_allclose(m.stiffness, expected, rtol=0,
                                atol=1e-15 * np.abs(expected).max())
-    grounded = aeroelastic_model(BASE, pinion_radius=R, mounting=Mounting("anchor", anchor=PROOF))
+    grounded = aeroelastic_model(ControlledSection(BASE, pinion_radius=R,
+                                                   mounting=Mounting("anchor", anchor=PROOF)))
     # exact: the ports do not depend on what carries the mass
     np.testing.assert_array_equal(m.port_velocity, grounded.port_velocity)
     np.testing.assert_array_equal(m.port_force, m.port_velocity.T)
@@ -123,7 +123,7 @@ def energy_and_power(section, c, x):
 def mechanical_state_matrix(section, c):
     """A of x' = A x at U = 0 from the model's M (with the air's added mass), C, K, G and
     B_u, the network a damper c: M q'' + C q' + K q = B_u u, u = -c G q'."""
-    m = aeroelastic_model(section, pinion_radius=R, mounting=ENERGY_MOUNTING)
+    m = aeroelastic_model(ControlledSection(section, pinion_radius=R, mounting=ENERGY_MOUNTING))
     n = len(m.coordinates)
     mass = m.mass + m.aero.mass
     damping = m.damping + c * m.port_force @ m.port_velocity
@@ -208,16 +208,16 @@ def test_a_heavy_mass_on_a_soft_suspension_is_inertial_ground():
     mass's dynamic compliance 1 / (m_a s^2) and the suspension's forces are O(eps) at the
     section's modes, so its closed-loop eigenvalues tend to the mounting "ground"'s at rate
     eps, and the mass's own four (held by the network's spring: |s| ~ sqrt(K eps / m0)) to 0."""
-    grounded = closed_loop_poles(BASE, SPRING_DAMPER, SPEED, pinion_radius=R,
-                                 mounting=GROUND)
+    grounded = closed_loop_poles(ControlledSection(BASE, pinion_radius=R, mounting=GROUND),
+                                 SPRING_DAMPER, SPEED)
     m0, k0, c0 = 2500.0, 2500.0 * 0.6**2, 2.0 * 0.05 * 2500.0 * 0.6
 
     def spectrum(eps):
         mass, stiffness, damping = m0 / eps, k0 * eps, c0 * eps
         mounting = proof_mass(mass, math.sqrt(stiffness / mass),
                               damping / (2.0 * math.sqrt(stiffness * mass)))
-        return closed_loop_poles(BASE, SPRING_DAMPER, SPEED, pinion_radius=R,
-                                 mounting=mounting)
+        return closed_loop_poles(ControlledSection(BASE, pinion_radius=R, mounting=mounting),
+                                 SPRING_DAMPER, SPEED)
 
     errors = []
     for eps in (1e-6, 1e-7):
@@ -269,12 +269,13 @@ def test_a_rigid_suspension_is_the_hinge_mounting():
     next term, O(zeta_a omega / omega_a) relative), and the mass's own modes go to
     |s| ~ omega_a."""
     m_a, zeta = 2500.0, 0.05
-    hinge = closed_loop_poles(hinge_mounted(BASE, m_a), SPRING_DAMPER, SPEED, pinion_radius=R,
-                              mounting=HINGE)
+    hinge = closed_loop_poles(ControlledSection(hinge_mounted(BASE, m_a), pinion_radius=R,
+                                                mounting=HINGE), SPRING_DAMPER, SPEED)
     errors = []
     for omega in (1e3, 1e4):
-        poles = closed_loop_poles(BASE, SPRING_DAMPER, SPEED, pinion_radius=R,
-                                  mounting=proof_mass(m_a, omega, zeta))
+        poles = closed_loop_poles(ControlledSection(BASE, pinion_radius=R,
+                                                     mounting=proof_mass(m_a, omega, zeta)),
+                                   SPRING_DAMPER, SPEED)
         assert np.sort(np.abs(poles))[-4] > 0.5 * omega  # the mass's own four modes
         errors.append(_mismatch(_without_extremes(poles, 4, largest=True), hinge))
     # rate 2 (measured 9.4e-4 and 9.4e-6, ratio 100.3): the next term is O(zeta_a omega /
@@ -289,9 +290,9 @@ def test_a_rigid_suspension_is_the_hinge_mounting():
 def test_reversed_wind_is_the_mirrored_deck_with_its_proof_masses(speed):
     mirrored = BASE.mirrored()
     omega = np.array([0.1, 0.6, 2.0, 30.0])
-    plant = linearize(BASE, speed, pinion_radius=R, mounting=PROOF_MASSED,
-                      reverse_wind=True)
-    by_hand = linearize(mirrored, speed, pinion_radius=R, mounting=PROOF_MASSED)
+    plant = linearize(ControlledSection(BASE, pinion_radius=R, mounting=PROOF_MASSED,
+                                        reverse_wind=True), speed)
+    by_hand = linearize(ControlledSection(mirrored, pinion_radius=R, mounting=PROOF_MASSED), speed)
 
     def response(p):
         A, B, C = (np.asarray(x) for x in (p.A, p.B, p.C))
@@ -309,22 +310,24 @@ def test_the_tmd_is_the_proof_mass_loop_with_no_network():
     """Y = 0: the proof-mass plant's A, the open loop's (open_loop_model on the proof masses)
     and the free-flap TMD's are one matrix; the closed loop with Y = 0 has its eigenvalues;
     and the exact-C dynamic stiffness of the loop with Y = 0 is the TMD model's."""
-    A = tmd_state_matrix(BASE, SPEED, mounting=PROOF_MASSED, flaps="free")
-    plant = linearize(BASE, SPEED, pinion_radius=R, mounting=PROOF_MASSED)
+    A = tmd_state_matrix(ControlledSection(BASE, mounting=PROOF_MASSED), SPEED, flaps="free")
+    plant = linearize(ControlledSection(BASE, pinion_radius=R, mounting=PROOF_MASSED), SPEED)
     # exact: the same matrices through the same assembly
     np.testing.assert_array_equal(A, plant.A)
     np.testing.assert_array_equal(A, _state_space_matrices(
-        open_loop_model(BASE, mounting=PROOF_MASSED), SPEED)[0])
+        open_loop_model(ControlledSection(BASE, mounting=PROOF_MASSED)), SPEED)[0])
     zero = network(0.0)
-    poles = closed_loop_poles(BASE, zero, SPEED, pinion_radius=R, mounting=PROOF_MASSED)
+    poles = closed_loop_poles(ControlledSection(BASE, pinion_radius=R, mounting=PROOF_MASSED), zero,
+                              SPEED)
     # Bauer-Fike after balancing, eps ||A|| kappa ~ 1e-14 of the largest |eigenvalue|, for
     # two eigenvalue computations of matrices that agree to a few eps
     assert_same_spectrum(poles, np.linalg.eigvals(A), rtol=1e-10)
-    model = tmd_model(BASE, mounting=PROOF_MASSED, flaps="free")
+    model = tmd_model(ControlledSection(BASE, mounting=PROOF_MASSED), flaps="free")
     assert model.ports == () and model.coordinates == tuple(plant.state_labels[:6])
     for omega in (0.3, 0.6, 2.0):
-        loop = closed_loop_stiffness(BASE, zero, SPEED, [omega], pinion_radius=R,
-                                     mounting=PROOF_MASSED)[0]
+        loop = closed_loop_stiffness(ControlledSection(BASE, pinion_radius=R,
+                                                        mounting=PROOF_MASSED), zero, SPEED,
+                                      [omega])[0]
         c_value = theodorsen(np.array([omega * model.half_chord / SPEED]))[0]
         # exact: Y = 0 adds j omega B_u 0 G = 0 to the same Z
         np.testing.assert_array_equal(loop, dynamic_stiffness(model, SPEED, omega, c_value))
@@ -335,7 +338,7 @@ def test_a_tmd_changes_the_flutter_speed():
     section) is not the bare section's. Measured: 52.8 -> 57.9 m/s with these masses (7% of
     the deck's mass each, omega_a 0.6 rad/s near the flutter frequency 0.7 rad/s)."""
     bare = flutter_point(BASE)
-    tmd = tmd_critical_speed(BASE, mounting=PROOF_MASSED, flaps="free")
+    tmd = tmd_critical_speed(ControlledSection(BASE, mounting=PROOF_MASSED), flaps="free")
     assert tmd.frequency > 0.1  # flutter, not divergence
     assert abs(tmd.speed - bare.speed) > 0.01 * bare.speed  # physics, far above 1e-8
 
@@ -344,14 +347,17 @@ def test_locked_flaps_are_the_limit_of_stiff_hinges():
     """beta = gamma = 0 is the limit of flap springs omega_beta -> inf: the free-flap TMD's
     eigenvalues without the flaps' own modes (|s| ~ omega_beta) tend to the locked TMD's at
     rate omega_beta^-2 (the flaps' inertial and aerodynamic coupling over their stiffness)."""
-    locked = np.linalg.eigvals(tmd_state_matrix(BASE, SPEED, mounting=PROOF_MASSED,
+    locked = np.linalg.eigvals(tmd_state_matrix(ControlledSection(BASE, mounting=PROOF_MASSED),
+                                                SPEED,
                                                 flaps="locked"))
-    assert tmd_model(BASE, mounting=PROOF_MASSED, flaps="locked").coordinates == (
+    assert tmd_model(ControlledSection(BASE, mounting=PROOF_MASSED),
+                     flaps="locked").coordinates == (
         "h", "alpha", "anchor_le", "anchor_te")
     errors = []
     for omega in (1e3, 1e4):
         stiff = BASE.with_flaps(frequency=omega)
-        free = np.linalg.eigvals(tmd_state_matrix(stiff, SPEED, mounting=PROOF_MASSED,
+        free = np.linalg.eigvals(tmd_state_matrix(ControlledSection(stiff, mounting=PROOF_MASSED),
+                                                  SPEED,
                                                   flaps="free"))
         errors.append(_mismatch(_without_extremes(free, 4, largest=True), locked))
     # rate 2: measured 2.7e-7 and 2.7e-9, ratios 100.04, 100.01, 99.91 per decade from
@@ -366,11 +372,11 @@ def test_tmd_exact_flutter_continues_the_quartic_crossing():
     stiffness near the quartic crossing (measured 57.944 vs 57.948 m/s free, 58.358 vs
     58.363 m/s locked)."""
     for flaps in TMD_FLAPS:
-        quartic = tmd_critical_speed(BASE, mounting=PROOF_MASSED, flaps=flaps)
-        exact = tmd_flutter_point_exact(BASE, mounting=PROOF_MASSED, flaps=flaps)
+        quartic = tmd_critical_speed(ControlledSection(BASE, mounting=PROOF_MASSED), flaps=flaps)
+        exact = tmd_flutter_point_exact(ControlledSection(BASE, mounting=PROOF_MASSED), flaps=flaps)
         # a model difference: the quartic is within 0.5% of C(k), and so is the crossing
         assert exact.speed == pytest.approx(quartic.speed, rel=0.005)
-        model = tmd_model(BASE, mounting=PROOF_MASSED, flaps=flaps)
+        model = tmd_model(ControlledSection(BASE, mounting=PROOF_MASSED), flaps=flaps)
         c_value = theodorsen(np.array([exact.frequency * model.half_chord / exact.speed]))[0]
         Z = dynamic_stiffness(model, exact.speed, exact.frequency, c_value)
         scale = 1.0 / np.sqrt(np.diag(model.stiffness))
@@ -384,12 +390,13 @@ def test_tmd_exact_flutter_continues_the_quartic_crossing():
 def test_proof_mass_state_space_equals_frequency_domain_construction(speed):
     """As tests/models/test_anchor.py for the proof-mass plant: quartic C in both forms."""
     omega = np.array([0.05, 0.3, 0.6, 0.9, 2.0, 7.0, 30.0, 120.0])
-    plant = linearize(BASE, speed, pinion_radius=R, mounting=PROOF_MASSED)
+    plant = linearize(ControlledSection(BASE, pinion_radius=R, mounting=PROOF_MASSED), speed)
     A, B, C = (np.asarray(x) for x in (plant.A, plant.B, plant.C))
     state_space = np.array([C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B)
                             for w in omega])
-    direct = frequency_response_exact(BASE, speed, omega, pinion_radius=R,
-                                      mounting=PROOF_MASSED, approximation="quartic")
+    direct = frequency_response_exact(ControlledSection(BASE, pinion_radius=R,
+                                                         mounting=PROOF_MASSED), speed, omega,
+                                       approximation="quartic")
     # both backward-stable solves, as in test_anchor: Skeel's componentwise bound is below
     # 1/300 of this tolerance
     np.testing.assert_allclose(state_space, direct, rtol=1e-9,
@@ -401,12 +408,13 @@ def test_tmd_divergence_is_the_section_s_or_the_locked_plate_s():
     bare section's, with locked flaps the flat plate's sqrt(K_alpha / (pi rho b^2 C(0)))
     (moment about mid-chord pi rho U^2 b^2 C(0) alpha, K_alpha = I_alpha omega_alpha^2)."""
     # both solve eigenproblems whose matrices agree to a few eps (eps cond(K) ~ 1e-12)
-    assert tmd_divergence_speed(BASE, mounting=PROOF_MASSED, flaps="free") == pytest.approx(
-        divergence_speed(BASE), rel=1e-9)
+    assert tmd_divergence_speed(ControlledSection(BASE, mounting=PROOF_MASSED),
+                                flaps="free") == pytest.approx(
+        divergence_speed(ControlledSection(BASE)), rel=1e-9)
     deck = BASE.deck
     plate = math.sqrt(BASE.inertia_alpha * deck.pitch_frequency**2
                       / (math.pi * deck.air_density * deck.half_chord**2))
-    assert tmd_divergence_speed(BASE, mounting=PROOF_MASSED, flaps="locked",
+    assert tmd_divergence_speed(ControlledSection(BASE, mounting=PROOF_MASSED), flaps="locked",
                                 approximation="exact") == \
         pytest.approx(plate, rel=1e-9)
 
@@ -417,17 +425,18 @@ def test_static_rack_spring_on_a_proof_mass_is_a_hinge_spring_in_series(K):
     z_p)^2 / 2 (y the rack's displacement): the two springs in series between rack and pivot,
     y - z_p = -r beta, i.e. the "deck" coupling's hinge spring with K k_a / (K + k_a)."""
     k_a = PROOF.stiffness
-    proof = divergence_speed(BASE, approximation="exact", rack_stiffness=K,
-                             pinion_radius=R, mounting=PROOF_MASSED)
-    hinge = divergence_speed(BASE, approximation="exact", rack_stiffness=K * k_a / (K + k_a),
-                             pinion_radius=R, mounting=HINGE)
+    proof = divergence_speed(ControlledSection(BASE, pinion_radius=R, mounting=PROOF_MASSED),
+                             approximation="exact", rack_stiffness=K)
+    hinge = divergence_speed(ControlledSection(BASE, pinion_radius=R, mounting=HINGE),
+                             approximation="exact", rack_stiffness=K * k_a / (K + k_a))
     # two static eigenproblems whose entries agree to a few eps, each speed to
     # eps (cond(K) + kappa ||K^-1 Ks|| / mu) / 2 (test_anchor: < 4e-12); 1e-9 is 250 times that
     assert proof == pytest.approx(hinge, rel=1e-9)
     # and the carrier matters: the same spring on a ground anchor gives another speed (0.4%
     # at K = 100 to 3.6% at 1e6, measured), far beyond the agreement above
-    other = divergence_speed(BASE, approximation="exact", rack_stiffness=K, pinion_radius=R,
-                             mounting=Mounting("anchor", anchor=PROOF))
+    other = divergence_speed(ControlledSection(BASE, pinion_radius=R,
+                                                mounting=Mounting("anchor", anchor=PROOF)),
+                              approximation="exact", rack_stiffness=K)
     assert abs(other - proof) > 1e-6 * proof
 
 
@@ -449,7 +458,8 @@ def test_den_hartog_fixed_points_of_the_heave_tmd():
     m_a = mu * primary / 2.0
 
     def fixed_point_heights(f, zeta):
-        model = tmd_model(section, mounting=proof_mass(m_a, f * omega_p, zeta), flaps="locked")
+        model = tmd_model(ControlledSection(section, mounting=proof_mass(m_a, f * omega_p, zeta)),
+                          flaps="locked")
         # the plate's added mass in heave, pi rho b^2 (Theodorsen); rounding only
         assert model.aero.mass[0, 0] == pytest.approx(math.pi * rho * b**2, rel=1e-14)
         g2 = np.roots([1.0, -2.0 * (1.0 + f**2 + mu * f**2) / (2.0 + mu),
@@ -472,28 +482,30 @@ def test_den_hartog_fixed_points_of_the_heave_tmd():
 
 
 @pytest.mark.parametrize("section, mounting, flaps, match", [
-    (BASE, GROUND, "free", r"^mounting: expected a models\.Mounting of far side 'proof' .*"
-                           r"found Mounting\(far_side='ground'"),
+    (BASE, GROUND, "free", r"^controlled\.mounting: expected a models\.Mounting of far side "
+                           r"'proof' .*found Mounting\(far_side='ground'"),
     (BASE, Mounting("anchor", anchor=PROOF), "free",
-     r"^mounting: expected a models\.Mounting of far side 'proof' .*far_side='anchor'"),
-    (BASE, PROOF, "free", r"^mounting: expected a models\.Mounting of far side 'proof' .*"
+     r"^controlled\.mounting: expected a models\.Mounting of far side 'proof' .*"
+     r"far_side='anchor'"),
+    (BASE, PROOF, "free", r"^controlled\.mounting: expected a models\.Mounting, "
                           r"found AnchorParameters"),
     (BASE, PROOF_MASSED, "clamped", r"^flaps must be one of \('free', 'locked'\), got 'clamped'$"),
     (BASE, PROOF_MASSED, None, r"^flaps must be one of \('free', 'locked'\), got None$"),
     (BASE.without_flaps(), PROOF_MASSED, "locked", r"^section has no flap"),
-    ("deck", PROOF_MASSED, "free", r"^section must be a BridgeSection, got str$"),
+    ("deck", PROOF_MASSED, "free",
+     r"^controlled\.section: expected a models\.BridgeSection, found str$"),
 ])
 def test_bad_tmd_arguments_are_named(section, mounting, flaps, match):
     assert TMD_FLAPS == ("free", "locked")
     with pytest.raises(InvalidParameterError, match=match):
-        tmd_model(section, mounting=mounting, flaps=flaps)
+        tmd_model(ControlledSection(section, mounting=mounting), flaps=flaps)
     with pytest.raises(InvalidParameterError, match=match):
-        tmd_state_matrix(section, SPEED, mounting=mounting, flaps=flaps)
+        tmd_state_matrix(ControlledSection(section, mounting=mounting), SPEED, flaps=flaps)
 
 
 def test_bad_tmd_wind_speed_is_named():
     with pytest.raises(InvalidParameterError, match=r"^wind_speed must be finite and > 0"):
-        tmd_state_matrix(BASE, -1.0, mounting=PROOF_MASSED, flaps="free")
+        tmd_state_matrix(ControlledSection(BASE, mounting=PROOF_MASSED), -1.0, flaps="free")
 
 
 def test_open_loop_buffeting_keeps_the_tmds():
@@ -502,10 +514,11 @@ def test_open_loop_buffeting_keeps_the_tmds():
     0.0433 -> 0.0248 rad, heave 1.31 -> 1.19 m). The paper's deck shares its gust-load fit
     with tests/models/test_buffeting.py."""
     section = BridgeSection()
-    tmd = buffeting_rms_rational(section, 45.0, mounting=PROOF_MASSED)
-    bare = buffeting_rms_rational(BridgeSection(), 45.0)
+    tmd = buffeting_rms_rational(ControlledSection(section, mounting=PROOF_MASSED), 45.0)
+    bare = buffeting_rms_rational(ControlledSection(BridgeSection()), 45.0)
     assert tmd.pitch < 0.8 * bare.pitch  # physics: 43% less, far beyond any rounding
-    A, _, outputs, _ = buffeting_state_space(section, 45.0, mounting=PROOF_MASSED)
+    A, _, outputs, _ = buffeting_state_space(ControlledSection(section, mounting=PROOF_MASSED),
+                                             45.0)
     assert outputs["coordinates"].shape[0] == 6  # h, alpha, beta, gamma and the two masses
 
 
@@ -513,8 +526,8 @@ def test_open_loop_buffeting_keeps_the_tmds():
 def test_open_loop_buffeting_of_the_tmd_exact_and_rational_agree():
     """As on the bare deck (tests/models/test_buffeting.py), with the TMDs on it."""
     section = BridgeSection()
-    exact = buffeting_rms_exact(section, 45.0, mounting=PROOF_MASSED)
-    rational = buffeting_rms_rational(section, 45.0, mounting=PROOF_MASSED)
+    exact = buffeting_rms_exact(ControlledSection(section, mounting=PROOF_MASSED), 45.0)
+    rational = buffeting_rms_rational(ControlledSection(section, mounting=PROOF_MASSED), 45.0)
     # a model difference (the quartic's rational forms against the exact C and gust
     # admittance), not rounding: 0.25% and 0.07% here
     np.testing.assert_allclose([rational.heave, rational.pitch], [exact.heave, exact.pitch],
@@ -523,7 +536,7 @@ def test_open_loop_buffeting_of_the_tmd_exact_and_rational_agree():
 
 def test_tmd_exact_flutter_from_a_divergence_is_a_typed_error():
     with pytest.raises(CriticalSpeedNotFoundError, match=r"static divergence, not flutter"):
-        tmd_flutter_point_exact(BASE, mounting=PROOF_MASSED, flaps="locked",
+        tmd_flutter_point_exact(ControlledSection(BASE, mounting=PROOF_MASSED), flaps="locked",
                                 initial=FlutterPoint(speed=60.0, frequency=0.0))
 
 
@@ -534,10 +547,13 @@ def test_tmd_state_matrix_coefficients_are_the_state_matrix_in_u(flaps):
     relative; 1e-10 leaves a wide margin on any IEEE-754 machine."""
     from models import tmd_state_matrix_coefficients
 
-    A0, A1, A2 = tmd_state_matrix_coefficients(BASE, mounting=PROOF_MASSED, flaps=flaps)
+    A0, A1, A2 = tmd_state_matrix_coefficients(ControlledSection(BASE, mounting=PROOF_MASSED),
+                                               flaps=flaps)
     for speed in (4.0, SPEED, 61.5):
-        expected = tmd_state_matrix(BASE, speed, mounting=PROOF_MASSED, flaps=flaps)
+        expected = tmd_state_matrix(ControlledSection(BASE, mounting=PROOF_MASSED), speed,
+                                    flaps=flaps)
         np.testing.assert_allclose(A0 + speed * A1 + speed**2 * A2, expected, rtol=1e-10,
                                    atol=1e-10 * np.abs(expected).max())
     with pytest.raises(InvalidParameterError, match="flaps must be one of"):
-        tmd_state_matrix_coefficients(BASE, mounting=PROOF_MASSED, flaps="welded")
+        tmd_state_matrix_coefficients(ControlledSection(BASE, mounting=PROOF_MASSED),
+                                      flaps="welded")

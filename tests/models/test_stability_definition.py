@@ -6,9 +6,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from models import (BridgeSection, CriticalSpeedNotFoundError, divergence_speed,
-                    first_unstable_speed, flutter_point,
-                    flutter_search_upper, is_stable, state_matrix)
+from models import (BridgeSection, ControlledSection, CriticalSpeedNotFoundError, divergence_speed,
+                    first_unstable_speed, flutter_point, flutter_search_upper, is_stable,
+                    state_matrix)
 from models.analysis import FLUTTER_SEARCH_FACTOR, STABILITY_TOL
 from models.exceptions import InvalidParameterError
 
@@ -45,7 +45,8 @@ def stiff_deck() -> BridgeSection:
 
 def test_the_flutter_search_ends_past_a_deck_s_divergence_not_at_a_fixed_speed():
     section = stiff_deck()
-    assert flutter_search_upper(section) == FLUTTER_SEARCH_FACTOR * divergence_speed(section)
+    assert flutter_search_upper(section) == (FLUTTER_SEARCH_FACTOR
+                                             * divergence_speed(ControlledSection(section)))
     point = flutter_point(section)
     assert point.speed > 150.0
     # a crossing, checked on the spectrum itself: the branch nearest the flutter frequency

@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from models import (BridgeSection, divergence_speed, flutter_point, flutter_point_exact,
-                    frequency_response_exact, linearize, state_matrix)
+from models import (BridgeSection, ControlledSection, divergence_speed, flutter_point,
+                    flutter_point_exact, frequency_response_exact, linearize, state_matrix)
 from models.exceptions import OutsideTableError
 from models.flutter_derivatives import (DERIVATIVE_NAMES, FlutterDerivativeTable,
                                         flat_plate_derivatives, flat_plate_table)
@@ -72,7 +72,7 @@ def test_structural_damping_enters_the_frequency_domain_flutter_speed(flutter_po
 
 
 def test_fit_error_is_small_and_stated():
-    loads = aeroelastic_model(_with_table(BridgeSection())).deck_loads
+    loads = aeroelastic_model(ControlledSection(_with_table(BridgeSection()))).deck_loads
     assert set(loads.fit_errors) == {"H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4"}
     assert loads.fit_error < 2e-3  # the fit's bound for PLATE (its comment), not rounding
     # the rows are among the fit's points: there the error cannot exceed the stated one
@@ -88,7 +88,8 @@ def test_hybrid_equals_thin_aerofoil_at_the_table_rows():
     """In the frequency domain, at a row's reduced velocity the interpolant is the data, so the
     whole 4x4 dynamic stiffness (flap terms thin-aerofoil in both) is today's model's."""
     section = BridgeSection()
-    plate, table = aeroelastic_model(section), aeroelastic_model(_with_table(section))
+    plate = aeroelastic_model(ControlledSection(section))
+    table = aeroelastic_model(ControlledSection(_with_table(section)))
     b, U = section.deck.half_chord, 40.0
     for v in PLATE.reduced_velocity[::7]:
         omega = math.pi * U / (b * v)
@@ -106,13 +107,14 @@ def test_state_space_is_the_rational_frequency_response(mounting, reverse):
     formula, which evaluates TabulatedDeckLoads.rational_matrix: two constructions."""
     section = _with_table(BridgeSection())
     omega = np.array([0.2, 0.7, 1.5, 4.0, 30.0])
-    plant = linearize(section, 45.0, mounting=mounting, reverse_wind=reverse)
+    plant = linearize(ControlledSection(section, mounting=mounting, reverse_wind=reverse), 45.0)
     response = np.array([plant(1j * w) for w in omega])
     if reverse:  # the reversed plant of the deck is the plant of the mirrored deck
-        mirrored = linearize(section.mirrored(), 45.0, mounting=mounting)
+        mirrored = linearize(ControlledSection(section.mirrored(), mounting=mounting), 45.0)
         expected = np.array([mirrored(1j * w)[::-1, ::-1] for w in omega])
     else:
-        expected = frequency_response_exact(section, 45.0, omega, mounting=mounting,
+        expected = frequency_response_exact(ControlledSection(section, mounting=mounting), 45.0,
+                                            omega,
                                             approximation="quartic")
     # backward-stable solves of size <= 22 in each: Skeel's componentwise bound
     # n eps |C||M^-1||M||M^-1 B| (blind to the states' scaling over ~6 decades) is below
@@ -124,7 +126,7 @@ def test_state_space_is_the_rational_frequency_response(mounting, reverse):
 
 
 def test_outside_the_table_the_rational_fit_is_assumed():
-    loads = aeroelastic_model(_with_table(BridgeSection())).deck_loads
+    loads = aeroelastic_model(ControlledSection(_with_table(BridgeSection()))).deck_loads
     U, b = 40.0, 15.0
     outside = math.pi * U / (b * 50.0)   # V_r = 50 > 40
     np.testing.assert_array_equal(loads.matrix(U, outside), loads.rational_matrix(U, outside))
@@ -146,12 +148,13 @@ def test_divergence_of_a_bare_table_deck_is_one_number():
     """omega = 0 is beyond every table: both approximations take the fit's static block, so on
     the bare deck (no thin-aerofoil term left) they agree to rounding, and near the plate's."""
     section = _with_table(BridgeSection().without_flaps())
-    quartic = divergence_speed(section)
+    quartic = divergence_speed(ControlledSection(section))
     # exact: the same matrices in both (C(0) multiplies only thin-aerofoil terms, none here),
     # so the same eigenvalue computation
-    assert divergence_speed(section, approximation="exact") == quartic
+    assert divergence_speed(ControlledSection(section), approximation="exact") == quartic
     # the fit's static limit is an extrapolation beyond V_r = 40: within 0.5% (C's quartic)
-    assert quartic == pytest.approx(divergence_speed(BridgeSection().without_flaps()), rel=5e-3)
+    bare = ControlledSection(BridgeSection().without_flaps())
+    assert quartic == pytest.approx(divergence_speed(bare), rel=5e-3)
 
 
 def test_state_matrix_grows_by_two_states_per_lag():
@@ -182,7 +185,7 @@ def test_a_non_flat_table_gives_no_spurious_flap_flutter():
     table = FlutterDerivativeTable(reduced_velocity=v, source="test",
                                    **{n: d[:, j] for j, n in enumerate(DERIVATIVE_NAMES)})
     section = _with_table(BridgeSection(), table)
-    loads = aeroelastic_model(section).deck_loads
+    loads = aeroelastic_model(ControlledSection(section)).deck_loads
     assert np.all(loads.fit.coefficients[1:3] == 0.0) and loads.fit_error < 0.1
     rational = flutter_point(section)
     exact = flutter_point_exact(section, initial=rational)

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from models import BridgeSection, divergence_speed, linearize
+from models import BridgeSection, ControlledSection, divergence_speed, linearize
 from studies import baseline
 from studies.designs import PAPER_DESIGN, first_order_network
 from studies.records import BaselineResult
@@ -36,7 +36,8 @@ def test_index_is_within_two_percent_of_the_paper(result):
                                          trailing_edge_chord=PAPER_DESIGN["flap_chord"])
     k, z0, p0 = PAPER_DESIGN["k"], PAPER_DESIGN["z0"], PAPER_DESIGN["p0"]
     for row in per_speed:
-        plant = linearize(section, row["wind_speed"], pinion_radius=PAPER_DESIGN["pinion_radius"])
+        plant = linearize(ControlledSection(section, pinion_radius=PAPER_DESIGN["pinion_radius"]),
+                          row["wind_speed"])
         omega = np.concatenate([np.logspace(-3, 3, 3000),
                                 row["peak_frequency"] * (1 + np.linspace(-1e-3, 1e-3, 201))])
         A, B, C, D = (np.asarray(X) for X in (plant.A, plant.B, plant.C, plant.D))
@@ -61,7 +62,8 @@ def test_closed_loop_critical_speed_is_about_70(result):
     assert critical["frequency"] == 0.0 and critical["kind"] == "divergence"
     # the bisection stops at SPEED_RTOL (1e-9, 7e-8 m/s) and the crossing eigenvalue's
     # rounding moves it by ~1e-8 relative (tests/models/test_analysis.py): far inside 1e-3
-    assert critical["speed"] == pytest.approx(divergence_speed(BridgeSection()), abs=1e-3)
+    assert critical["speed"] == pytest.approx(divergence_speed(ControlledSection(BridgeSection())),
+                                              abs=1e-3)
     assert result["conventions"] == {"inertia": "paper", "mounting": "paper"}
 
 
@@ -125,7 +127,8 @@ def test_frequency_domain_peak_equals_the_state_space_norm_with_the_quartic():
     norms, peaks = sensitivity_norms(plant_family(section, speeds, 0.4868, PAPER_MOUNTING), comp)
     for speed, norm, peak in zip(speeds, norms, peaks):
         value, frequency = closed_loop_sensitivity_peak(
-            section, network_admittance(comp), speed, pinion_radius=0.4868, mounting=PAPER_MOUNTING,
+            ControlledSection(section, pinion_radius=0.4868,
+                              mounting=PAPER_MOUNTING), network_admittance(comp), speed,
             approximation="quartic")
         # the polished grid peak (xatol 1e-10 w: ~1e-20 in value) of P by the
         # frequency-domain construction (Skeel's bound < 1e-11, tests/models/test_plant.py)
@@ -150,7 +153,8 @@ def test_exact_closed_loop_flutter_with_a_vanishing_network_is_open_loop_flutter
     # the eigenvalue's rounding adds ~1e-9 (tests/models/test_analysis.py)
     assert quartic.speed == pytest.approx(flutter_point(section).speed, rel=1e-7)
     exact = closed_loop_critical_speed_exact(
-        section, network_admittance(tiny), pinion_radius=0.4868, mounting=PAPER_MOUNTING,
+        ControlledSection(section, pinion_radius=0.4868,
+                          mounting=PAPER_MOUNTING), network_admittance(tiny),
         start_speed=quartic.speed, start_frequency=quartic.frequency)
     reference = flutter_point_exact(section)
     # both iterations stop at relative steps of 1e-12; the damper changes the scaled

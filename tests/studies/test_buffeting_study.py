@@ -9,6 +9,7 @@ import pytest
 from studies import buffeting
 from studies.designs import base_section
 from studies.records import RMS_FIELDS, BuffetingResult, read_result
+from models import ControlledSection
 
 
 @pytest.fixture(scope="module")
@@ -109,11 +110,13 @@ def test_the_spread_of_simulated_mean_squares_is_the_predicted_one():
     from models.buffeting import buffeting_state_space, simulate_buffeting
 
     cfg, section = buffeting.reduced_config(), base_section(None)
-    A, B, outputs, intensity = buffeting_state_space(section, 45.0, cfg.turbulence())
+    A, B, outputs, intensity = buffeting_state_space(ControlledSection(section), 45.0,
+                                                     cfg.turbulence())
     variance, correlation = buffeting.stationary_statistics(A, B, intensity,
                                                             outputs["coordinates"][0])
     piece, pieces, step = 150.0, 100, 0.1
-    heave = simulate_buffeting(section, 45.0, cfg.turbulence(), duration=piece * pieces,
+    heave = simulate_buffeting(ControlledSection(section), 45.0, cfg.turbulence(),
+                               duration=piece * pieces,
                                time_step=step, seed=cfg.seed)["coordinates"][1:, 0]
     squares = np.mean(heave.reshape(pieces, -1) ** 2, axis=1)
     spread = variance * np.sqrt(2 * correlation / piece)

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from scipy.linalg import block_diag
 
-from models import (PAPER_MOUNTING, BridgeSection, CriticalSpeedNotFoundError, Mounting,
-                    UnstableAtLowerSpeedError, divergence_speed, first_unstable_speed,
+from models import (PAPER_MOUNTING, BridgeSection, ControlledSection, CriticalSpeedNotFoundError,
+                    Mounting, UnstableAtLowerSpeedError, divergence_speed, first_unstable_speed,
                     flutter_point, linearize, state_matrix_coefficients)
 from studies.designs import (PAPER_DESIGN, SEARCH_LOWER, Conventions, base_section,
                              closed_loop_critical_speed, closed_loop_flutter_speed,
@@ -177,8 +177,8 @@ def test_the_crossing_is_a_crossing_of_the_plant_of_linearize(loops):
         speed = loop.critical.speed
 
         def abscissa(u):
-            plant = linearize(loop.section, u, pinion_radius=loop.radius,
-                              mounting=loop.mounting)
+            plant = linearize(ControlledSection(loop.section, pinion_radius=loop.radius,
+                                                mounting=loop.mounting), u)
             return loop_eigenvalues(plant, loop.comp).real.max()
         assert abscissa(speed * (1 - 1e-6)) < 0.0 < abscissa(speed * (1 + 1e-6)), loop.label
 
@@ -210,7 +210,8 @@ def test_open_loop_flutter_and_divergence_agree_with_models(section):
     assert point.frequency == pytest.approx(swept.frequency, rel=1e-6)
     crossings = find_crossings(list(state_matrix_coefficients(section)), (1.0, 139.0))
     divergence = [c for c in crossings.crossings if c.kind == "divergence"]
-    assert divergence[0].parameter == pytest.approx(divergence_speed(section), rel=1e-10)
+    assert divergence[0].parameter == pytest.approx(divergence_speed(ControlledSection(section)),
+                                                    rel=1e-10)
 
 
 def _window_mode(start: float, end: float, frequency: float = 1.0, scale: float = 1e-3):

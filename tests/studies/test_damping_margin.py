@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from models import (AnchorParameters, FlutterPoint, Mounting, linearize, open_loop_model,
-                    tmd_model, tmd_state_matrix_coefficients)
+from models import (AnchorParameters, ControlledSection, FlutterPoint, Mounting, linearize,
+                    open_loop_model, tmd_model, tmd_state_matrix_coefficients)
 from studies.damping_margin import (FLAP_SHARE, FlapModes, damping_ratio, loop_flap_modes,
                                     margin_critical_speed)
 from studies.designs import (SEARCH_LOWER, base_section, design_section, first_instability,
@@ -133,12 +133,14 @@ def _tuned(section, far_side="proof", ratio=0.01):
 def test_loop_flap_modes_follow_the_plant_layout(section):
     for mounting in (HINGE, _tuned(section, "anchor"), _tuned(section)):
         modes = loop_flap_modes(section, mounting)
-        labels = linearize(section, 30.0, pinion_radius=1.0, mounting=mounting).state_labels
+        labels = linearize(ControlledSection(section, pinion_radius=1.0, mounting=mounting),
+                           30.0).state_labels
         assert list(modes.coordinates) == labels[:len(modes.coordinates)]
         assert labels[len(modes.coordinates)] == f"{modes.coordinates[0]}_dot"
     # the same assembly: equal to the last bit
     np.testing.assert_array_equal(loop_flap_modes(section, _tuned(section)).mass,
-                                  open_loop_model(section, mounting=_tuned(section)).mass)
+                                  open_loop_model(ControlledSection(section,
+                                                                    mounting=_tuned(section))).mass)
 
 
 @pytest.mark.parametrize("flaps", ["free", "locked"])
@@ -147,9 +149,10 @@ def test_the_flap_modes_are_the_hinge_modes(section, flaps):
     above every deck and mass mode (< 1.5 rad/s), with energy shares on the right side of
     FLAP_SHARE by a wide gap; locked flaps have none."""
     tuned = _tuned(section)
-    model = tmd_model(section, mounting=tuned, flaps=flaps)
+    model = tmd_model(ControlledSection(section, mounting=tuned), flaps=flaps)
     modes = FlapModes(tuple(model.coordinates), model.mass)
-    coefficients = tmd_state_matrix_coefficients(section, mounting=tuned, flaps=flaps)
+    coefficients = tmd_state_matrix_coefficients(ControlledSection(section, mounting=tuned),
+                                                 flaps=flaps)
     for speed in (5.0, 20.0, 40.0, 55.0):
         A = sum(speed**k * Ak for k, Ak in enumerate(coefficients))
         values, vectors = np.linalg.eig(A)
@@ -188,8 +191,8 @@ def _loops(section):
     1 %, that proof mass with a damper of 0.2 c_a on each rack, and a damper of 5e3 N s/m
     across each hinge."""
     tuned = _tuned(section)
-    model = tmd_model(section, mounting=tuned, flaps="free")
-    tmd = tmd_state_matrix_coefficients(section, mounting=tuned, flaps="free")
+    model = tmd_model(ControlledSection(section, mounting=tuned), flaps="free")
+    tmd = tmd_state_matrix_coefficients(ControlledSection(section, mounting=tuned), flaps="free")
     yield "tmd", tmd, FlapModes(tuple(model.coordinates), model.mass), 80.0
     damper = PassiveCompensator.symmetric((0.2 * tuned.anchor.damping,), (1.0,), 2)
     yield ("proof", loop_coefficients(section, damper, 1.0, tuned),

@@ -4,7 +4,7 @@ import numpy as np
 
 import pytest
 
-from models import BridgeSection, divergence_speed, load_deck
+from models import BridgeSection, ControlledSection, divergence_speed, load_deck
 from studies.designs import (PAPER_DESIGN, PAPER_SPEEDS, Conventions, base_section,
                              design_section, design_speeds, is_paper_deck, lag_compensator,
                              quick_speeds)
@@ -20,7 +20,7 @@ def test_the_paper_deck_gets_the_papers_speeds():
 def test_speeds_stop_just_below_the_bare_deck_divergence(deck):
     section = load_deck(deck)
     speeds = design_speeds(section)
-    top = divergence_speed(section.without_flaps())
+    top = divergence_speed(ControlledSection(section.without_flaps()))
     assert speeds[0] == 4.0 and all(b - a == 5.0 for a, b in zip(speeds, speeds[1:]))
     assert speeds[-1] < top <= speeds[-1] + 5.0
     # neither the flap chord nor the inertia convention moves them

@@ -11,7 +11,7 @@ import control
 import numpy as np
 import pytest
 
-from models import divergence_speed, linearize
+from models import ControlledSection, divergence_speed, linearize
 from studies import first_order, passive_design
 from studies.designs import Conventions, base_section, design_section
 from studies.passive_design import chord_lower_limit, quick_config
@@ -74,7 +74,7 @@ def test_design_is_certified_stable_and_beats_the_baseline(quick):
     identity = control.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((2, 0)), np.eye(2))
     norms = []
     for speed in first_order_config().speeds:
-        plant = linearize(section, speed, pinion_radius=result["pinion_radius"])
+        plant = linearize(ControlledSection(section, pinion_radius=result["pinion_radius"]), speed)
         loop = control.feedback(identity, plant * comp.to_statespace())
         assert np.linalg.eigvals(loop.A).real.max() < 0
         norms.append(hinf_norm_hamiltonian(loop)[0])
@@ -96,7 +96,7 @@ def test_refinement_is_no_worse_than_the_grid_and_within_the_limits(study):
         assert entry.pinion_radius <= entry.pinion_radius_bound + 1e-12  # as above
         assert entry.flap_chord <= cfg.max_flap_chord
         section = design_section(base_section(None), entry.flap_chord, Conventions())
-        assert divergence_speed(section) > max(cfg.speeds)
+        assert divergence_speed(ControlledSection(section)) > max(cfg.speeds)
         # the record's property is this subtraction; exact (JSON keeps doubles exactly)
         assert entry.stability_margin == entry.evaluation.critical.speed - max(cfg.speeds)
         assert refinement.solves >= 2
@@ -187,7 +187,8 @@ def test_chord_lower_limit_is_where_divergence_reaches_the_top_speed():
     # 1e-4 m of chord moves divergence by far more than its rounding (a few eps of 70 m/s)
     below = design_section(base_section(None), limit - 1e-4, Conventions())
     above = design_section(base_section(None), limit + 1e-4, Conventions())
-    assert divergence_speed(below) < top < divergence_speed(above)
+    assert (divergence_speed(ControlledSection(below)) < top
+            < divergence_speed(ControlledSection(above)))
 
 
 def _strip_times(value):

@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from models import closed_loop_poles
+from models import ControlledSection, closed_loop_poles
 from studies import frontier
 from studies.designs import base_section, design_section, network_admittance
 from studies.exceptions import InvalidResultError
@@ -120,8 +120,8 @@ def test_frontier_designs_are_passive_and_stable_by_an_independent_check(result)
                                             search.speed_spacing)
 
         def poles(u):
-            return closed_loop_poles(section, network, u, pinion_radius=result.pinion_radius,
-                                     mounting=GROUND)
+            return closed_loop_poles(ControlledSection(section, pinion_radius=result.pinion_radius,
+                                                       mounting=GROUND), network, u)
         assert all(poles(u).real.max() < 0 for u in speeds)
         above = poles(row.critical.speed + 0.01)
         crossing = above[np.argmax(above.real)]

@@ -9,7 +9,7 @@ import jsonschema
 import numpy as np
 import pytest
 
-from models import AnchorParameters, Mounting, tmd_critical_speed
+from models import AnchorParameters, ControlledSection, Mounting, tmd_critical_speed
 from studies import mounting
 from studies.designs import design_section
 from studies.exceptions import InvalidConfigError
@@ -86,7 +86,7 @@ def test_tmd_row_is_the_proof_loop_with_a_vanishing_damper(result):
     # a damper of 1e-6 c_a perturbs A by ~1e-6 of the suspension's terms; the crossing moves
     # by that times its sensitivity, well below 1e-3 m/s
     assert loop.critical.speed == pytest.approx(row.critical_speed, abs=1e-3)
-    swept = tmd_critical_speed(section, mounting=tuned, flaps="free", lower=4.0)
+    swept = tmd_critical_speed(ControlledSection(section, mounting=tuned), flaps="free", lower=4.0)
     # the sweep bisects its bracket to models.first_unstable_speed's tolerance (< 1e-6 m/s)
     assert swept.speed == pytest.approx(row.critical_speed, abs=1e-4)
 

@@ -3,7 +3,7 @@
 import json
 import pytest
 
-from models import divergence_speed, load_deck
+from models import ControlledSection, divergence_speed, load_deck
 from studies import reproduce
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,7 @@ def test_designs_reach_the_decks_own_top_speed(run):
     """Its bare-deck divergence is 90.65 m/s: U_i run to 89 m/s (not the paper's 69), and
     every design is stable there."""
     out, text = run
-    top = divergence_speed(load_deck("greatbelt").without_flaps())
+    top = divergence_speed(ControlledSection(load_deck("greatbelt").without_flaps()))
     assert 89.0 < top < 94.0
     for study in ("first_order", "second_order"):
         result = json.loads((out / study / "result.json").read_text())

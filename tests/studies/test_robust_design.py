@@ -12,7 +12,7 @@ import control
 import numpy as np
 import pytest
 
-from models import closed_loop_poles
+from models import ControlledSection, closed_loop_poles
 from studies import robustness
 from studies.designs import (base_section, design_mounting, design_section, divergence_or_none,
                              network_admittance, plant_family)
@@ -86,13 +86,16 @@ def test_stabilises_every_training_plant_and_its_record_holds(setup):
     worst, worst_headline, pairs = 0.0, 0.0, set()
     nominal = design_section(base_section(None), cfg.flap_chord, cfg.conventions)
     for u in cfg.speeds:
-        poles = closed_loop_poles(nominal, network, u, pinion_radius=cfg.pinion_radius,
-                                  mounting=design_mounting(cfg.conventions, nominal))
+        poles = closed_loop_poles(ControlledSection(nominal, pinion_radius=cfg.pinion_radius,
+                                                    mounting=design_mounting(cfg.conventions,
+                                                                             nominal)), network, u)
         assert poles.real.max() < 0.0, u
     for i, section, below in _training_sections(cfg):
         for u in below:
-            poles = closed_loop_poles(section, network, u, pinion_radius=cfg.pinion_radius,
-                                      mounting=design_mounting(cfg.conventions, section))
+            poles = closed_loop_poles(ControlledSection(section, pinion_radius=cfg.pinion_radius,
+                                                         mounting=design_mounting(cfg.conventions,
+                                                                                   section)),
+                                       network, u)
             assert poles.real.max() < 0.0, (i, u)
             pairs.add((i, float(u)))
         for plant in plant_family(section, below, cfg.pinion_radius,

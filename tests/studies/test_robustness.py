@@ -14,7 +14,7 @@ from studies import robustness
 from studies.common import PointStore
 from studies.designs import Conventions, base_section, design_section, plant_family
 from studies.records import Quantiles, RobustnessResult, read_result
-from models import divergence_speed
+from models import ControlledSection, divergence_speed
 from synth.certify.limits import rhp_poles, rhp_zeros
 from synth.certify.norms import HINF_RTOL, sensitivity_norms
 from models import PAPER_MOUNTING, Mounting
@@ -235,8 +235,9 @@ def test_the_spring_design_moves_the_stable_fraction(quick):
     sampled = robustness._sampled_base(
         base_section(None), robustness.sample_parameters(data["monte_carlo"]["seed"], 0))
     section = design_section(sampled, entry.flap_chord, entry.conventions)
-    limit = divergence_speed(section, rack_stiffness=entry.compensator.springs,
-                             pinion_radius=entry.pinion_radius, mounting=GROUND)
+    limit = divergence_speed(ControlledSection(section, pinion_radius=entry.pinion_radius,
+                                                mounting=GROUND),
+                              rack_stiffness=entry.compensator.springs)
     below = [u for u in result.wind_speeds if u < limit]
     plants = plant_family(section, below, entry.pinion_radius, GROUND)
     norms, _ = sensitivity_norms(plants, entry.compensator, method="exact")

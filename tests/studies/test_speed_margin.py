@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from models import closed_loop_poles, divergence_speed
+from models import ControlledSection, closed_loop_poles, divergence_speed
 from studies import first_order, passive_design, second_order
 from studies.passive_design import config as design_config
 from studies.passive_design import search as design_search
@@ -39,7 +39,8 @@ def _stop_at_first_work(monkeypatch):
 
 
 def _free_divergence(chord):
-    return divergence_speed(design_section(base_section(None), chord, Conventions()))
+    return divergence_speed(ControlledSection(design_section(base_section(None), chord,
+                                                             Conventions())))
 
 
 # --- the static limit without springs --------------------------------------------------------
@@ -208,9 +209,10 @@ def test_the_designs_are_stable_up_to_the_margin_speed(feasible):
         # move it), and the closed loop at U_m is stable by its eigenvalues
         assert _free_divergence(entry.flap_chord) > u_m
         section = design_section(base_section(None), entry.flap_chord, entry.conventions)
-        poles = closed_loop_poles(section, network_admittance(entry.compensator), u_m,
-                                  pinion_radius=entry.pinion_radius,
-                                  mounting=design_mounting(entry.conventions, section))
+        poles = closed_loop_poles(ControlledSection(section, pinion_radius=entry.pinion_radius,
+                                                     mounting=design_mounting(entry.conventions,
+                                                                               section)),
+                                   network_admittance(entry.compensator), u_m)
         assert poles.real.max() < 0
         # the reported index is the one over the U_i
         assert entry.index == entry.evaluation.index
@@ -253,6 +255,7 @@ def test_the_designs_with_springs_see_the_plant_at_the_margin_speed(monkeypatch)
     design, _, _ = design_springs._spring_design(cfg, params, conventions, None)
     assert counts == [len(cfg.speeds) + 1]
     section = design_section(base_section(None), 2.0, conventions)
-    poles = closed_loop_poles(section, network_admittance(design.compensator), u_m,
-                              pinion_radius=1.0, mounting=design_mounting(conventions, section))
+    poles = closed_loop_poles(ControlledSection(section, pinion_radius=1.0,
+                                                 mounting=design_mounting(conventions, section)),
+                               network_admittance(design.compensator), u_m)
     assert poles.real.max() < 0

@@ -15,7 +15,7 @@ import json
 
 import pytest
 
-from models import divergence_speed
+from models import ControlledSection, divergence_speed
 from studies import passive_design
 from studies.designs import Conventions, base_section, design_section, support_shares
 from studies.records import DesignEntry, SupportShares
@@ -55,7 +55,7 @@ def test_physically_consistent_model_has_a_certified_design_within_the_support_s
     assert support_shares(section, springs.spring_stiffness, 1.0, GROUND) == \
         pytest.approx(springs.support_shares.model_dump(), rel=1e-12)
     # without springs that deck diverges below the top speed; the springs lift it
-    assert divergence_speed(section) < 69.0 < springs.divergence_speed
+    assert divergence_speed(ControlledSection(section)) < 69.0 < springs.divergence_speed
     assert springs.divergence_speed == pytest.approx(entry.evaluation.critical.speed, rel=1e-6)
     assert springs.flutter_speed is None or springs.flutter_speed > springs.divergence_speed
 
@@ -68,10 +68,10 @@ def test_paper_model_with_exact_c_has_no_stable_design_and_springs_lower_diverge
     assert entry.evaluation.exact_theodorsen.critical.speed < 69.0
     assert entry.springs.support_shares == SupportShares(pitch=0.0, heave=0.0)
     section = design_section(base_section(None), PARAMS["flap_chord"], Conventions())
-    free = divergence_speed(section, approximation="exact")
+    free = divergence_speed(ControlledSection(section), approximation="exact")
     assert free < 69.0
-    assert divergence_speed(section, approximation="exact", rack_stiffness=1e3,
-                            pinion_radius=1.0, mounting=PAPER_MOUNTING) < free
+    assert divergence_speed(ControlledSection(section, pinion_radius=1.0, mounting=PAPER_MOUNTING),
+                            approximation="exact", rack_stiffness=1e3) < free
 
 
 @pytest.mark.parametrize("name", ["inertia=physical,mounting=anchor,springs",

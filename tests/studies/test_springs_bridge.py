@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models import closed_loop_poles as mechanism_poles
+from models import ControlledSection, closed_loop_poles as mechanism_poles
 from models import linearize
 from studies.designs import Conventions, base_section, design_section, network_admittance
 from synth import PassiveCompensator
@@ -39,7 +39,7 @@ def test_synth_spring_loop_equals_the_rack_stiffness_mechanism(mounting, inertia
     section = design_section(base_section(None), 1.5579, Conventions(inertia, mounting.name))
     num = np.polyadd(np.append(num0, 0.0), spring * np.asarray(den0, dtype=float))
     comp = PassiveCompensator.symmetric(tuple(num), tuple(np.append(den0, 0.0)), 2)
-    plant = linearize(section, wind_speed, pinion_radius=1.0, mounting=mounting)
+    plant = linearize(ControlledSection(section, pinion_radius=1.0, mounting=mounting), wind_speed)
     ours = loop_eigenvalues(plant, comp)
     theirs = mechanism_poles(section, network_admittance(comp), wind_speed, pinion_radius=1.0,
                              mounting=mounting)

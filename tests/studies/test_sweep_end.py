@@ -8,8 +8,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from models import (PAPER_MOUNTING, BridgeSection, Mounting, closed_loop_poles, divergence_speed,
-                    linearize)
+from models import (PAPER_MOUNTING, BridgeSection, ControlledSection, Mounting, closed_loop_poles,
+                    divergence_speed, linearize)
 from studies import open_loop
 from studies.designs import (SWEEP_DIVERGENCE_FACTOR, Conventions, closed_loop_critical_speed,
                              design_mounting, design_section, evaluate, network_admittance,
@@ -54,13 +54,13 @@ def test_a_loop_that_goes_unstable_above_120_m_s_has_a_critical_speed(stiff_sect
     network = network_admittance(comp)
 
     def abscissa(u):
-        return closed_loop_poles(stiff_section, network, u, pinion_radius=RADIUS,
-                                 mounting=PAPER_MOUNTING).real.max()
+        return closed_loop_poles(ControlledSection(stiff_section, pinion_radius=RADIUS,
+                                                   mounting=PAPER_MOUNTING), network, u).real.max()
     assert abscissa(point.speed * (1 - 1e-6)) < 0.0 < abscissa(point.speed * (1 + 1e-6))
 
 
 def test_the_sweep_ends_past_the_loop_s_static_divergence(stiff_section):
-    free = divergence_speed(stiff_section)
+    free = divergence_speed(ControlledSection(stiff_section))
     assert sweep_end(stiff_section, None, RADIUS, PAPER_MOUNTING) == \
         SWEEP_DIVERGENCE_FACTOR * free
     assert sweep_end(stiff_section, (0.0, 0.0), RADIUS, PAPER_MOUNTING) == pytest.approx(
@@ -68,8 +68,8 @@ def test_the_sweep_ends_past_the_loop_s_static_divergence(stiff_section):
     # springs to ground on the mounting "ground" support the deck: the end moves with them
     grounded = design_section(stiff_base(), 1.5579, Conventions("physical", "ground"))
     assert sweep_end(grounded, (2e3, 2e3), RADIUS, GROUND) == SWEEP_DIVERGENCE_FACTOR * \
-        divergence_speed(grounded, rack_stiffness=2e3, pinion_radius=RADIUS,
-                         mounting=GROUND)
+        divergence_speed(ControlledSection(grounded, pinion_radius=RADIUS, mounting=GROUND),
+                         rack_stiffness=2e3)
 
 
 def test_an_evaluation_says_where_its_sweeps_ended(stiff_section):
@@ -91,14 +91,15 @@ def test_the_open_loop_records_no_flutter_up_to_its_sweep_s_end():
     speeds = open_loop.critical_speeds(BridgeSection().without_flaps(), cfg)
     assert speeds.flutter_speed is None and speeds.flutter_speed_exact is None
     assert speeds.flutter_searched_up_to == 40.0
-    assert speeds.divergence_speed == divergence_speed(BridgeSection().without_flaps())
+    bare = ControlledSection(BridgeSection().without_flaps())
+    assert speeds.divergence_speed == divergence_speed(bare)
 
 
 def test_the_open_loop_search_ends_past_the_deck_s_divergence_by_default():
     section = stiff_base().without_flaps()
     speeds = open_loop.critical_speeds(section, open_loop.quick_config())
     assert speeds.flutter_speed is not None and speeds.flutter_speed > 150.0
-    assert speeds.flutter_searched_up_to == 2.0 * divergence_speed(section)
+    assert speeds.flutter_searched_up_to == 2.0 * divergence_speed(ControlledSection(section))
 
 
 def test_a_design_on_a_mass_uses_the_deck_file_s_anchor_and_others_ignore_it(tmp_path):
@@ -122,9 +123,10 @@ def test_a_design_on_a_mass_uses_the_deck_file_s_anchor_and_others_ignore_it(tmp
         assert design_mounting(conventions, section) == Mounting(
             far_side, anchor=default_anchor(section))
     # the paper's torque-only mounting works on that deck
-    plant = linearize(design_section(BridgeSection(), 1.5, Conventions()), 30.0,
-                      pinion_radius=RADIUS,
-                      mounting=design_mounting(Conventions(), section, str(deck)))
+    plant = linearize(ControlledSection(design_section(BridgeSection(), 1.5, Conventions()),
+                                         pinion_radius=RADIUS,
+                                         mounting=design_mounting(Conventions(), section,
+                                                                   str(deck))), 30.0)
     assert np.all(np.isfinite(plant.A))
 
 

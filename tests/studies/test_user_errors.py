@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from models import ModelError, divergence_speed
+from models import ControlledSection, ModelError, divergence_speed
 from studies import first_order, passive_design, reproduce
 from studies.passive_design import study as design_study
 from studies.common import EXIT_BAD_INPUT, EXIT_TOOL_FAILURE, exit_status
@@ -32,7 +32,7 @@ def _largest_free_divergence() -> float:
     over chords up to 2 m, by a scan of our own (it rises with the chord, so it is at 2 m;
     the scan checks that nothing in between is higher)."""
     base = base_section(None)
-    speeds = [divergence_speed(design_section(base, c, Conventions()))
+    speeds = [divergence_speed(ControlledSection(design_section(base, c, Conventions())))
               for c in np.linspace(0.01, 2.0, 200)]
     assert speeds[-1] == max(speeds)
     return speeds[-1]
