@@ -41,7 +41,7 @@ def test_synth_spring_loop_equals_the_rack_stiffness_mechanism(mounting, inertia
     comp = PassiveCompensator.symmetric(tuple(num), tuple(np.append(den0, 0.0)), 2)
     plant = linearize(ControlledSection(section, pinion_radius=1.0, mounting=mounting), wind_speed)
     ours = loop_eigenvalues(plant, comp)
-    theirs = mechanism_poles(section, network_admittance(comp), wind_speed, pinion_radius=1.0,
-                             mounting=mounting)
+    theirs = mechanism_poles(ControlledSection(section, pinion_radius=1.0, mounting=mounting),
+                             network_admittance(comp), wind_speed)
     assert ours.size == theirs.size == plant.nstates + 2 * (len(den0) - 1)
     assert_same_spectrum(ours, theirs, rtol=1e-9)
