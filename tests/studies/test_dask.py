@@ -196,10 +196,10 @@ def test_without_a_scheduler_nothing_changes():
         assert type(joblib.parallel.get_active_backend()[0]) is type(before)
 
 
-def test_main_job_runs_its_studies_beside_the_designs_on_the_cluster(cluster):
+def test_main_job_runs_its_studies_beside_the_designs_on_the_cluster(watcher):
     """studies.reproduce's studies beside the designs go to the cluster's workers (not to a
-    local process) when a scheduler is given."""
-    with distributed.Client(cluster.scheduler_address) as client:
-        workers = set(client.run(os.getpid).values())
-        with reproduce._beside_designs(reproduce.Config(), client) as submit:
-            assert submit(os.getpid).result() in workers
+    local process) when a scheduler is given. (The module's client: a second one in this
+    process once failed to start its IO loop within distributed's 10 s on a loaded machine.)"""
+    workers = set(watcher.run(os.getpid).values())
+    with reproduce._beside_designs(reproduce.Config(), watcher) as submit:
+        assert submit(os.getpid).result() in workers

@@ -6,6 +6,11 @@ import pytest
 from models import ControlledSection, divergence_speed, load_deck
 from studies import reproduce
 
+#: The quick main job on another deck takes ~30 s: the slow suite's, beside the smoke runs of
+#: every shipped deck through every study CLI (tests/studies/test_shipped_decks.py).
+pytestmark = pytest.mark.slow
+
+
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("greatbelt")

@@ -68,7 +68,11 @@ def test_time_budget_stops_and_reports():
     _check_verified(plants, design)
 
 
-@pytest.mark.parametrize("family, order", [(family_siso, 1), (family_siso, 2), (family_mimo, 1)])
+@pytest.mark.parametrize("family, order", [
+    (family_siso, 1),
+    # 10-17 s each: the slow suite's
+    pytest.param(family_siso, 2, marks=pytest.mark.slow),
+    pytest.param(family_mimo, 1, marks=pytest.mark.slow)])
 def test_two_algorithms_reach_the_same_optimum(family, order):
     """The loop and SLSQP (8 starts) are independent algorithms on the same index: they end
     at the same optimum to 0.5% on these small families (the bridge benchmark finds 0.01%),

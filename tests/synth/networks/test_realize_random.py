@@ -68,18 +68,24 @@ def is_regular(num, den, omega=np.logspace(-5, 5, 8001)) -> bool:
 
 # --- tests --------------------------------------------------------------------------------
 
+#: Random biquadratics of the default suite (0.04 s each).
+BIQUADRATICS = 300
+
+
 @pytest.fixture(scope="module")
 def biquadratics():
-    """1000 random PR biquadratics (seed 1) with their realisations, each checked."""
+    """BIQUADRATICS random PR biquadratics (seed 1) with their realisations, each checked
+    (test_seeds_slow.py draws more over further seeds)."""
     rng = np.random.default_rng(1)
-    cases = [random_biquadratic(rng) for _ in range(1000)]
+    cases = [random_biquadratic(rng) for _ in range(BIQUADRATICS)]
     return [(num, den, realise_checked(num, den)) for num, den in cases]
 
 
 def test_random_biquadratics_are_realised(biquadratics):
     complex_poles = sum(np.any(np.roots(den).imag != 0) for _, den, _ in biquadratics)
     complex_zeros = sum(np.any(np.roots(num).imag != 0) for num, _, _ in biquadratics)
-    assert len(biquadratics) == 1000 and min(complex_poles, complex_zeros) > 250
+    # seed 1: 85 with complex poles, 94 with complex zeros (a quarter is a loose floor)
+    assert len(biquadratics) == BIQUADRATICS and min(complex_poles, complex_zeros) > 70
 
 
 @pytest.mark.parametrize("generate, count, seed", [(random_bicubic, 200, 2),
@@ -110,8 +116,8 @@ def test_regular_biquadratics_beat_plain_bott_duffin(biquadratics):
         if plain.richards_steps:
             plain_richards += 1
             assert ours.size < plain.size
-    # seed 1: 711 regular; 238 smaller than plain (all 238 where plain takes a Richards step)
-    assert regular > 600 and fewer >= plain_richards > 150
+    # seed 1: 215 regular; 74 smaller than plain (all 74 where plain takes a Richards step)
+    assert regular > 180 and fewer >= plain_richards > 50
 
 
 def test_only_two_bridges_realise_non_regular_biquadratics():
