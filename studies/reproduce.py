@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import threadpoolctl
 from joblib import Parallel, delayed
 from joblib.externals import loky
 
@@ -366,6 +367,17 @@ def _peak_memory_mb() -> float:
     return (sum(hwm_kib(pid) for pid in tree) + reaped) / 1024.0
 
 
+def _blas_threads(cfg: Config):
+    """BLAS on one thread in this process while it runs beside worker processes
+    (cfg.n_jobs > 1), each of which has one already (joblib's, `ONE_THREAD`): more threads
+    here only oversubscribe the cores, since OpenBLAS's threads spin between calls. Every
+    number of the main job's result files is the same either way (checked on a full run).
+    With one process (``--jobs 1``) nothing changes."""
+    if cfg.n_jobs == 1:
+        return contextlib.nullcontext()
+    return threadpoolctl.threadpool_limits(limits=1, user_api="blas")
+
+
 @cli
 def main(argv=None) -> int:
     parser = base_parser(__doc__.splitlines()[0])
@@ -384,9 +396,10 @@ def main(argv=None) -> int:
     base_section(cfg.deck_file)            # a bad deck file is reported before any work
     reused = saved_points(args.out)
     start = time.perf_counter()
-    with sweep_backend(args.scheduler) as client, progress_bar("design points") as progress:
+    with _blas_threads(cfg), sweep_backend(args.scheduler) as client, \
+            progress_bar("design points") as progress:
         results = run(cfg, store_dir=args.out, progress=progress, client=client)
-    write(results, cfg, args.out)
+        write(results, cfg, args.out)
     wall_time = time.perf_counter() - start
     memory = _peak_memory_mb()
     solved = saved_points(args.out) - reused
