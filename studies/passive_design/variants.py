@@ -92,10 +92,9 @@ def _variants(cfg: Config, headline: DesignEntry, conventions: Conventions,
     if not cfg.spring_search:
         jobs.update({key: delayed(spring_variant)(cfg, params, key.conventions, None)
                      for key in spring_variants_of(cfg)})
-    # the slow ones first (independent channels, the springs' searches for their top
-    # speeds), so that the two processes end together; the entries keep the order above
-    slow_first = sorted((key for key in jobs if key not in agreed),
-                        key=lambda key: key.kind not in ("independent", "springs"))
+    # the dearest first (`_cost_rank`), so that the processes end together; the entries
+    # keep the order above
+    slow_first = sorted((key for key in jobs if key not in agreed), key=_cost_rank)
     done = dict(zip(slow_first, Parallel(n_jobs=cfg.n_jobs)(jobs[k] for k in slow_first)))
     entries = [DesignVariant(key=key, outcome=agreed[key] if key in agreed else done[key])
                for key in jobs]
@@ -104,6 +103,21 @@ def _variants(cfg: Config, headline: DesignEntry, conventions: Conventions,
                                                                   key.conventions, store_dir))
                     for key in spring_variants_of(cfg)]
     return tuple(entries)
+
+
+#: The variants' usual cost, dearest first (the main job's: the top-speed search of the
+#: springs on a compliant anchor, 7-18 s; the independent channels' 45-47 convex steps, 9-10
+#: s; the springs across the hinge, 6 s; every other variant, 0.5-3 s). Longest first is what
+#: lets two processes end together: the anchor's search started last left one core idle.
+_DEAREST = (("springs", "anchor"), ("independent", None), ("springs", "hinge"),
+            ("springs", None))
+
+
+def _cost_rank(key: VariantKey) -> int:
+    """The position of ``key`` in _DEAREST (mounting None: any), len(_DEAREST) if absent."""
+    return next((rank for rank, (kind, mounting) in enumerate(_DEAREST)
+                 if key.kind == kind and mounting in (None, key.conventions.mounting)),
+                len(_DEAREST))
 
 
 def _variant(cfg: Config, params: dict, comp: PassiveCompensator, conventions: Conventions,
