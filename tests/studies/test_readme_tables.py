@@ -118,8 +118,9 @@ def test_a_result_of_another_study_is_refused_naming_the_types(tmp_path, one_err
     readme.write_text(README.read_text())
     assert readme_tables.main(["--from", str(tmp_path), "--readme", str(readme)]) == 2
     one_error_line(r"result.json: expected the result of a study the README quotes "
-                   r"\(CostResult, MainJobCostResult, MainJobTimeResult\), found none: "
-                   r"not a CostResult: .*; not a MainJobCostResult: .*; not a MainJobTimeResult")
+                   r"\(CostResult, MainJobCostResult, MainJobTimeResult, MountingResult\), "
+                   r"found none: not a CostResult: .*; not a MainJobCostResult: .*; not a "
+                   r"MainJobTimeResult: .*; not a MountingResult")
     assert readme.read_text() == README.read_text()
 
 
