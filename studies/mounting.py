@@ -1,7 +1,8 @@
 """Flaps on each mounting of the networks' far side, against a TMD of the same mass (issue 21).
 
     python -m studies.mounting --out DIR [--deck FILE] [--mass-ratios LIST] [--orders LIST]
-                               [--mountings LIST] [--damping-margin Z] [--quick | --reduced] [-v]
+                               [--mountings LIST] [--damping-margin Z] [--quick | --reduced]
+                               [--jobs N] [--scheduler ADDRESS] [-v]
 
 Model: the physically consistent one (flap inertia "physical"; the deck reaction on every
 mounting, models.Mounting). Geometry: both flap chords 1.5579 m (the
@@ -22,11 +23,11 @@ design speed U_top (synth.max_stabilized_parameter: one PR compensator stabilisi
 plants at 4, 9, ... below U_top and at U_top; then the loop's index there). A mass's tuning
 is a design variable: the candidates are a star of factors around a start (the tuned free-flap
 TMD for a proof mass, `models.default_anchor`'s frequency and damping for a ground anchor: the
-start, its omega_a scaled at its zeta_a, its zeta_a scaled at its omega_a). At the lowest
-order asked for, every candidate gets its certified design and is judged by that design's
-margin critical speed, the quantity the rows compare (the start first, so ties keep it; each
-row lists its candidates' margin speeds in `tunings`); the higher orders design the winner's
-tuning alone.
+start, its omega_a scaled at its zeta_a, its zeta_a scaled at its omega_a), at every mass
+ratio. At every order, every candidate gets its certified design and is judged by that
+design's margin critical speed, the quantity the rows compare (the start first, so ties keep
+it); the row at that order is the best of them, and lists that order's candidates' margin
+speeds in `tunings`.
 
 The critical speeds are reported two ways: exact (the first crossing, `first_instability`) and
 with a damping margin (`studies.damping_margin`: where the last stretch of speeds below the
@@ -43,14 +44,27 @@ Motion under turbulence (`studies.mass_motion`, the buffeting study's default vo
 turbulence): each proof mass's RMS stroke relative to the deck and its inertial force, at
 `motion_speeds`, for every proof-mass row and for the free-flap TMD beside it.
 
+The units of work are one design (`_synthesized`: one mounting, mass, tuning and order) and
+one mass's TMD tuning (`_tmd_rows`); they run in `Config.n_jobs` processes (joblib, the dearest
+first: the anchor's designs, then the hinge's, the proof mass's, the ground's, the TMD
+tunings), and the rows are assembled from them in the serial order, so that the result does
+not depend on n_jobs. With a store (the CLI's DIR/points, a studies.common.PointStore) every
+finished unit is saved at once under a key of canonical JSON of all that determines it
+(`STORE_SCHEMA`, the unit, the section's digest and the Config fields it depends on): a rerun
+into the same DIR reads the saved units back instead of computing them again. A design unit
+is saved as its synth.PassiveDesign records (`to_json_dict`) with its U_top, limit, method and
+critical speeds; a TMD unit as its TmdRow and TuningGrid records.
+
 DIR/result.json is studies.records.MountingResult (its schema in DIR/schema.json);
 DIR/mounting.png the critical speed against mass ratio per mounting, DIR/tmd_tuning.png the
-TMD tuning grids, DIR/meta.json the configuration.
+TMD tuning grids, DIR/meta.json the configuration, DIR/points the saved units.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import logging
 import math
 import sys
@@ -60,16 +74,18 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from joblib import Parallel, delayed
 
-from models import (AnchorParameters, BridgeSection, ControlledSection, Mounting,
+from models import (AnchorParameters, BridgeSection, ControlledSection, FlutterPoint, Mounting,
                     divergence_speed, linearize)
-from synth import (InvalidInputError, PassiveCompensator, SynthError, max_stabilized_parameter,
-                   realize_admittance, synthesize, verify_design)
+from synth import (InvalidInputError, PassiveCompensator, PassiveDesign, SynthError,
+                   max_stabilized_parameter, realize_admittance, synthesize, verify_design)
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 from synth.networks.elements import Element, Network
 
-from .common import base_parser, cli, configure_logging, progress_bar, write_study
+from .common import (PointStore, add_sweep_arguments, base_parser, cli, configure_logging,
+                     progress_bar, sweep_backend, to_jsonable, write_study)
 from .damping_margin import DEFAULT_DAMPING_MARGIN, loop_flap_modes, margin_critical_speed
 from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, deck_anchor,
                       design_section, first_instability, loop_coefficients, sweep_end)
@@ -124,6 +140,8 @@ class Config:
     motion_speeds : where the proof masses' motion under turbulence is computed [m/s]
         (studies.mass_motion; the buffeting study's default turbulence).
     gamma_rtol, max_iter : the loop's stopping rule.
+    n_jobs : processes of the units of work (joblib; -1: one per core). The result does not
+        depend on it.
     """
 
     deck_file: str | None = None
@@ -146,6 +164,7 @@ class Config:
     motion_speeds: tuple = (30.0, 40.0, 50.0)
     gamma_rtol: float = GAMMA_RTOL
     max_iter: int = MAX_ITER
+    n_jobs: int = 1
 
 
 def quick_config(deck_file: str | None = None) -> Config:
@@ -198,12 +217,15 @@ def _check_config(cfg: Config) -> None:
     for name in ("flap_chord", "pinion_radius", "speed_spacing", "resolution", "gamma_rtol"):
         numbers(name, lambda v: v > 0, "a positive finite number")
     for name, minimum in (("orders", 1), ("tmd_fine_count", 1), ("window_rounds", 0),
-                          ("shape_starts", 0), ("random_starts", 0), ("max_iter", 1)):
+                          ("shape_starts", 0), ("random_starts", 0), ("max_iter", 1),
+                          ("n_jobs", 1)):
         values = getattr(cfg, name)
         for v in values if isinstance(values, tuple) else (values,):
-            if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
-                raise InvalidConfigError(f"Config.{name}: expected integers >= {minimum}, "
-                                         f"found {v!r}")
+            if isinstance(v, bool) or not isinstance(v, int) or (
+                    v < minimum and not (name == "n_jobs" and v == -1)):
+                extra = " (or -1: one per core)" if name == "n_jobs" else ""
+                raise InvalidConfigError(f"Config.{name}: expected integers >= {minimum}"
+                                         f"{extra}, found {v!r}")
 
 
 # -- critical speeds --------------------------------------------------------------------------
@@ -425,14 +447,20 @@ def _tuned_mount(name, section, mass, frequency, damping, mass_ratio) -> _Mount:
     return _Mount(section, Mounting(name, anchor=anchor), mass_ratio)
 
 
-def _tuning_mounts(cfg: Config, name, section, mass, start, mass_ratio) -> list[_Mount]:
-    """The tuning candidates, a star around `start` (the start first, so ties keep it)."""
+def _star(cfg: Config, start) -> list[tuple[float, float]]:
+    """The tunings (omega_a, zeta_a), a star around `start` (the start first, so ties keep
+    it); as many for every start."""
     omega, zeta = start
     tunings = [(omega, zeta)]
     tunings += [(omega * f, zeta) for f in cfg.anchor_frequency_factors if f != 1.0]
     tunings += [(omega, min(zeta * g, 0.99)) for g in cfg.anchor_damping_factors if g != 1.0]
+    return tunings
+
+
+def _tuning_mounts(cfg: Config, name, section, mass, start, mass_ratio) -> list[_Mount]:
+    """The tuning candidates (`_star`) as mounts."""
     return [_tuned_mount(name, section, mass, frequency, damping, mass_ratio)
-            for frequency, damping in tunings]
+            for frequency, damping in _star(cfg, start)]
 
 
 @dataclass(frozen=True)
@@ -444,18 +472,12 @@ class _Designs:
     failures: list
     tunings: tuple
 
-    @property
-    def best_mount(self) -> _Mount | None:
-        """The tuning whose design has the highest margin speed (the first of equals)."""
-        best = max(self.candidates, key=lambda c: c.speeds.objective, default=None)
-        return None if best is None else best.mount
 
-
-def _designs(cfg: Config, mounts: list, order: int, ceiling: float) -> _Designs:
-    """`_synthesized` at `order` for every mount of `mounts` (the tunings of one mass)."""
+def _designs(mounts: list, units: list, order: int) -> _Designs:
+    """The designs at `order` of every mount of `mounts` (the tunings of one mass), from
+    each one's unit (`_synthesized`'s candidates and failures, in the order of `mounts`)."""
     candidates, failures, tunings = [], [], []
-    for mount in mounts:
-        found, failed = _synthesized(cfg, mount, order, ceiling)
+    for mount, (found, failed) in zip(mounts, units):
         candidates += found
         failures += failed
         anchor = mount.mounting.anchor
@@ -518,13 +540,13 @@ def _motion(cfg: Config, section, num_den, mounting) -> tuple:
 
 
 def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
-    rows, grids, best = [], [], {}
+    """The TMD rows of one mass (flaps free, then locked) and their tuning grids."""
+    rows, grids = [], []
     mass = ratio * section.deck.mass
     for flaps in ("free", "locked"):
         point, stages = tune(section, mass, flaps, coarse_ratios=cfg.tmd_frequency_ratios,
                              coarse_dampings=cfg.tmd_damping_ratios,
                              fine_count=cfg.tmd_fine_count, zeta_m=cfg.damping_margin)
-        best[flaps] = point
         rows.append(TmdRow(
             mass_ratio=float(ratio),
             critical_speed=None if point.critical is None else float(point.critical.speed),
@@ -540,11 +562,136 @@ def _tmd_rows(cfg: Config, section: BridgeSection, ratio: float):
                              margin_speeds=tuple(tuple(p.margin_speed for p in line)
                                                  for line in points))
                   for stage, ratios, dampings, points in stages]
-    return rows, grids, best
+    return rows, grids
 
 
-def run(cfg: Config, *, progress=None) -> MountingResult:
-    """The study (module docstring); ``progress(done, total)`` after each row.
+# -- the units of work: in parallel, saved ----------------------------------------------------
+#: Version of the saved units (DIR/points): part of every key, so that a unit written by an
+#: older version is computed again, not misread. Raise it whenever the stored form or the
+#: meaning of its numbers changes.
+STORE_SCHEMA = 1
+#: The Config fields a design unit (`_synthesized`) depends on, beside its mounting, mass,
+#: tuning, order and the section.
+DESIGN_FIELDS = ("deck_file", "flap_chord", "pinion_radius", "damping_margin", "speed_spacing",
+                 "resolution", "window_rounds", "shape_starts", "random_starts", "gamma_rtol",
+                 "max_iter")
+#: The Config fields a TMD unit (`_tmd_rows`) depends on, beside its mass and the section.
+TMD_FIELDS = ("deck_file", "flap_chord", "pinion_radius", "damping_margin",
+              "tmd_frequency_ratios", "tmd_damping_ratios", "tmd_fine_count", "motion_speeds")
+#: The units' cost rank, dearest first (measured: the anchor's designs, then the hinge's,
+#: the proof mass's), for the order in which they are handed to the processes.
+_COST_RANK = {"anchor": 0, "hinge": 1, "proof": 2, "ground": 3, "tmd": 4}
+
+
+def _canonical(value):
+    """Plain JSON values that identify `value` exactly: every number a float (its JSON text
+    is the shortest repr that round-trips, so equal texts are equal doubles), sequences
+    lists, mappings with string keys."""
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return float(value)
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    return [_canonical(v) for v in value]
+
+
+def _unit_key(cfg: Config, section: BridgeSection, unit: str, fields: tuple, **what) -> str:
+    """The store key of one unit: canonical JSON of the schema, the unit (`what`), the
+    section's digest and the Config `fields` it depends on."""
+    digest = hashlib.sha256(json.dumps(section.to_json_dict(), sort_keys=True)
+                            .encode()).hexdigest()[:16]
+    return json.dumps(_canonical({"schema": STORE_SCHEMA, "unit": unit, "section": digest,
+                                  "config": {f: getattr(cfg, f) for f in fields}, **what}),
+                      sort_keys=True)
+
+
+def _design_key(cfg: Config, mount: _Mount, order: int, ceiling: float) -> str:
+    anchor = mount.mounting.anchor
+    return _unit_key(cfg, mount.section, "design", DESIGN_FIELDS, mounting=mount.name,
+                     mass_ratio=mount.mass_ratio, order=order, ceiling=ceiling,
+                     tuning=None if anchor is None else [anchor.frequency,
+                                                         anchor.damping_ratio])
+
+
+def _number(value):
+    """A float as JSON: itself if finite, else its repr (nan, inf); `float` reads both."""
+    return float(value) if math.isfinite(value) else repr(float(value))
+
+
+def _design_unit(cfg: Config, mount: _Mount, order: int, ceiling: float) -> dict:
+    """One design unit, `_synthesized`, in its saved form (`_read_design`)."""
+    found, failures = _synthesized(cfg, mount, order, ceiling)
+    return to_jsonable({"failures": list(failures), "candidates": [{
+        "design": c.design.to_json_dict(), "top_speed": c.top_speed, "limit": c.limit,
+        "method": c.method,
+        "critical": None if c.speeds.critical is None else [
+            _number(c.speeds.critical.speed), _number(c.speeds.critical.frequency)],
+        "margin": None if c.speeds.margin is None else _number(c.speeds.margin),
+        "searched_up_to": _number(c.speeds.searched_up_to)} for c in found]})
+
+
+def _read_design(mount: _Mount, saved: dict) -> tuple[list, list]:
+    """`_synthesized`'s (candidates, failures) from a design unit's saved form."""
+    found = []
+    for c in saved["candidates"]:
+        critical = None if c["critical"] is None else FlutterPoint(*map(float, c["critical"]))
+        speeds = _Speeds(critical, None if c["margin"] is None else float(c["margin"]),
+                         float(c["searched_up_to"]))
+        found.append(_Candidate(mount, PassiveDesign.from_json_dict(c["design"]),
+                                float(c["top_speed"]), c["limit"], c["method"], speeds))
+    return found, list(saved["failures"])
+
+
+def _tmd_unit(cfg: Config, section: BridgeSection, ratio: float) -> dict:
+    """One TMD unit, `_tmd_rows`, in its saved form (`_read_tmd`)."""
+    rows, grids = _tmd_rows(cfg, section, ratio)
+    return {"rows": [json.loads(r.model_dump_json()) for r in rows],
+            "grids": [json.loads(g.model_dump_json()) for g in grids]}
+
+
+def _read_tmd(saved: dict) -> tuple[list, list]:
+    return ([TmdRow.model_validate_json(json.dumps(r)) for r in saved["rows"]],
+            [TuningGrid.model_validate_json(json.dumps(g)) for g in saved["grids"]])
+
+
+def _indexed(position: int, function, args) -> tuple:
+    return position, function(*args)
+
+
+def _run_units(cfg: Config, units: list, store, step) -> list:
+    """The saved form of every unit of `units` [(key, rank, function, args)], in their order:
+    from `store` where it has the key, else computed in cfg.n_jobs processes, the lowest rank
+    first, and saved there the moment it is done; ``step()`` after each unit."""
+    values = [None] * len(units)
+    todo = []
+    for position, (key, rank, _, _) in enumerate(units):
+        if store is not None and key in store:
+            values[position] = store[key]
+            step()
+        else:
+            todo.append((rank, position))
+    todo.sort()                           # stable: equal ranks keep the serial order
+    jobs = (delayed(_indexed)(p, units[p][2], units[p][3]) for _, p in todo)
+    for position, value in (Parallel(n_jobs=cfg.n_jobs, return_as="generator_unordered")(jobs)
+                            if todo else ()):
+        values[position] = value
+        if store is not None:
+            store[units[position][0]] = value
+        step()
+    return values
+
+
+def run(cfg: Config, *, progress=None, store=None) -> MountingResult:
+    """The study (module docstring); ``progress(done, total)`` after each unit of work.
+
+    Parameters
+    ----------
+    cfg : Config
+    progress : callable (done, total), optional
+    store : mutable mapping str -> JSON-ready dict, optional
+        The saved units (e.g. studies.common.PointStore): read where they are there, written
+        as they are done.
 
     Raises
     ------
@@ -558,8 +705,10 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
     ceiling = float(divergence_speed(ControlledSection(section)))
     ratios = tuple(sorted(float(r) for r in cfg.mass_ratios))
     orders = tuple(sorted(set(cfg.orders)))
-    total = len(orders) * (len({"ground", "hinge"} & set(cfg.mountings))
-                           + len({"anchor", "proof"} & set(cfg.mountings)) * len(ratios))
+    star = len(_star(cfg, (1.0, 0.5)))
+    total = len(ratios) + len(orders) * (len({"ground", "hinge"} & set(cfg.mountings))
+                                         + len({"anchor", "proof"} & set(cfg.mountings))
+                                         * len(ratios) * star)
     done = 0
 
     def step():
@@ -568,43 +717,46 @@ def run(cfg: Config, *, progress=None) -> MountingResult:
         if progress is not None:
             progress(done, total)
 
-    rows, tmd, grids = [], [], []
-    for name in ("ground", "hinge"):
-        if name not in cfg.mountings:
-            continue
-        mount = _Mount(section, Mounting(name), None)
-        for order in orders:
-            row = _row(cfg, _designs(cfg, [mount], order, ceiling), order, None)
-            rows += [] if row is None else [row]
-            step()
+    if progress is not None:
+        progress(0, total)
+    # the TMD tunings first: the proof masses' tuning starts from them
+    tmd_units = [(_unit_key(cfg, section, "tmd", TMD_FIELDS, mass_ratio=ratio),
+                  _COST_RANK["tmd"], _tmd_unit, (cfg, section, ratio)) for ratio in ratios]
+    tmd_of = dict(zip(ratios, map(_read_tmd, _run_units(cfg, tmd_units, store, step))))
+    # the flap designs: groups of (mounts, the rows' TMD speed, extra candidates), serial order
+    groups = [([_Mount(section, Mounting(name), None)], None, ())
+              for name in ("ground", "hinge") if name in cfg.mountings]
     default = deck_anchor(cfg.deck_file)
     for ratio in ratios:
         mass = ratio * section.deck.mass
-        tmd_rows, tmd_grids, best = _tmd_rows(cfg, section, ratio)
-        tmd += tmd_rows
-        grids += tmd_grids
-        tmd_best = max((p.margin_speed for p in best.values() if p.margin_speed is not None),
-                       default=None)
+        rows = tmd_of[ratio][0]
+        tmd_best = max((r.critical_speed_margin for r in rows
+                        if r.critical_speed_margin is not None), default=None)
+        free = next(r for r in rows if r.flaps == "free")
         starts = {"anchor": ((default.frequency, default.damping_ratio) if default else
                              (section.deck.heave_frequency, 0.02)),
-                  "proof": (best["free"].frequency, best["free"].damping_ratio)}
+                  "proof": (free.frequency, free.damping_ratio)}
         tmd_start = _tmd_start(cfg, _tuned_mount("proof", section, mass, *starts["proof"], ratio),
                                ceiling)
         for name, start in starts.items():
-            if name not in cfg.mountings:
-                continue
-            mounts = _tuning_mounts(cfg, name, section, mass, start, ratio)
-            extra = (tmd_start,) if name == "proof" and tmd_start is not None else ()
-            for order in orders:
-                designs = _designs(cfg, mounts, order, ceiling)
-                # the tuning is judged once, at the lowest order, by its design's margin speed
-                mounts = [designs.best_mount or mounts[0]]
-                row = _row(cfg, designs, order, tmd_best, extra)
-                rows += [] if row is None else [row]
-                step()
+            if name in cfg.mountings:
+                extra = (tmd_start,) if name == "proof" and tmd_start is not None else ()
+                groups.append((_tuning_mounts(cfg, name, section, mass, start, ratio),
+                               tmd_best, extra))
+    units = [(_design_key(cfg, mount, order, ceiling), (_COST_RANK[mount.name], -order),
+              _design_unit, (cfg, mount, order, ceiling))
+             for mounts, _, _ in groups for order in orders for mount in mounts]
+    saved = iter(_run_units(cfg, units, store, step))
+    rows = []
+    for mounts, tmd_best, extra in groups:
+        for order in orders:
+            found = [_read_design(mount, next(saved)) for mount in mounts]
+            row = _row(cfg, _designs(mounts, found, order), order, tmd_best, extra)
+            rows += [] if row is None else [row]
     return MountingResult(ceiling=ceiling, damping_margin=float(cfg.damping_margin),
                           tmd_start_damping=TMD_START_DAMPING, mountings=tuple(rows),
-                          tmd=tuple(tmd), tuning_grids=tuple(grids),
+                          tmd=tuple(r for ratio in ratios for r in tmd_of[ratio][0]),
+                          tuning_grids=tuple(g for ratio in ratios for g in tmd_of[ratio][1]),
                           wall_time=time.perf_counter() - wall)
 
 
@@ -737,6 +889,7 @@ def main(argv=None) -> int:
                              "2 %%, order 1, at the TMD's tuning, against the TMD")
     parser.add_argument("--damping-margin", type=float, default=None,
                         help=f"zeta_m of the margin speeds (default {DEFAULT_DAMPING_MARGIN})")
+    add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     configure_logging(args.verbose)
     cfg = (quick_config(args.deck) if args.quick else reduced_config(args.deck) if args.reduced
@@ -744,12 +897,12 @@ def main(argv=None) -> int:
     changes = {k: v for k, v in (("mass_ratios", args.mass_ratios), ("orders", args.orders),
                                  ("mountings", args.mountings),
                                  ("damping_margin", args.damping_margin)) if v is not None}
-    cfg = dataclasses.replace(cfg, **changes)
+    cfg = dataclasses.replace(cfg, n_jobs=args.jobs, **changes)
     _check_config(cfg)
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    with progress_bar("mounting designs") as progress:
-        result = run(cfg, progress=progress)
+    with sweep_backend(args.scheduler), progress_bar("mounting units") as progress:
+        result = run(cfg, progress=progress, store=PointStore(args.out / "points"))
     write_study(args.out, result, lambda d: plot(result, d), cfg,
                 wall_time=time.perf_counter() - start)
     print(f"static divergence ceiling {result.ceiling:.2f} m/s; damping margin "
