@@ -75,6 +75,7 @@ from pathlib import Path
 
 import numpy as np
 from joblib import Parallel, delayed
+from threadpoolctl import threadpool_limits
 
 from models import (AnchorParameters, BridgeSection, ControlledSection, FlutterPoint, Mounting,
                     divergence_speed, linearize)
@@ -578,6 +579,11 @@ DESIGN_FIELDS = ("deck_file", "flap_chord", "pinion_radius", "damping_margin", "
 #: The Config fields a TMD unit (`_tmd_rows`) depends on, beside its mass and the section.
 TMD_FIELDS = ("deck_file", "flap_chord", "pinion_radius", "damping_margin",
               "tmd_frequency_ratios", "tmd_damping_ratios", "tmd_fine_count", "motion_speeds")
+#: BLAS threads of the study's arithmetic, wherever it runs (this process, joblib's workers
+#: with cpu_count // n_jobs threads, a dask worker): a multi-threaded BLAS sums in another
+#: order (the TMD's critical speeds moved by ~1e-13 m/s), and the result must not depend on
+#: n_jobs or on the machine. One is also what the main job's process beside the designs has.
+ONE_BLAS_THREAD = 1
 #: The units' cost rank, dearest first (measured: the anchor's designs, then the hinge's,
 #: the proof mass's), for the order in which they are handed to the processes.
 _COST_RANK = {"anchor": 0, "hinge": 1, "proof": 2, "ground": 3, "tmd": 4}
@@ -655,8 +661,11 @@ def _read_tmd(saved: dict) -> tuple[list, list]:
             [TuningGrid.model_validate_json(json.dumps(g)) for g in saved["grids"]])
 
 
-def _indexed(position: int, function, args) -> tuple:
-    return position, function(*args)
+def _unit_call(position: int, function, args) -> tuple:
+    """(position, ``function(*args)``) with BLAS on one thread, in whichever process it runs
+    (`ONE_BLAS_THREAD`)."""
+    with threadpool_limits(limits=ONE_BLAS_THREAD):
+        return position, function(*args)
 
 
 def _run_units(cfg: Config, units: list, store, step) -> list:
@@ -672,7 +681,7 @@ def _run_units(cfg: Config, units: list, store, step) -> list:
         else:
             todo.append((rank, position))
     todo.sort()                           # stable: equal ranks keep the serial order
-    jobs = (delayed(_indexed)(p, units[p][2], units[p][3]) for _, p in todo)
+    jobs = (delayed(_unit_call)(p, units[p][2], units[p][3]) for _, p in todo)
     for position, value in (Parallel(n_jobs=cfg.n_jobs, return_as="generator_unordered")(jobs)
                             if todo else ()):
         values[position] = value
@@ -697,8 +706,18 @@ def run(cfg: Config, *, progress=None, store=None) -> MountingResult:
     ------
     InvalidConfigError
         A bad field of ``cfg`` (named).
+
+    Notes
+    -----
+    BLAS runs on one thread throughout (`ONE_BLAS_THREAD`), so the numbers are the same
+    whatever n_jobs and wherever the units run.
     """
     _check_config(cfg)
+    with threadpool_limits(limits=ONE_BLAS_THREAD):
+        return _run(cfg, progress, store)
+
+
+def _run(cfg: Config, progress, store) -> MountingResult:
     wall = time.perf_counter()
     base = base_section(cfg.deck_file)
     section = design_section(base, cfg.flap_chord, PHYSICAL)

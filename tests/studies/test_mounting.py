@@ -135,6 +135,7 @@ def test_rounding_a_network_of_three_digit_elements_changes_nothing():
                                      r"ratios omega_a / omega_h > 0, found 0\.0"),
     ("damping_margin", 1.0, r"Config\.damping_margin: expected a damping ratio"),
     ("orders", (0,), r"Config\.orders: expected integers >= 1, found 0"),
+    ("n_jobs", 0, r"Config\.n_jobs: expected integers >= 1 \(or -1: one per core\), found 0"),
     ("mountings", ("proof", "roof"), r"Config\.mountings: expected a non-empty tuple of "
                                      r"\('ground', 'hinge', 'anchor', 'proof'\), found "
                                      r"\('proof', 'roof'\)"),
@@ -164,21 +165,86 @@ def test_reduced_config_is_the_proof_mass_at_the_tmd_tuning_against_the_tmd():
 
 
 @pytest.mark.slow
-def test_the_row_is_the_best_tuning_by_its_design_margin_speed():
-    """With a star of two frequencies, the proof-mass row at the lowest order is the tuning
-    whose certified design has the highest margin speed (or the TMD start, not below it), and
-    the next order designs that tuning alone."""
+def test_the_row_is_the_best_tuning_by_its_design_margin_speed_at_every_order():
+    """With a star of two frequencies, the proof-mass row at each order is the tuning whose
+    certified design at that order has the highest margin speed (or the TMD start, not below
+    it): every order designs both tunings."""
     cfg = dataclasses.replace(mounting.quick_config(), mountings=("proof",), orders=(1, 2),
                               anchor_frequency_factors=(1.0, 1.25))
     result = mounting.run(cfg)
-    first, second = sorted(result.mountings, key=lambda r: r.order)
-    assert len(first.tunings) == 2
-    margins = [t.critical_speed_margin for t in first.tunings if t.critical_speed_margin]
-    assert margins and first.critical_speed_margin >= max(margins)
-    best = max((t for t in first.tunings if t.critical_speed_margin),
-               key=lambda t: t.critical_speed_margin)
-    assert [(t.frequency, t.damping_ratio) for t in second.tunings] == [(best.frequency,
-                                                                         best.damping_ratio)]
+    rows = sorted(result.mountings, key=lambda r: r.order)
+    assert [r.order for r in rows] == [1, 2]
+    free = next(r for r in result.tmd if r.flaps == "free")
+    for row in rows:
+        assert [(t.frequency, t.damping_ratio) for t in row.tunings] == [
+            (free.frequency, free.damping_ratio), (1.25 * free.frequency, free.damping_ratio)]
+        margins = [t.critical_speed_margin for t in row.tunings if t.critical_speed_margin]
+        assert margins and row.critical_speed_margin >= max(margins)
+
+
+def _numbers(result):
+    """A result's JSON without its wall time (the one entry that is not a result)."""
+    data = json.loads(result.model_dump_json())
+    data.pop("wall_time")
+    return data
+
+
+def test_a_serial_run_gives_the_parallel_rows_bitwise(result):
+    """The CLI's quick run (--jobs 2, the default) against n_jobs = 1 on its ground and TMD
+    units: each unit is computed alone, so its rows do not depend on the other mountings."""
+    serial = mounting.run(dataclasses.replace(mounting.quick_config(), mountings=("ground",),
+                                              n_jobs=1))
+    parallel, alone = _numbers(result), _numbers(serial)
+    # exact equality: the same arithmetic in another process, no tolerance
+    assert alone["mountings"] == [r for r in parallel["mountings"] if r["mounting"] == "ground"]
+    assert {k: v for k, v in alone.items() if k != "mountings"} == {
+        k: v for k, v in parallel.items() if k != "mountings"}
+
+
+@pytest.mark.slow
+def test_the_whole_quick_run_is_the_same_with_one_process(result):
+    serial = mounting.run(dataclasses.replace(mounting.quick_config(), n_jobs=1))
+    assert _numbers(serial) == _numbers(result)        # exact: the same arithmetic
+
+
+def test_a_rerun_into_the_same_directory_reuses_every_saved_unit(output, tmp_path,
+                                                                  monkeypatch):
+    """The quick run's saved units (DIR/points) copied to a fresh DIR: the rerun, with the
+    synthesis and the TMD tuning made to fail, gives the same numbers from them alone."""
+    import shutil
+
+    def fail(*args, **kwargs):
+        raise AssertionError("a saved unit was computed again")
+
+    shutil.copytree(output / "points", tmp_path / "points")
+    monkeypatch.setattr(mounting, "_synthesized", fail)
+    monkeypatch.setattr(mounting, "tune", fail)
+    # --jobs 1: a unit that were not saved would run in this process, where it fails
+    assert mounting.main(["--out", str(tmp_path), "--quick", "--jobs", "1"]) == 0
+    again = read_result(MountingResult, tmp_path / RESULT_FILE)
+    first = read_result(MountingResult, output / RESULT_FILE)
+    assert _numbers(again) == _numbers(first)          # exact: read back, not recomputed
+
+
+def test_unit_keys_are_canonical_json_of_what_determines_the_unit():
+    """The key of a design unit is the same for 1 and 1.0 and for any n_jobs or mountings
+    (none of which the unit depends on), and differs where a field it depends on does."""
+    cfg = mounting.quick_config()
+    section = design_section(mounting.base_section(None), cfg.flap_chord, mounting.PHYSICAL)
+    mount = mounting._tuned_mount("proof", section, 1000.0, 0.6, 0.1, 0.02)
+    key = mounting._design_key(cfg, mount, 1, 68.0)
+    data = json.loads(key)
+    assert data["schema"] == mounting.STORE_SCHEMA
+    assert (data["mounting"], data["mass_ratio"], data["order"], data["tuning"]) == (
+        "proof", 0.02, 1.0, [0.6, 0.1])
+    assert set(data["config"]) == set(mounting.DESIGN_FIELDS)
+    same = dataclasses.replace(cfg, n_jobs=2, mountings=("proof",), max_iter=3,
+                               resolution=int(cfg.resolution))
+    assert mounting._design_key(same, mount, 1, 68.0) == key
+    assert mounting._design_key(dataclasses.replace(cfg, resolution=2.0), mount, 1,
+                                68.0) != key
+    other = mounting._tuned_mount("proof", section, 1000.0, 0.6, 0.2, 0.02)
+    assert mounting._design_key(cfg, other, 1, 68.0) != key
 
 
 def test_bad_cli_arguments_are_one_line_errors(tmp_path, capsys):
