@@ -47,8 +47,8 @@ turbulence): each proof mass's RMS stroke relative to the deck and its inertial 
 The units of work are one design (`_synthesized`: one mounting, mass, tuning and order) and
 one mass's TMD tuning (`_tmd_rows`); they run in `Config.n_jobs` processes (joblib, the dearest
 first: the anchor's designs, then the hinge's, the proof mass's, the ground's, the TMD
-tunings), and the rows are assembled from them in the serial order, so that the result does
-not depend on n_jobs. With a store (the CLI's DIR/points, a studies.common.PointStore) every
+tunings), and the rows are assembled from them in the serial order; BLAS runs on one thread
+throughout (`ONE_BLAS_THREAD`), so that the result does not depend on n_jobs. With a store (the CLI's DIR/points, a studies.common.PointStore) every
 finished unit is saved at once under a key of canonical JSON of all that determines it
 (`STORE_SCHEMA`, the unit, the section's digest and the Config fields it depends on): a rerun
 into the same DIR reads the saved units back instead of computing them again. A design unit
