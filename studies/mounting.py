@@ -48,12 +48,13 @@ The units of work are one design (`_synthesized`: one mounting, mass, tuning and
 one mass's TMD tuning (`_tmd_rows`); they run in `Config.n_jobs` processes (joblib, the dearest
 first: the anchor's designs, then the hinge's, the proof mass's, the ground's, the TMD
 tunings), and the rows are assembled from them in the serial order; BLAS runs on one thread
-throughout (`ONE_BLAS_THREAD`), so that the result does not depend on n_jobs. With a store (the CLI's DIR/points, a studies.common.PointStore) every
-finished unit is saved at once under a key of canonical JSON of all that determines it
-(`STORE_SCHEMA`, the unit, the section's digest and the Config fields it depends on): a rerun
-into the same DIR reads the saved units back instead of computing them again. A design unit
-is saved as its synth.PassiveDesign records (`to_json_dict`) with its U_top, limit, method and
-critical speeds; a TMD unit as its TmdRow and TuningGrid records.
+throughout (`ONE_BLAS_THREAD`), so that the result does not depend on n_jobs. With a store
+(the CLI's DIR/points, a studies.common.PointStore) every finished unit is saved at once
+under a key of canonical JSON of all that determines it (`STORE_SCHEMA`, the unit, the
+section's digest and the Config fields it depends on): a rerun into the same DIR reads the
+saved units back instead of computing them again. A design unit is saved as its
+synth.PassiveDesign records (`to_json_dict`, no re-verification on reading) with its U_top,
+limit, method and critical speeds; a TMD unit as its TmdRow and TuningGrid records.
 
 DIR/result.json is studies.records.MountingResult (its schema in DIR/schema.json);
 DIR/mounting.png the critical speed against mass ratio per mounting, DIR/tmd_tuning.png the
@@ -79,8 +80,9 @@ from threadpoolctl import threadpool_limits
 
 from models import (AnchorParameters, BridgeSection, ControlledSection, FlutterPoint, Mounting,
                     divergence_speed, linearize)
-from synth import (InvalidInputError, PassiveCompensator, PassiveDesign, SynthError,
-                   max_stabilized_parameter, realize_admittance, synthesize, verify_design)
+from synth import (InvalidInputError, NotPositiveRealError, PassiveCompensator, PassiveDesign,
+                   SynthError, max_stabilized_parameter, realize_admittance, synthesize,
+                   verify_design)
 from synth.loop.convex_concave import GAMMA_RTOL, MAX_ITER
 from synth.start.stabilize import RANDOM_STARTS, SHAPE_STARTS
 from synth.networks.elements import Element, Network
@@ -384,8 +386,10 @@ def _design_at(cfg: Config, plants, order: int, start: PassiveCompensator):
 def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float):
     """max_stabilized_parameter's U_top (phase 1), then the loop's design there: the first,
     then one per window round; where the tool fails at U_top (a loop and a verification
-    that both fail, e.g. two exact norms of a ~1e5 sensitivity that disagree), U_top steps
-    down by one resolution, at most BACKOFFS times. Returns (candidates, tool failures)."""
+    that both fail, e.g. two exact norms of a ~1e5 sensitivity that disagree) or in the
+    search for it (phase 1's answer failing its own positive-real certificate, a loss of
+    precision), U_top's upper bound steps down by one resolution, at most BACKOFFS times.
+    Returns (candidates, tool failures)."""
     upper = ceiling - CEILING_GAP
     points = _points(upper, cfg.speed_spacing)
     plant_of = _plant_of(mount, cfg.pinion_radius)
@@ -393,10 +397,18 @@ def _synthesized(cfg: Config, mount: _Mount, order: int, ceiling: float):
     for _ in range(cfg.window_rounds + 1):
         top_upper, design = upper, None
         for _ in range(BACKOFFS + 1):
-            result = max_stabilized_parameter(
-                plant_of, points, order=order, resolution=cfg.resolution, lower=SPEED_START,
-                upper=top_upper, run_loop=False, shape_starts=cfg.shape_starts,
-                random_starts=cfg.random_starts)
+            try:
+                result = max_stabilized_parameter(
+                    plant_of, points, order=order, resolution=cfg.resolution,
+                    lower=SPEED_START, upper=top_upper, run_loop=False,
+                    shape_starts=cfg.shape_starts, random_starts=cfg.random_starts)
+            except NotPositiveRealError as error:      # phase 1's own answer, not the input
+                failures.append(f"{mount.name} order {order}, U_top searched up to "
+                                f"{top_upper:g} m/s: {type(error).__name__}: {error}")
+                top_upper -= cfg.resolution
+                if top_upper < SPEED_START:
+                    break
+                continue
             if result.top is None:
                 break
             plants = [plant_of(p) for p in result.parameters]

@@ -292,3 +292,28 @@ def test_the_main_job_reports_its_reduced_mounting_study(main_job_quick, main_jo
     assert len([line for line in section if line.startswith("| TMD")]) == len(result.tmd)
     assert len([line for line in section if line.startswith("| flaps")]) == len(result.mountings)
     assert (out / "mounting" / "mounting.png").is_file()
+
+
+def test_a_phase_1_answer_that_fails_its_certificate_is_a_failure_of_the_unit(monkeypatch):
+    """Phase 1's own answer failing its positive-real certificate (a loss of precision) in
+    the search for U_top: the unit steps its upper bound down, at most BACKOFFS times, and
+    reports each failure instead of ending the study."""
+    from synth import NotPositiveRealError
+
+    uppers = []
+
+    def failing(plant_of, points, *, upper, **options):
+        uppers.append(upper)
+        raise NotPositiveRealError("phase 1: its answer failed the positive-real certificate")
+
+    monkeypatch.setattr(mounting, "max_stabilized_parameter", failing)
+    cfg = mounting.quick_config()
+    section = design_section(mounting.base_section(None), cfg.flap_chord, mounting.PHYSICAL)
+    mount = mounting._tuned_mount("proof", section, 1000.0, 0.6, 0.1, 0.02)
+    found, failures = mounting._synthesized(cfg, mount, 2, 60.0)
+    assert found == []
+    assert len(failures) == len(uppers) == mounting.BACKOFFS + 1
+    assert all("NotPositiveRealError" in f and "proof order 2" in f for f in failures)
+    # each retry lowers the bound by one resolution; a difference of two doubles near 60
+    # is within a few ulps (~1e-14) of it
+    np.testing.assert_allclose(np.diff(uppers), -cfg.resolution, rtol=0, atol=1e-12)
