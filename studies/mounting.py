@@ -46,8 +46,8 @@ turbulence): each proof mass's RMS stroke relative to the deck and its inertial 
 
 The units of work are one design (`_synthesized`: one mounting, mass, tuning and order) and
 one mass's TMD tuning (`_tmd_rows`); they run in `Config.n_jobs` processes (joblib, the dearest
-first: the anchor's designs, then the hinge's, the proof mass's, the ground's, the TMD
-tunings), and the rows are assembled from them in the serial order; BLAS runs on one thread
+first: the anchor's designs, then the proof mass's and the hinge's, the ground's; the TMD
+tunings before all of them, as the proof masses' tunings start from them), and the rows are assembled from them in the serial order; BLAS runs on one thread
 throughout (`ONE_BLAS_THREAD`), so that the result does not depend on n_jobs. With a store
 (the CLI's DIR/points, a studies.common.PointStore) every finished unit is saved at once
 under a key of canonical JSON of all that determines it (`STORE_SCHEMA`, the unit, the
@@ -596,9 +596,11 @@ TMD_FIELDS = ("deck_file", "flap_chord", "pinion_radius", "damping_margin",
 #: order (the TMD's critical speeds moved by ~1e-13 m/s), and the result must not depend on
 #: n_jobs or on the machine. One is also what the main job's process beside the designs has.
 ONE_BLAS_THREAD = 1
-#: The units' cost rank, dearest first (measured: the anchor's designs, then the hinge's,
-#: the proof mass's), for the order in which they are handed to the processes.
-_COST_RANK = {"anchor": 0, "hinge": 1, "proof": 2, "ground": 3, "tmd": 4}
+#: The units' cost rank, dearest first, for the order in which they are handed to the
+#: processes (the higher order first within a rank). CPU per design at 2 % and order 1 with
+#: the default Config: anchor 26 s, proof mass 16 s, hinge 14 s; the ground's three orders
+#: 20 s in all, a TMD tuning 4 s; orders 2 and 3 together cost 3.3-3.5 times order 1.
+_COST_RANK = {"anchor": 0, "proof": 1, "hinge": 1, "ground": 2, "tmd": 3}
 
 
 def _canonical(value):
