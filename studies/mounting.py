@@ -56,7 +56,8 @@ saved units back instead of computing them again. A design unit is saved as its
 synth.PassiveDesign records (`to_json_dict`, no re-verification on reading) with its U_top,
 limit, method and critical speeds; a TMD unit as its TmdRow and TuningGrid records.
 
-DIR/result.json is studies.records.MountingResult (its schema in DIR/schema.json);
+DIR/result.json is studies.records.MountingResult (its schema in DIR/schema.json), DIR/table.md
+its tables as the README quotes them (studies.mounting_tables);
 DIR/mounting.png the critical speed against mass ratio per mounting, DIR/tmd_tuning.png the
 TMD tuning grids, DIR/meta.json the configuration, DIR/points the saved units.
 """
@@ -94,8 +95,10 @@ from .designs import (SEARCH_LOWER, SPEED_START, SPEED_STEP, base_section, deck_
                       design_section, first_instability, loop_coefficients, sweep_end)
 from .exceptions import InvalidConfigError
 from .mass_motion import mass_motion
-from .records import (AnchorTuning, Conventions, MassMotion, MountingResult, MountingRow, RoundedDesign,
-                      TmdRow, TuningCandidate, TuningGrid, critical_kind)
+from .mounting_tables import markdown_tables
+from .records import (TABLE_FILE, AnchorTuning, Conventions, MassMotion, MountingResult,
+                      MountingRow, RoundedDesign, TmdRow, TuningCandidate, TuningGrid,
+                      critical_kind)
 from .tmd_tuning import tune
 
 logger = logging.getLogger(__name__)
@@ -938,6 +941,7 @@ def main(argv=None) -> int:
         result = run(cfg, progress=progress, store=PointStore(args.out / "points"))
     write_study(args.out, result, lambda d: plot(result, d), cfg,
                 wall_time=time.perf_counter() - start)
+    (args.out / TABLE_FILE).write_text(markdown_tables(result) + "\n")
     print(f"static divergence ceiling {result.ceiling:.2f} m/s; damping margin "
           f"{100 * result.damping_margin:g} %")
     for row in result.tmd:

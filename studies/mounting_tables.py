@@ -15,17 +15,12 @@ from __future__ import annotations
 from .exceptions import InvalidResultError
 from .records import MountingResult
 
-__all__ = ["README_COMMAND", "FULL_MASS_RATIOS", "FULL_ORDERS", "markdown_tables",
-           "check_full_run"]
+__all__ = ["README_COMMAND", "markdown_tables", "check_full_run"]
 
 #: The command whose full run the README quotes.
 README_COMMAND = "python -m studies.mounting --out DIR"
-#: The full run's masses (each over m_d) and orders (studies.mounting.Config's defaults).
-FULL_MASS_RATIOS = (0.005, 0.01, 0.02, 0.05, 0.1)
-FULL_ORDERS = (1, 2, 3)
-#: The flap mountings with a mass, and those without.
-_WITH_MASS = ("proof", "anchor")
-_WITHOUT_MASS = ("ground", "hinge")
+#: The flap mountings without a mass, as the tables name them.
+_WITHOUT_MASS = {"ground": "inertial ground", "hinge": "across the hinge"}
 
 
 def _pair(margin, exact, kind, searched_up_to=None) -> str:
@@ -111,14 +106,13 @@ def _other_table(result: MountingResult) -> list[str]:
             text += f" ({_signed(row.tmd_benefit)} over the better TMD)"
         return text
 
-    names = {"ground": "inertial ground", "hinge": "across the hinge"}
-    for name in _WITHOUT_MASS:
+    for name, words in _WITHOUT_MASS.items():
         if any(key[0] == name for key in rows):
-            lines.append(f"| {names[name]} | "
+            lines.append(f"| {words} | "
                          + " | ".join(cell(rows.get((name, None, k))) for k in orders) + " |")
     for ratio in _ratios(result):
         if any(key[:2] == ("anchor", ratio) for key in rows):
-            tunings = ", ".join(_tuning(rows.get(("anchor", ratio, k))) for k in orders)
+            tunings = "; ".join(_tuning(rows.get(("anchor", ratio, k))) for k in orders)
             lines.append(f"| a ground anchor of {_percent(ratio)} % (omega_a [rad/s], zeta_a "
                          f"per order: {tunings}) | "
                          + " | ".join(cell(rows.get(("anchor", ratio, k))) for k in orders)
@@ -188,23 +182,22 @@ def markdown_tables(result: MountingResult) -> str:
     return "\n\n".join("\n".join(block) for block in blocks)
 
 
-def check_full_run(result: MountingResult, source: str = "the result") -> None:
-    """Refuse a result that is not the full default run the README quotes.
+def check_full_run(result: MountingResult, source: str, *, mass_ratios, orders,
+                   mountings) -> None:
+    """Refuse a result that is not the full run the README quotes: the run with
+    ``mass_ratios``, ``orders`` and ``mountings`` (studies.mounting.Config's defaults).
 
     Raises
     ------
     InvalidResultError
-        Its TMD masses, the orders of its designs or its mountings differ from the full
-        run's (``source`` names the file).
+        Its TMD masses, the orders of its designs or its mountings differ from those
+        (``source`` names the file).
     """
-    ratios = tuple(sorted({row.mass_ratio for row in result.tmd}))
-    orders = tuple(sorted({row.order for row in result.mountings}))
-    mountings = {row.mounting for row in result.mountings}
-    expected = set(_WITH_MASS) | set(_WITHOUT_MASS)
-    for name, found, wanted in (("mass ratios", ratios, FULL_MASS_RATIOS),
-                                ("orders", orders, FULL_ORDERS),
-                                ("mountings", tuple(sorted(mountings)),
-                                 tuple(sorted(expected)))):
+    for name, found, wanted in (
+            ("mass ratios", {row.mass_ratio for row in result.tmd}, mass_ratios),
+            ("orders", {row.order for row in result.mountings}, orders),
+            ("mountings", {row.mounting for row in result.mountings}, mountings)):
+        found, wanted = tuple(sorted(found)), tuple(sorted(wanted))
         if found != wanted:
             raise InvalidResultError(f"{source}: {name}: expected {wanted}, the full run of "
                                      f"`{README_COMMAND}` that the README quotes, found "

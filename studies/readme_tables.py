@@ -29,7 +29,7 @@ from pathlib import Path
 from studies.common import _Parser, cli
 from studies.exceptions import InvalidDocumentError, InvalidResultError
 
-from . import benchmark_synth, main_job_cost, main_job_time, mounting_tables
+from . import benchmark_synth, main_job_cost, main_job_time, mounting, mounting_tables
 from .records import (CostResult, MainJobCostResult, MainJobTimeResult, MountingResult,
                       read_result)
 from .records.io import RESULT_FILE
@@ -147,7 +147,9 @@ def _main_job_time_tables(result: MainJobTimeResult, source: str) -> dict[str, s
 
 
 def _mounting_tables(result: MountingResult, source: str) -> dict[str, str]:
-    mounting_tables.check_full_run(result, source)
+    full = mounting.Config()
+    mounting_tables.check_full_run(result, source, mass_ratios=full.mass_ratios,
+                                   orders=full.orders, mountings=mounting.MOUNTINGS)
     return {mounting_tables.README_COMMAND: mounting_tables.markdown_tables(result)}
 
 

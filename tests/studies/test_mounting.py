@@ -13,6 +13,7 @@ from models import AnchorParameters, ControlledSection, Mounting, tmd_critical_s
 from studies import mounting
 from studies.designs import design_section
 from studies.exceptions import InvalidConfigError
+from studies.mounting_tables import markdown_tables
 from studies.records import RESULT_FILE, SCHEMA_FILE, MountingResult, read_result, schema_of
 from synth import PassiveCompensator
 
@@ -37,6 +38,7 @@ def test_cli_writes_a_result_that_its_schema_validates(output, result):
     assert json.loads(result.model_dump_json()) == data      # exact: shortest float reprs
     meta = json.loads((output / "meta.json").read_text())
     assert meta["figures"] == ["mounting.png", "tmd_tuning.png"]
+    assert (output / "table.md").read_text() == markdown_tables(result) + "\n"
     assert (output / "mounting.png").stat().st_size > 10_000
     assert {row.mounting for row in result.mountings} == {"ground", "anchor", "proof", "hinge"}
     # each row's conventions name its own mounting (they said "grounded" on a mass before)

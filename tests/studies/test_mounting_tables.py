@@ -5,10 +5,12 @@ full run: the tool formats numbers, it does not compute them."""
 
 import pytest
 
-from studies import mounting_tables, readme_tables
+from studies import mounting, mounting_tables, readme_tables
 from studies.exceptions import InvalidResultError
-from studies.mounting_tables import FULL_MASS_RATIOS, FULL_ORDERS, README_COMMAND
+from studies.mounting_tables import README_COMMAND
 from studies.records import write_result
+
+FULL_MASS_RATIOS, FULL_ORDERS = mounting.Config().mass_ratios, mounting.Config().orders
 
 
 def _full(result):
@@ -69,4 +71,4 @@ def test_a_run_without_a_mounting_is_refused(reduced):
     fewer = full.model_copy(update={"mountings": tuple(
         r for r in full.mountings if r.mounting != "hinge")})
     with pytest.raises(InvalidResultError, match="mountings: expected"):
-        mounting_tables.check_full_run(fewer, "fewer")
+        readme_tables.tables_of(fewer, "fewer")
