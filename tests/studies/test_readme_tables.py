@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from studies import benchmark_synth, main_job_cost, main_job_time, readme_tables
+from studies import (benchmark_synth, main_job_cost, main_job_time, mounting_tables,
+                     readme_tables)
 from studies.exceptions import InvalidDocumentError
 from studies.records import (Comparison, CostResult, Machine, MainJobCostResult, MainJobRun,
                              MainJobTimeResult, PartCost, Profile, write_result)
@@ -49,15 +50,29 @@ def test_readme_table_has_the_generated_columns_and_rows(part):
     assert {len(row) for row in quoted} == {len(generated[0])}
 
 
-#: The commands of the main job's blocks in the Cost section.
-MAIN_JOB_COMMANDS = {main_job_cost.README_COMMAND, main_job_time.README_COMMAND}
+#: The commands of the main job's blocks in the Cost section and of the mounting study's.
+STUDY_COMMANDS = {main_job_cost.README_COMMAND, main_job_time.README_COMMAND,
+                  mounting_tables.README_COMMAND}
 
 
 def test_readme_has_no_other_generated_block():
     commands = {benchmark_synth.part_command(p) for p in benchmark_synth.PARTS}
     blocks = set(readme_tables.generated_blocks(README.read_text()))
-    assert blocks <= commands | MAIN_JOB_COMMANDS
-    assert MAIN_JOB_COMMANDS <= blocks
+    assert blocks <= commands | STUDY_COMMANDS
+    assert STUDY_COMMANDS <= blocks
+
+
+def test_readme_mounting_block_has_the_generated_headers():
+    """The README's mounting tables have the headers of studies.mounting_tables (the rows
+    come from the run, tests/studies/test_mounting_tables.py checks their form)."""
+    quoted = readme_tables.generated_blocks(README.read_text())[mounting_tables.README_COMMAND]
+    tables = quoted.split("\n\n")
+    assert len(tables) == 5
+    headers = [t.splitlines()[0] for t in tables[1:]]
+    assert headers[0].startswith("| mass [% of m_d, each] | TMD, flaps free")
+    assert headers[1].startswith("| mounting | order 1: margin / exact [m/s], index")
+    assert headers[2].startswith("| mounting | mass [% of m_d] | order 1: as designed")
+    assert headers[3].startswith("| mass [% of m_d] | U [m/s] | flaps on a proof mass")
 
 
 def _cost_record(quick=False) -> MainJobCostResult:
