@@ -14,12 +14,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from .exceptions import InvalidParameterError
 from .mounting import PAPER_MOUNTING, Mounting
 from .parameters import BridgeSection
-from .validation import check_positive
+from .validation import check_bool, check_positive
 
 __all__ = ["DEFAULT_PINION_RADIUS", "ControlledSection"]
 
@@ -90,11 +88,8 @@ class ControlledSection:
         object.__setattr__(self, "pinion_radius",
                            check_positive(self.pinion_radius, "controlled.pinion_radius",
                                           unit="m"))
-        if not isinstance(self.reverse_wind, (bool, np.bool_)):
-            raise InvalidParameterError(
-                f"controlled.reverse_wind: expected a bool, found "
-                f"{type(self.reverse_wind).__name__} {self.reverse_wind!r}")
-        object.__setattr__(self, "reverse_wind", bool(self.reverse_wind))
+        object.__setattr__(self, "reverse_wind",
+                           check_bool(self.reverse_wind, "controlled.reverse_wind"))
 
 
 def check_controlled(controlled, *, function: str, reverse_wind: bool = False) -> \

@@ -26,10 +26,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from .exceptions import InvalidParameterError
 from .parameters import AnchorParameters
+from .validation import check_bool
 
 __all__ = ["FAR_SIDES", "MASS_FAR_SIDES", "MOUNTING_NAMES", "Mounting", "PAPER_MOUNTING"]
 
@@ -84,11 +83,8 @@ class Mounting:
             raise InvalidParameterError(
                 f"mounting.far_side: expected one of {FAR_SIDES}, found "
                 f"{type(self.far_side).__name__} {self.far_side!r}")
-        if not isinstance(self.deck_reaction, (bool, np.bool_)):
-            raise InvalidParameterError(
-                f"mounting.deck_reaction: expected a bool, found "
-                f"{type(self.deck_reaction).__name__} {self.deck_reaction!r}")
-        object.__setattr__(self, "deck_reaction", bool(self.deck_reaction))
+        object.__setattr__(self, "deck_reaction",
+                           check_bool(self.deck_reaction, "mounting.deck_reaction"))
         if not self.deck_reaction and self.far_side != "ground":
             raise InvalidParameterError(
                 f"mounting.deck_reaction: expected True with far side {self.far_side!r} "

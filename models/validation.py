@@ -4,7 +4,9 @@ Every function raises :class:`models.exceptions.InvalidParameterError` (also a
 ``ValueError``) with a message of one form, ``"<name> must be <the rule>[ <unit>], got
 <what was passed>"``, and returns the value as the physics uses it (``float``, or a float
 array). A real number is an int, a float or a numpy integer/floating scalar, never a bool
-(``True`` is an int to Python but never a length or a speed).
+(``True`` is an int to Python but never a length or a speed). The one type check,
+:func:`check_bool`, says ``"<name>: expected a bool, found <type> <value>"``, as the
+value objects' own type checks do.
 """
 
 from __future__ import annotations
@@ -15,8 +17,8 @@ import numpy as np
 
 from models.exceptions import InvalidParameterError
 
-__all__ = ["check_frequencies", "check_interval", "check_nonnegative", "check_per_port",
-           "check_positive", "check_real"]
+__all__ = ["check_bool", "check_frequencies", "check_interval", "check_nonnegative",
+           "check_per_port", "check_positive", "check_real"]
 
 
 def _real(value, name: str, unit: str | None) -> float:
@@ -180,3 +182,12 @@ def check_frequencies(omega, name: str = "omega", *, positive: bool = True) -> n
         k = int(np.flatnonzero(bad)[0])
         raise InvalidParameterError(f"{rule}, got {float(w[k])!r} at index {k}")
     return w
+
+
+def check_bool(value, name: str) -> bool:
+    """``value`` as a bool: a bool or a numpy bool (a flag of a value object, e.g.
+    `models.Mounting.deck_reaction`); an int 0 or 1 is not one."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidParameterError(f"{name}: expected a bool, found {type(value).__name__} "
+                                    f"{value!r}")
+    return bool(value)
